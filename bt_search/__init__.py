@@ -1,0 +1,1 @@
+"""bt_search: learn behavior trees by Monte Carlo DAG search over a formal grammar."""

@@ -1,0 +1,1 @@
+"""marine_sim: the physics-grounded marine target search and response domain."""

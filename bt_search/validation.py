@@ -92,8 +92,8 @@ def check_number(
 
 def check_int(value: object, where: str, *, minimum: int | None = None,
               maximum: int | None = None) -> int:
-    if minimum == 1 and maximum is None and not (isinstance(value, int) and not isinstance(value, bool)
-                                                 and value >= 1):
+    is_int = isinstance(value, int) and not isinstance(value, bool)
+    if minimum == 1 and not (is_int and value >= 1):  # type: ignore[operator]
         raise ScenarioError(f"{where}: expected a positive integer, got {show(value)}")
     return int(check_number(value, where, minimum=minimum, maximum=maximum, integer=True))
 

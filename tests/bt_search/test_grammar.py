@@ -1,0 +1,186 @@
+"""The grammar of Table I, its variants, and derivations (forward, backward, random)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from bt_search.base import Group
+from bt_search.errors import GrammarError
+from bt_search.grammar import VARIANTS, Grammar, is_nonterminal, make_grammar
+from bt_search.multiplication import MultiplicationTask
+from bt_search.tree import Kind, Tree, parse
+from tests.conftest import MANUAL_TREE_TEXT, MARINE_GROUPS
+
+GRAMMARS = {v: make_grammar(v, MARINE_GROUPS, "coverage") for v in VARIANTS}
+MULT = MultiplicationTask()
+MULT_GRAMMARS = {v: make_grammar(v, MULT.groups, None) for v in VARIANTS}
+
+
+def group_of(subtree: Tree, groups: tuple[Group, ...]) -> list[Group]:
+    acts = subtree.leaf_names(Kind.ACTION)
+    conds = subtree.leaf_names(Kind.CONDITION)
+    return [g for g in groups if acts <= set(g.actions) and conds <= set(g.conditions)]
+
+
+def check_structure(t: Tree, g: Grammar) -> None:
+    """The paper's structure rules for the structured variants."""
+    assert t.kind is Kind.FALLBACK
+    subs = list(t.children)
+    if g.default_action is not None:
+        assert str(subs.pop()) == f"-> ( [{g.default_action}] )"
+    assert len(subs) >= 2
+    for s in subs:
+        assert s.kind is Kind.SEQUENCE
+        assert group_of(s, g.groups), f"{s} mixes groups"
+        leaves = [n for _, n in s.nodes() if n.kind.is_leaf]
+        assert len(leaves) == len({(n.kind, n.name) for n in leaves}), f"{s} repeats a leaf"
+        assert len(s.children) >= 1
+        _conditions_left_of_actions(s)
+        for c in s.children:
+            assert c.kind is not Kind.SEQUENCE
+            if c.kind is Kind.FALLBACK:
+                assert len(c.children) >= 2
+                for d in c.children:
+                    assert d.kind in (Kind.ACTION, Kind.CONDITION, Kind.NOT)
+                _conditions_left_of_actions(c)
+
+
+def _conditions_left_of_actions(node: Tree) -> None:
+    kinds = [c.kind for c in node.children]
+    if Kind.ACTION in kinds:
+        first_action = kinds.index(Kind.ACTION)
+        assert all(k is not Kind.CONDITION and k is not Kind.NOT for k in kinds[first_action:]), node
+
+
+@settings(max_examples=150, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1), variant=st.sampled_from(VARIANTS),
+       domain=st.sampled_from(["marine", "multiplication"]))
+def test_random_derivations_obey_the_variant_rules(seed: int, variant: str, domain: str) -> None:
+    g = (GRAMMARS if domain == "marine" else MULT_GRAMMARS)[variant]
+    t = g.random_tree(np.random.default_rng(seed))
+    assert parse(str(t)) == t
+    assert len(str(t).split()) <= g.max_length + 20
+    if variant == "no_structure":
+        assert Kind.NOT not in {n.kind for _, n in t.nodes()}
+        assert t.kind in (Kind.FALLBACK, Kind.SEQUENCE)
+        return
+    check_structure(t, g)
+    if variant == "no_groups":
+        assert len(g.groups) == 1
+    if variant == "no_default":
+        assert g.default_action is None
+
+
+@settings(max_examples=60, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1), variant=st.sampled_from(VARIANTS),
+       steps=st.integers(1, 30))
+def test_backward_inverts_forward(seed: int, variant: str, steps: int) -> None:
+    g = GRAMMARS[variant]
+    rng = np.random.default_rng(seed)
+    word = g.start
+    for _ in range(steps):  # a random partial derivation
+        apps = g.applications(word)
+        if not apps:
+            break
+        i, p = apps[int(rng.integers(len(apps)))]
+        previous, word = word, g.apply(word, i, p)
+    else:
+        previous = None
+    back = g.backward(word)
+    for prev, i, p in back:
+        assert p in g.productions_at(prev, i)
+        assert g.apply(prev, i, p) == word
+    if previous is not None:
+        assert previous in [b[0] for b in back]
+
+
+@settings(max_examples=100, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1), variant=st.sampled_from(VARIANTS))
+def test_fast_completion_matches_the_reference_draw_for_draw(seed: int, variant: str) -> None:
+    g = GRAMMARS[variant].with_shortcuts([parse("-> ( (mine_found) [disarm] )")])
+    a = g.complete(g.start, np.random.default_rng(seed))
+    b = g.complete_slow(g.start, np.random.default_rng(seed))
+    assert a == b
+
+
+def test_manual_marine_tree_is_derivable() -> None:
+    g = GRAMMARS["structured"]
+    steps = g.derivation(parse(MANUAL_TREE_TEXT))
+    assert steps is not None
+    word = g.start
+    for i, p in steps:
+        assert p in g.productions_at(word, i)
+        word = g.apply(word, i, p)
+    assert g.to_tree(word) == parse(MANUAL_TREE_TEXT)
+
+
+def test_optimal_multiplication_tree_is_derivable_and_scores_one() -> None:
+    best = MULT.optimal_tree()
+    assert best is not None
+    assert MULT.episode(best).reward == 1.0
+    assert MULT_GRAMMARS["structured"].derivation(best) is not None
+
+
+@pytest.mark.parametrize("text", [
+    "? ( -> ( [report] [disarm] ) -> ( [coverage] ) )",  # two groups in one subtree
+    "? ( -> ( [go_to_comms] [go_to_comms] ) -> ( [report] ) -> ( [coverage] ) )",  # repeat
+    "? ( -> ( [report] (in_comms) ) -> ( [report] ) -> ( [coverage] ) )",  # cond right of action
+    "? ( -> ( [report] ) -> ( [go_to_comms] ) )",  # no default subtree
+    "? ( -> ( -> ( [report] ) ) -> ( [report] ) -> ( [coverage] ) )",  # sequence at level 2
+])
+def test_trees_breaking_the_structure_are_not_derivable(text: str) -> None:
+    assert GRAMMARS["structured"].derivation(parse(text)) is None
+
+
+def test_single_action_groups_derive_subtrees() -> None:
+    g = GRAMMARS["structured"]
+    assert g.derivation(parse("? ( -> ( [random_walk] ) -> ( [shortest_path] ) "
+                              "-> ( [coverage] ) )")) is not None
+    strict = Grammar.structured(MARINE_GROUPS, "coverage", single_action_subtrees=False)
+    assert strict.derivation(parse("? ( -> ( [random_walk] ) -> ( [report] ) "
+                                   "-> ( [coverage] ) )")) is None
+
+
+def test_shortcut_productions() -> None:
+    z = parse("-> ( (mine_found) ? ( ! ( (is_armed) ) [disarm] ) )")
+    g = GRAMMARS["structured"].with_shortcuts([z, z])
+    assert len(g.shortcuts) == 1
+    s = [p for p in g.productions if p.shortcut]
+    assert len(s) == 1 and s[0].lhs == "<s>" and s[0].rhs == ("{" + str(z) + "}",)
+    word = g.apply(("?", "(", "<s>", "<s+>", "<A*>", ")"), 2, s[0])
+    assert g.backward(word)[0][0] == ("?", "(", "<s>", "<s+>", "<A*>", ")")
+    rng = np.random.default_rng(1)
+    seen = {str(g.random_tree(rng)) for _ in range(200)}
+    assert any(str(z) in t for t in seen)
+    ns = GRAMMARS["no_structure"].with_shortcuts([z])
+    assert [p.lhs for p in ns.productions if p.shortcut] == ["<S>"]
+
+
+def test_length_bound_terminates_recursive_rules() -> None:
+    g = make_grammar("no_structure", MARINE_GROUPS, None, max_length=20)
+    rng = np.random.default_rng(0)
+    lengths = [len(g.random_word(rng)) for _ in range(300)]
+    assert max(lengths) <= 20 + 6
+
+
+def test_every_nonterminal_position_lists_productions() -> None:
+    g = GRAMMARS["structured"]
+    word = g.start
+    rng = np.random.default_rng(3)
+    while not g.is_terminal(word):
+        for i, s in enumerate(word):
+            if is_nonterminal(s):
+                assert g.productions_at(word, i), (word, i)
+        apps = g.applications(word)
+        i, p = apps[int(rng.integers(len(apps)))]
+        word = g.apply(word, i, p)
+
+
+def test_groups_without_actions_are_rejected() -> None:
+    with pytest.raises(GrammarError, match="no action"):
+        Grammar.structured((Group("x", (), ("c",)),))
+    with pytest.raises(GrammarError, match="in no group"):
+        Grammar.structured(MARINE_GROUPS, "fly")

@@ -52,6 +52,7 @@ class LearningConfig:
     sa_patience: int = 100
     max_length: int = 160
     shortcut_weight: float = 0.5
+    length_bias: float = 0.0
     max_evaluations: int | None = None
     max_seconds: float | None = None
     batch_size: int = 1
@@ -117,6 +118,8 @@ def learning_from_mapping(value: object, where: str = "learning") -> LearningCon
                              minimum=8, maximum=10_000),
         shortcut_weight=check_number(get("shortcut_weight", d.shortcut_weight),
                                      f"{where}.shortcut_weight", minimum=0.0, maximum=1.0),
+        length_bias=check_number(get("length_bias", d.length_bias), f"{where}.length_bias",
+                                 minimum=0.0, maximum=10.0),
         max_evaluations=None if max_eval is None else check_int(
             max_eval, f"{where}.max_evaluations", minimum=1, maximum=10**9),
         max_seconds=None if max_sec is None else check_number(

@@ -26,6 +26,7 @@ printed, Table I derives no subtree at all for a group with one action and no co
 from __future__ import annotations
 
 import itertools
+import math
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 
@@ -40,6 +41,17 @@ Word = tuple[str, ...]
 START = "<S>"
 VARIANTS = ("structured", "no_groups", "no_default", "no_structure")
 _LEVEL1 = frozenset({"<S>", "<s>", "<s+>"})  # their right-hand sides start separate subtrees
+
+
+@dataclass(frozen=True)
+class RolloutPolicy:
+    """How a rollout draws productions (see :meth:`Grammar.choose`)."""
+
+    shortcut_weight: float = 0.5
+    length_bias: float = 0.0
+
+
+DEFAULT_ROLLOUT = RolloutPolicy()
 
 
 @dataclass(frozen=True, slots=True)
@@ -202,7 +214,8 @@ class Grammar:
             if t not in seen:
                 seen.add(t)
                 merged.append(t)
-        base = [(p.lhs, p.rhs, p.group, p.leaf, p.shortcut)
+        base: list[tuple[str, Word, int, str | None, bool]] = [
+            (p.lhs, p.rhs, p.group, p.leaf, p.shortcut)
                 for p in self.productions if not p.shortcut]
         lhs = "<s>" if self.structured_rules else "<S>"
         base += [(lhs, (shortcut_symbol(t),), -1, None, True) for t in merged]
@@ -264,7 +277,7 @@ class Grammar:
                 n = len(p.rhs)
                 if word[j:j + n] != p.rhs:
                     continue
-                prev = word[:j] + (p.lhs,) + word[j + n:]
+                prev = (*word[:j], p.lhs, *word[j + n:])
                 key = (prev, j, p.index)
                 if key in seen:
                     continue
@@ -368,29 +381,43 @@ class Grammar:
 
     # --- random derivations --------------------------------------------------------------
     def choose(self, options: Sequence[Production], rng: np.random.Generator,
-               shortcut_weight: float = 0.5) -> Production:
-        """The rollout policy: uniform over the applicable productions, except that when
-        shortcuts compete with ordinary productions, a shortcut is taken with probability
-        ``shortcut_weight`` (uniform among shortcuts), so that many retained shortcuts do not
-        crowd out fresh subtrees."""
+               policy: RolloutPolicy = DEFAULT_ROLLOUT) -> Production:
+        """The rollout policy. When shortcuts compete with ordinary productions, a shortcut
+        is taken with probability ``policy.shortcut_weight`` (uniform among shortcuts), so
+        that many retained shortcuts do not crowd out fresh subtrees. Otherwise production
+        p is drawn with weight ``exp(-length_bias * d(p))``, d(p) being how much p lengthens
+        the shortest completion of the word: ``length_bias = 0`` is uniform; larger values
+        favour small trees (parsimony) by making recursion stop sooner."""
         if len(options) == 1:
             return options[0]
         shortcuts = [p for p in options if p.shortcut]
         if shortcuts and len(shortcuts) < len(options):
-            if rng.random() < shortcut_weight:
+            if rng.random() < policy.shortcut_weight:
                 return shortcuts[int(rng.integers(len(shortcuts)))]
             options = [p for p in options if not p.shortcut]
-        return options[int(rng.integers(len(options)))]
+            if len(options) == 1:
+                return options[0]
+        if policy.length_bias == 0.0:
+            return options[int(rng.integers(len(options)))]
+        delta = self._len_delta
+        low = min(delta[p.index] for p in options)
+        weights = [math.exp(-policy.length_bias * (delta[p.index] - low)) for p in options]
+        x = rng.random() * sum(weights)
+        for p, w in zip(options, weights, strict=True):
+            x -= w
+            if x < 0:
+                return p
+        return options[-1]
 
     def complete(self, word: Word, rng: np.random.Generator,
-                 shortcut_weight: float = 0.5) -> Word:
+                 policy: RolloutPolicy = DEFAULT_ROLLOUT) -> Word:
         """Derive a terminal word from ``word``: repeatedly expand the left-most non-terminal
         with a production drawn by :meth:`choose` (the rollout). Fast path of
         :meth:`complete_slow`, which it matches draw for draw."""
-        return _Completer(self, rng, shortcut_weight).run(word)
+        return _Completer(self, rng, policy).run(word)
 
     def complete_slow(self, word: Word, rng: np.random.Generator,
-                      shortcut_weight: float = 0.5) -> Word:
+                      policy: RolloutPolicy = DEFAULT_ROLLOUT) -> Word:
         """Reference implementation of :meth:`complete` on whole words."""
         while True:
             i = next((k for k, s in enumerate(word) if s[0] == "<"), -1)
@@ -399,13 +426,15 @@ class Grammar:
             options = self.productions_at(word, i)
             if not options:
                 raise GrammarError(f"dead end at {word[i]} in {' '.join(word)}")
-            word = self.apply(word, i, self.choose(options, rng, shortcut_weight))
+            word = self.apply(word, i, self.choose(options, rng, policy))
 
-    def random_word(self, rng: np.random.Generator, shortcut_weight: float = 0.5) -> Word:
-        return self.complete(self.start, rng, shortcut_weight)
+    def random_word(self, rng: np.random.Generator,
+                    policy: RolloutPolicy = DEFAULT_ROLLOUT) -> Word:
+        return self.complete(self.start, rng, policy)
 
-    def random_tree(self, rng: np.random.Generator, shortcut_weight: float = 0.5) -> Tree:
-        return self.to_tree(self.random_word(rng, shortcut_weight))
+    def random_tree(self, rng: np.random.Generator,
+                    policy: RolloutPolicy = DEFAULT_ROLLOUT) -> Tree:
+        return self.to_tree(self.random_word(rng, policy))
 
     # --- parsing trees back into derivations ---------------------------------------------
     def derivation(self, tree: Tree) -> list[Application] | None:
@@ -483,10 +512,10 @@ def _feasible(a: int, c: int, f: int, ell: int, n_a: int, n_c: int) -> bool:
 class _Completer:
     """Left-most completion with per-subtree state kept incrementally (no word rescans)."""
 
-    def __init__(self, grammar: Grammar, rng: np.random.Generator, shortcut_weight: float):
+    def __init__(self, grammar: Grammar, rng: np.random.Generator, policy: RolloutPolicy):
         self.g = grammar
         self.rng = rng
-        self.w = shortcut_weight
+        self.policy = policy
 
     def run(self, word: Word) -> Word:
         g = self.g
@@ -508,7 +537,7 @@ class _Completer:
                 continue
             options = by_lhs[sym]
             if span is not None:
-                a, c, f, ell, used = span  # type: ignore[misc]
+                a, c, f, ell, used = span
                 ok = []
                 for p in options:
                     if p.leaf is not None and p.leaf in used:  # type: ignore[operator]
@@ -525,7 +554,7 @@ class _Completer:
                 short = [p for p in ok if len_delta[p.index] == best]
             if not short:
                 raise GrammarError(f"dead end at {sym}")
-            p = g.choose(short, self.rng, self.w)
+            p = g.choose(short, self.rng, self.policy)
             total += len_delta[p.index]
             if sym in _LEVEL1:
                 children = [(s, self._fresh(s)) for s in p.rhs]

@@ -23,7 +23,7 @@ _TO_PY_TREES = {
 _FROM_PY_TREES = {v: k for k, v in _TO_PY_TREES.items()}
 
 
-class LeafBehaviour(py_trees.behaviour.Behaviour):  # type: ignore[misc]
+class LeafBehaviour(py_trees.behaviour.Behaviour):
     """A py_trees leaf driving one :class:`~bt_search.base.Leaf`."""
 
     def __init__(self, name: str, kind: Kind, leaf: Leaf):
@@ -37,11 +37,12 @@ class LeafBehaviour(py_trees.behaviour.Behaviour):  # type: ignore[misc]
     def terminate(self, new_status: py_trees.common.Status) -> None:
         # py_trees calls terminate on every move to SUCCESS/FAILURE and on resets; only a
         # RUNNING behaviour stopped with INVALID is a real pre-emption.
-        if self.status == py_trees.common.Status.RUNNING and new_status == py_trees.common.Status.INVALID:
+        running, invalid = py_trees.common.Status.RUNNING, py_trees.common.Status.INVALID
+        if self.status == running and new_status == invalid:
             self.leaf.halt()
 
 
-class ActivationVisitor(py_trees.visitors.VisitorBase):  # type: ignore[misc]
+class ActivationVisitor(py_trees.visitors.VisitorBase):
     """Collects the ids of every behaviour ticked, over all ticks (not just the last)."""
 
     def __init__(self) -> None:
@@ -60,14 +61,17 @@ def to_py_trees(
 
     def build(node: Tree, path: Path) -> py_trees.behaviour.Behaviour:
         kind = node.kind
+        b: py_trees.behaviour.Behaviour
         if kind.is_leaf:
             b = LeafBehaviour(node.name, kind, factory(kind, node.name))
         elif kind is Kind.NOT:
             b = py_trees.decorators.Inverter(name="!", child=build(node.children[0], (*path, 0)))
         else:
             children = [build(c, (*path, i)) for i, c in enumerate(node.children)]
-            cls = py_trees.composites.Selector if kind is Kind.FALLBACK else py_trees.composites.Sequence
-            b = cls(name=kind.value, memory=False, children=children)
+            if kind is Kind.FALLBACK:
+                b = py_trees.composites.Selector(name="?", memory=False, children=children)
+            else:
+                b = py_trees.composites.Sequence(name="->", memory=False, children=children)
         paths[b.id] = path
         return b
 

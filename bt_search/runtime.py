@@ -14,7 +14,7 @@ from typing import Protocol
 from bt_search.base import LeafFactory, Status
 from bt_search.tree import Path, Tree
 
-RUNTIMES = ("fast", "py_trees")
+RUNTIMES = ("fast", "py_trees", "btcpp")
 
 
 class TreeRunner(Protocol):
@@ -43,4 +43,8 @@ def build_runner(tree: Tree, factory: LeafFactory, runtime: str = "fast") -> Tre
         from bt_search.pytrees_conversion import PyTreesRunner
 
         return PyTreesRunner(tree, factory)
+    if runtime == "btcpp":
+        from bt_search.btcpp import BtCppRunner
+
+        return BtCppRunner(tree, factory)
     raise ValueError(f"unknown runtime {runtime!r}: expected one of {', '.join(RUNTIMES)}")

@@ -161,7 +161,7 @@ def _validate(data: object, source: str) -> Scenario:
     if not isinstance(data, dict):
         raise ScenarioError(f"expected a mapping with at least 'name' and 'task' at the top, "
                             f"got {type_name(data)}")
-    data = json.loads(json.dumps(data, default=_no_json))  # plain JSON types only
+    data = dict(json.loads(json.dumps(data, default=_no_json)))  # plain JSON types only
     check_keys(data, _KEYS, "")
     for key in ("name", "task"):
         if key not in data:

@@ -77,16 +77,17 @@ def check_number(
     kind = "an integer" if integer else "a number"
     ok_type = isinstance(value, int) if integer else isinstance(value, int | float)
     if isinstance(value, bool) or not ok_type:
-        raise ScenarioError(f"{where}: expected {kind}{_bounds(minimum, maximum, exclusive_minimum)}"
-                            f", got {type_name(value)} {show(value)}")
+        bounds = _bounds(minimum, maximum, exclusive_minimum)
+        raise ScenarioError(f"{where}: expected {kind}{bounds}, got {type_name(value)} "
+                            f"{show(value)}")
     assert isinstance(value, int | float)
     if not math.isfinite(value):
         raise ScenarioError(f"{where}: expected a finite number, got {show(value)}")
     low_bad = minimum is not None and (value <= minimum if exclusive_minimum else value < minimum)
     high_bad = maximum is not None and value > maximum
     if low_bad or high_bad:
-        raise ScenarioError(f"{where}: expected {kind}{_bounds(minimum, maximum, exclusive_minimum)}"
-                            f", got {show(value)}")
+        bounds = _bounds(minimum, maximum, exclusive_minimum)
+        raise ScenarioError(f"{where}: expected {kind}{bounds}, got {show(value)}")
     return float(value) if not integer else value
 
 
@@ -104,7 +105,8 @@ def check_probability(value: object, where: str) -> float:
 
 def check_bool(value: object, where: str) -> bool:
     if not isinstance(value, bool):
-        raise ScenarioError(f"{where}: expected true or false, got {type_name(value)} {show(value)}")
+        raise ScenarioError(f"{where}: expected true or false, got {type_name(value)} "
+                            f"{show(value)}")
     return value
 
 

@@ -52,7 +52,8 @@ def _conditions_left_of_actions(node: Tree) -> None:
     kinds = [c.kind for c in node.children]
     if Kind.ACTION in kinds:
         first_action = kinds.index(Kind.ACTION)
-        assert all(k is not Kind.CONDITION and k is not Kind.NOT for k in kinds[first_action:]), node
+        after = kinds[first_action:]
+        assert all(k is not Kind.CONDITION and k is not Kind.NOT for k in after), node
 
 
 @settings(max_examples=150, deadline=None)

@@ -84,7 +84,7 @@ def test_running_action_halted_when_its_guard_fails(runtime: str) -> None:
 @pytest.mark.parametrize("runtime", RUNTIMES[:2])
 def test_not_decorator_inverts_and_activation_excludes_unreached(runtime: str) -> None:
     tree = parse("? ( -> ( ! ( (a) ) [x] ) -> ( [y] ) )")
-    runner, log, v = scripted(tree, runtime)
+    runner, _, v = scripted(tree, runtime)
     v.update(a=S, x=S, y=S)
     assert runner.tick() is S  # type: ignore[attr-defined]
     assert runner.activated() == {(), (0,), (0, 0), (0, 0, 0), (1,), (1, 0)}  # type: ignore[attr-defined]
@@ -124,7 +124,11 @@ class Random:
         return lambda kind, name: Leaf(kind)
 
 
-def run_random(tree: Tree, runtime: str, seed: int, ticks: int) -> tuple[list[Status], list[tuple[str, Path]], frozenset[Path]]:
+Events = list[tuple[str, Path]]
+
+
+def run_random(tree: Tree, runtime: str, seed: int,
+               ticks: int) -> tuple[list[Status], Events, frozenset[Path]]:
     driver = Random(tree, ticks, np.random.default_rng(seed))
     runner = build_runner(tree, driver.factory(tree), runtime)  # type: ignore[arg-type]
     statuses = []

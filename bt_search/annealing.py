@@ -1,0 +1,142 @@
+"""Simulated annealing over ordered lists of level-1 subtrees (the paper's Sec. IV-C).
+
+The state is the list of level-1 subtrees of a tree (the default subtree, when there is one,
+stays fixed at the right end). Neighbours: swap two subtrees, remove one, or insert one of
+the retained shortcut subtrees at a random place. A neighbour that is at least as good
+replaces the current state; a worse one with the Metropolis probability
+``exp((f' - f) / (T * scale))``, where ``scale`` is the magnitude of the best reward so far
+(so the temperature is relative and the same schedule suits rewards in [0, 1] and in the
+tens) and ``T`` cools linearly from ``initial_temperature`` to 0 over the iterations. After
+``patience`` iterations without a new best, the search returns to the best state.
+
+Neighbour moves and the cooling schedule are plain callables, replaceable by the caller.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from bt_search.evaluation import Evaluation
+from bt_search.tree import Tree, join_subtrees
+
+EvaluateBatch = Callable[[Sequence[str]], list[Evaluation]]
+Schedule = Callable[[int, int, float], float]
+"""``schedule(iteration, iterations, initial_temperature) -> temperature``."""
+Move = Callable[[list[Tree], Sequence[Tree], np.random.Generator], list[Tree] | None]
+"""``move(state, pool, rng)`` -> a neighbour state, or None when the move does not apply."""
+
+
+def linear_cooling(k: int, iterations: int, t0: float) -> float:
+    return t0 * (1.0 - k / iterations)
+
+
+def swap_two(state: list[Tree], pool: Sequence[Tree],
+             rng: np.random.Generator) -> list[Tree] | None:
+    if len(state) < 2:
+        return None
+    i, j = (int(x) for x in rng.choice(len(state), size=2, replace=False))
+    out = list(state)
+    out[i], out[j] = out[j], out[i]
+    return out
+
+
+def remove_one(state: list[Tree], pool: Sequence[Tree],
+               rng: np.random.Generator) -> list[Tree] | None:
+    if len(state) < 2:
+        return None
+    out = list(state)
+    del out[int(rng.integers(len(out)))]
+    return out
+
+
+def insert_one(state: list[Tree], pool: Sequence[Tree],
+               rng: np.random.Generator) -> list[Tree] | None:
+    present = set(state)
+    choices = [t for t in pool if t not in present]
+    if not choices:
+        return None
+    out = list(state)
+    out.insert(int(rng.integers(len(out) + 1)), choices[int(rng.integers(len(choices)))])
+    return out
+
+
+MOVES: tuple[Move, ...] = (swap_two, remove_one, insert_one)
+
+
+@dataclass(frozen=True)
+class AnnealingResult:
+    best_tree: str | None
+    best_reward: float
+    iterations: int
+
+
+def anneal(
+    initial: Sequence[Tree],
+    initial_reward: float,
+    pool: Sequence[Tree],
+    evaluate: EvaluateBatch,
+    rng: np.random.Generator,
+    *,
+    iterations: int = 1000,
+    initial_temperature: float = 0.1,
+    patience: int = 100,
+    default_subtree: Tree | None = None,
+    schedule: Schedule = linear_cooling,
+    moves: Sequence[Move] = MOVES,
+    batch: int = 1,
+) -> AnnealingResult:
+    """Anneal from ``initial`` (level-1 subtrees without the default one).
+
+    With ``batch > 1`` several neighbours of the current state are proposed and evaluated
+    together, then considered in order (each against the state as it then is), which keeps
+    several evaluations in flight; ``batch=1`` is the classic serial algorithm.
+    """
+
+    def tree_of(state: Sequence[Tree]) -> str:
+        subs = list(state) + ([default_subtree] if default_subtree is not None else [])
+        return str(join_subtrees(subs))
+
+    current = list(initial)
+    current_f = initial_reward
+    best, best_f = list(current), current_f
+    stale = 0
+    k = 0
+    while k < iterations:
+        proposals: list[list[Tree]] = []
+        for _ in range(min(batch, iterations - k)):
+            cand = None
+            for _attempt in range(8):
+                move = moves[int(rng.integers(len(moves)))]
+                cand = move(current, pool, rng)
+                if cand is not None:
+                    break
+            if cand is None:
+                return AnnealingResult(tree_of(best), best_f, k)
+            proposals.append(cand)
+        results = evaluate([tree_of(c) for c in proposals])
+        for cand, ev in zip(proposals, results, strict=False):
+            temperature = schedule(k, iterations, initial_temperature)
+            k += 1
+            f = ev.reward
+            if f >= current_f:
+                accept = True
+            elif temperature <= 0:
+                accept = False
+            else:
+                scale = max(abs(best_f), 1e-9)
+                accept = bool(rng.random() < math.exp((f - current_f) / (temperature * scale)))
+            if accept:
+                current, current_f = cand, f
+            if f > best_f:
+                best, best_f, stale = list(cand), f, 0
+            else:
+                stale += 1
+                if stale >= patience:
+                    current, current_f, stale = list(best), best_f, 0
+        if len(results) < len(proposals):
+            break
+    return AnnealingResult(tree_of(best), best_f, k)

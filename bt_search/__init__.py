@@ -1,1 +1,38 @@
-"""bt_search: learn behavior trees by Monte Carlo DAG search over a formal grammar."""
+"""bt_search: learn behavior trees by Monte Carlo DAG search over a formal grammar.
+
+The method of Scheide, Best and Hollinger (ICRA 2021): behavior trees described by a formal
+grammar, searched by Monte Carlo DAG search alternating with simulated annealing over
+learned subtrees. Domain-agnostic: a task (simulator) plugs in through :mod:`bt_search.registry`.
+"""
+
+from bt_search.base import EpisodeResult, Group, Leaf, LeafFactory, Status, Task
+from bt_search.errors import BtSearchError, ScenarioError, TreeSyntaxError, UserInputError
+from bt_search.grammar import Grammar, make_grammar
+from bt_search.runtime import build_runner
+from bt_search.scenario import Scenario, load_scenario
+from bt_search.tree import Kind, Path, Tree, parse
+
+__version__ = "0.1.0"
+
+__all__ = [
+    "BtSearchError",
+    "EpisodeResult",
+    "Grammar",
+    "Group",
+    "Kind",
+    "Leaf",
+    "LeafFactory",
+    "Path",
+    "Scenario",
+    "ScenarioError",
+    "Status",
+    "Task",
+    "Tree",
+    "TreeSyntaxError",
+    "UserInputError",
+    "__version__",
+    "build_runner",
+    "load_scenario",
+    "make_grammar",
+    "parse",
+]

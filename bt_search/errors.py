@@ -34,7 +34,7 @@ class ScenarioError(UserInputError):
     """A scenario file (or task parameters) that does not validate."""
 
 
-class UnknownTaskError(UserInputError):
+class UnknownTaskError(ScenarioError):
     """A task id that is not registered."""
 
 

@@ -199,3 +199,30 @@ class Evaluator:
         reconstructed = str(tree.prune(activated)) if activated else text
         return Evaluation(text, float(np.mean(rewards)), rewards, reconstructed, False, None,
                           dict(raw.get("info", {})))
+
+
+def held_out(task_id: str, task_params: Mapping[str, Any], tree_text: str, episodes: int,
+             seed: int, runtime: str = "fast",
+             executor: Executor | None = None) -> dict[str, Any]:
+    """Mean and standard error of the return over ``episodes`` held-out worlds
+    ``seed, seed+1, ...`` (never the training seeds)."""
+    spec = task_spec(task_id, task_params)
+    seeds = [seed + k for k in range(episodes)]
+    chunks = [seeds[k:k + 10] for k in range(0, len(seeds), 10)]
+    if executor is None:
+        raws = [run_episodes(spec, tree_text, c, runtime) for c in chunks]
+    else:
+        futures = [executor.submit(run_episodes, spec, tree_text, c, runtime) for c in chunks]
+        raws = [f.result() for f in futures]
+    rewards: list[float] = []
+    info: dict[str, float] = {}
+    for raw, chunk in zip(raws, chunks, strict=True):
+        if raw.get("failed"):
+            raise RuntimeError(f"episode failed: {raw.get('error')}")
+        rewards += raw["rewards"]
+        for k, v in raw.get("info", {}).items():
+            info[k] = info.get(k, 0.0) + v * len(chunk) / len(seeds)
+    arr = np.asarray(rewards, dtype=float)
+    sem = float(arr.std(ddof=1) / math.sqrt(len(arr))) if len(arr) > 1 else 0.0
+    return {"mean": float(arr.mean()), "sem": sem, "episodes": len(arr), "seed": seed,
+            "rewards": [float(r) for r in arr], "info": info}

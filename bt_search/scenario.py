@@ -35,7 +35,7 @@ from bt_search.config import (
     evaluation_from_mapping,
     learning_from_mapping,
 )
-from bt_search.errors import GrammarError, ScenarioError, UserInputError
+from bt_search.errors import GrammarError, ScenarioError, UnknownTaskError, UserInputError
 from bt_search.tree import Kind, Tree
 from bt_search.validation import (
     check_int,
@@ -109,6 +109,8 @@ class Scenario:
 def build_task(task_id: str, params: Mapping[str, Any], source: str) -> Task:
     try:
         return registry.make(task_id, params)
+    except UnknownTaskError as e:
+        raise UnknownTaskError(f"{source}: task: {e}") from None
     except UserInputError as e:
         raise type(e)(f"{source}: {e}") from None
 
@@ -170,7 +172,7 @@ def _validate(data: object, source: str) -> Scenario:
     if "description" in data:
         check_str(data["description"], "description")
     task_id = check_str(data["task"], "task")
-    seed = check_int(data.get("seed", 0), "seed", minimum=0, maximum=2**63 - 1)
+    seed = check_int(data.get("seed", 0), "seed", minimum=0, maximum=2**32 - 1)
     task_params = check_mapping(data.get("task_params") or {}, "task_params")
     learning = learning_from_mapping(data.get("learning") or {}, "learning")
     evaluation = evaluation_from_mapping(data.get("evaluation") or {}, "evaluation")

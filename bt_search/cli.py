@@ -1,0 +1,394 @@
+"""The ``bt-search`` command line (also ``python -m bt_search``).
+
+Exit status: 0 ok, 2 bad input (one line on stderr naming the file, key path or position
+and what is allowed; no traceback, nothing written), 1 internal error, 130/143 when stopped
+by SIGINT/SIGTERM (after writing the best tree and a checkpoint).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import logging
+import os
+import signal
+import sys
+import time
+from collections.abc import Callable, Sequence
+from types import FrameType
+from typing import Any
+
+from bt_search import __version__
+from bt_search.config import METHODS
+from bt_search.errors import BtSearchError, UserInputError
+from bt_search.executors import EXECUTORS, make_executor
+from bt_search.runtime import RUNTIMES
+from bt_search.scenario import Scenario, load_scenario, scenario_from_mapping
+from bt_search.tree import Tree, parse
+
+log = logging.getLogger("bt_search")
+
+DEFAULT_SCENARIO = "scenarios/marine.yaml"
+
+
+# --- argument types -----------------------------------------------------------------------
+def _positive_int(flag: str) -> Callable[[str], int]:
+    def convert(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"expected a positive integer, got {text!r}") from None
+        if value < 1:
+            raise argparse.ArgumentTypeError(f"expected a positive integer, got {value}")
+        return value
+
+    convert.__name__ = flag
+    return convert
+
+
+def _non_negative_int(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected an integer >= 0, got {text!r}") from None
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"expected an integer >= 0, got {value}")
+    return value
+
+
+def _positive_float(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a positive number, got {text!r}") from None
+    if not value > 0 or value == float("inf"):
+        raise argparse.ArgumentTypeError(f"expected a positive number, got {text}")
+    return value
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message: str) -> Any:  # one line, exit status 2
+        raise UserInputError(f"{self.prog}: {message}")
+
+
+# --- trees --------------------------------------------------------------------------------
+def load_tree(arg: str) -> tuple[Tree, str]:
+    """A tree from a file (text, BehaviorTree.CPP XML, or a run's best.json) or a literal."""
+    looks_like_file = os.path.exists(arg) or (
+        not arg.lstrip().startswith(("?", "->", "!", "<!>", "[", "(", "<"))
+        and (arg.endswith((".txt", ".xml", ".json", ".tree", ".bt")) or os.sep in arg))
+    if not looks_like_file:
+        return parse(arg, "tree"), "tree"
+    if not os.path.isfile(arg):
+        raise UserInputError(f"{arg}: no such file")
+    try:
+        with open(arg, encoding="utf-8") as f:
+            text = f.read(2_000_001)
+    except (OSError, UnicodeDecodeError) as e:
+        raise UserInputError(f"{arg}: cannot read: {e}") from None
+    if len(text) > 2_000_000:
+        raise UserInputError(f"{arg}: file too large for a tree (over 2 MB)")
+    stripped = text.lstrip()
+    if arg.endswith(".xml") or stripped.startswith("<?xml") or stripped.startswith("<root"):
+        from bt_search.btcpp import from_btcpp_xml
+
+        return from_btcpp_xml(text, arg), arg
+    if arg.endswith(".json") or stripped.startswith("{"):
+        try:
+            data = json.loads(text)
+        except ValueError as e:
+            raise UserInputError(f"{arg}: not valid JSON: {e}") from None
+        if not isinstance(data, dict) or not isinstance(data.get("tree"), str):
+            raise UserInputError(f"{arg}: expected a JSON object with a 'tree' string "
+                                 "(a run's best.json)")
+        return parse(data["tree"], f"{arg}: tree"), arg
+    return parse(text.strip(), arg), arg
+
+
+# --- commands -----------------------------------------------------------------------------
+def cmd_validate(args: argparse.Namespace) -> int:
+    for path in args.scenarios:
+        sc = load_scenario(path)
+        groups = ", ".join(f"{g.name}({len(g.actions)}a/{len(g.conditions)}c)" for g in sc.groups)
+        print(f"ok: {path}: {sc.name!r}, task {sc.task_id}, groups {groups}, default "
+              f"{sc.default_action}, method {sc.learning.method}")
+    return 0
+
+
+def cmd_show(args: argparse.Namespace) -> int:
+    tree, _ = load_tree(args.tree)
+    if args.scenario:
+        load_scenario(args.scenario).check_tree(tree, args.tree)
+    fmt = args.format
+    if fmt == "canonical":
+        text = str(tree) + "\n"
+    elif fmt == "text":
+        from bt_search.drawing import text_drawing
+
+        text = text_drawing(tree)
+    elif fmt == "py_trees":
+        from bt_search.drawing import py_trees_drawing
+
+        text = py_trees_drawing(tree)
+    elif fmt == "dot":
+        from bt_search.drawing import to_dot
+
+        text = to_dot(tree)
+    else:
+        from bt_search.btcpp import to_btcpp_xml
+
+        text = to_btcpp_xml(tree)
+    if not text.endswith("\n"):
+        text += "\n"
+    if args.out:
+        _write_output(args.out, text.encode("utf-8"))
+    else:
+        sys.stdout.write(text)
+    return 0
+
+
+def _write_output(path: str, data: bytes) -> None:
+    folder = os.path.dirname(os.path.abspath(path))
+    if not os.path.isdir(folder):
+        raise UserInputError(f"--out {path}: folder {folder} does not exist")
+    from bt_search.files import atomic_write_bytes
+
+    atomic_write_bytes(path, data)
+
+
+def cmd_evaluate(args: argparse.Namespace) -> int:
+    from bt_search.evaluation import held_out
+
+    sc = load_scenario(args.scenario)
+    tree, source = load_tree(args.tree)
+    sc.check_tree(tree, source)
+    episodes = args.episodes or sc.evaluation.episodes
+    seed = sc.evaluation.seed if args.seed is None else args.seed
+    with make_executor(args.executor, args.workers) as ex:
+        out: dict[str, Any] = {"scenario": sc.name, "tree": str(tree)}
+        res = held_out(sc.task_id, sc.task_params, str(tree), episodes, seed, args.runtime, ex)
+        out.update({k: res[k] for k in ("mean", "sem", "episodes", "seed")})
+        out["info"] = res["info"]
+        manual = sc.task.manual_tree
+        if manual is not None:
+            ref = held_out(sc.task_id, sc.task_params, str(manual), episodes, seed,
+                           args.runtime, ex)
+            out["manual_mean"] = ref["mean"]
+            out["manual_sem"] = ref["sem"]
+            out["normalized"] = res["mean"] / ref["mean"] if ref["mean"] else None
+        if args.rewards:
+            out["rewards"] = res["rewards"]
+    print(json.dumps(out, indent=2, sort_keys=True))
+    return 0
+
+
+def _scenario_for_learn(args: argparse.Namespace) -> tuple[Scenario, dict[str, Any]]:
+    from bt_search.outputs import read_run
+
+    if args.resume:
+        run = read_run(args.resume)
+        sc = scenario_from_mapping(run["scenario"], run.get("source", "run.json"))
+        return sc, run
+    sc = load_scenario(args.scenario or DEFAULT_SCENARIO)
+    if args.seed is not None:
+        sc = sc.with_seed(args.seed)
+    sc = sc.with_learning(sc.learning.replace(
+        method=args.method, rounds=args.rounds, samples_per_round=args.samples_per_round,
+        max_evaluations=args.max_evaluations, max_seconds=args.max_seconds,
+        episodes_per_evaluation=args.episodes_per_evaluation, batch_size=args.batch_size,
+        evaluation_timeout_s=args.timeout))
+    run = {"version": 1, "scenario": dict(sc.raw), "source": sc.source, "runtime": args.runtime}
+    return sc, run
+
+
+def cmd_learn(args: argparse.Namespace) -> int:
+    from bt_search.learner import Learner
+    from bt_search.outputs import RunFolder, check_new_folder
+
+    if args.resume and args.scenario:
+        raise UserInputError("learn: give either SCENARIO or --resume DIR, not both")
+    sc, run = _scenario_for_learn(args)
+    cfg = sc.learning
+    out = args.resume or args.out or os.path.join(
+        "runs", f"{sc.name}-{cfg.method}-seed{sc.seed}")
+    if not args.resume:
+        check_new_folder(out)
+    folder = RunFolder(out, run)
+    preload = []
+    if args.resume:
+        preload = folder.resume()
+    else:
+        folder.start()
+    bar = _progress_bar(args, cfg.max_evaluations or cfg.rounds * cfg.samples_per_round)
+
+    def on_evaluation(rec: dict[str, Any]) -> None:
+        folder.on_evaluation(rec)
+        if bar is not None:
+            bar.update(1)
+            bar.set_postfix_str(f"round {rec['round']} {rec['phase']} best "
+                                f"{rec['best_reward']:.4g}", refresh=False)
+
+    started = time.monotonic()
+    with make_executor(args.executor, args.workers, args.address, cfg.evaluation_timeout_s) as ex:
+        learner = Learner(sc, executor=ex, runtime=run.get("runtime", "fast"), preload=preload,
+                          on_evaluation=on_evaluation, on_round=folder.on_round)
+        stop_signal = _install_stop(learner)
+        try:
+            result = learner.run()
+        finally:
+            if bar is not None:
+                bar.close()
+            folder.close()
+        best = _summarise(sc, learner, result, time.monotonic() - started)
+        _write_run_outputs(folder, sc, best)
+    folder.checkpoint({"round": result.rounds, "best_reward": result.best_reward},
+                      done=result.stopped != "interrupted")
+    if not args.quiet:
+        print(json.dumps({k: best[k] for k in ("tree", "reward", "normalized_reward",
+                                                "evaluations", "stopped", "out")}, indent=2))
+    if stop_signal[0]:
+        return 128 + stop_signal[0]
+    return 0
+
+
+def _progress_bar(args: argparse.Namespace, total: int) -> Any:
+    if args.quiet or not sys.stderr.isatty():
+        return None
+    from tqdm import tqdm
+
+    return tqdm(total=total, unit="eval", dynamic_ncols=True, smoothing=0.05)
+
+
+def _install_stop(learner: Any) -> list[int]:
+    """SIGINT/SIGTERM stop the learner at the next evaluation boundary."""
+    received = [0]
+
+    def handler(signum: int, frame: FrameType | None) -> None:
+        received[0] = signum
+        learner.stop_requested = True
+
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(sig, handler)
+    return received
+
+
+def _summarise(sc: Scenario, learner: Any, result: Any, seconds: float) -> dict[str, Any]:
+    best: dict[str, Any] = {
+        "tree": result.best_tree, "reward": result.best_reward,
+        "method": sc.learning.method, "seed": sc.seed, "scenario": sc.name,
+        "evaluations": result.evaluations, "rounds": result.rounds,
+        "stopped": result.stopped, "training_seeds": list(learner.seeds),
+        "seconds": round(seconds, 3), "out": None,
+    }
+    ev = learner.evaluator.cache.get(result.best_tree) if result.best_tree else None
+    best["reconstructed"] = ev.reconstructed if ev else None
+    manual = sc.task.manual_tree
+    best["manual_reward"] = best["normalized_reward"] = None
+    if manual is not None:
+        ref = learner.evaluator.evaluate(str(manual))
+        best["manual_reward"] = ref.reward
+        if ref.reward:
+            best["normalized_reward"] = result.best_reward / ref.reward
+    return best
+
+
+def _write_run_outputs(folder: Any, sc: Scenario, best: dict[str, Any]) -> None:
+    from bt_search.plots import convergence_png
+
+    best["out"] = folder.path
+    folder.write_best(best)
+    records = folder.records()
+    folder.write_file("convergence.png", convergence_png(
+        records, f"{sc.name}: {sc.learning.method}, seed {sc.seed}", best.get("manual_reward")))
+    if best["tree"]:
+        tree = parse(best["tree"])
+        try:
+            from bt_search.btcpp import to_btcpp_xml
+
+            folder.write_file("best.xml", to_btcpp_xml(tree).encode("utf-8"))
+        except ImportError:  # pragma: no cover - btcpp export has no extra dependency
+            pass
+
+
+# --- parser -------------------------------------------------------------------------------
+def build_parser() -> argparse.ArgumentParser:
+    p = _Parser(prog="bt-search", description="Learn behavior trees by Monte Carlo DAG search "
+                "over a formal grammar (Scheide et al., ICRA 2021).")
+    p.add_argument("--version", action="version", version=f"bt-search {__version__}")
+    p.add_argument("-v", "--verbose", action="count", default=0, help="more log output")
+    sub = p.add_subparsers(dest="command", parser_class=_Parser, required=True)
+
+    v = sub.add_parser("validate", help="check scenario files")
+    v.add_argument("scenarios", nargs="+", metavar="SCENARIO")
+    v.set_defaults(func=cmd_validate)
+
+    s = sub.add_parser("show", help="print or draw a tree")
+    s.add_argument("tree", metavar="TREE", help="tree text, or a file (.txt, .xml, best.json)")
+    s.add_argument("--format", choices=["text", "canonical", "py_trees", "dot", "btcpp"],
+                   default="text")
+    s.add_argument("--out", help="write to this file instead of printing")
+    s.add_argument("--scenario", help="check the tree's names against this scenario")
+    s.set_defaults(func=cmd_show)
+
+    e = sub.add_parser("evaluate", help="mean return of a tree on held-out worlds")
+    e.add_argument("scenario", metavar="SCENARIO")
+    e.add_argument("tree", metavar="TREE")
+    e.add_argument("--episodes", type=_positive_int("--episodes"))
+    e.add_argument("--seed", type=_non_negative_int, help="first held-out world seed")
+    e.add_argument("--runtime", choices=RUNTIMES, default="py_trees")
+    e.add_argument("--executor", choices=EXECUTORS, default="process")
+    e.add_argument("--workers", type=_positive_int("--workers"))
+    e.add_argument("--rewards", action="store_true", help="also list every episode's return")
+    e.set_defaults(func=cmd_evaluate)
+
+    ln = sub.add_parser("learn", help="learn a tree for a scenario")
+    ln.add_argument("scenario", nargs="?", metavar="SCENARIO",
+                    help=f"scenario file (default {DEFAULT_SCENARIO})")
+    ln.add_argument("--method", choices=METHODS)
+    ln.add_argument("--seed", type=_non_negative_int)
+    ln.add_argument("--rounds", type=_positive_int("--rounds"))
+    ln.add_argument("--samples-per-round", type=_positive_int("--samples-per-round"))
+    ln.add_argument("--max-evaluations", type=_positive_int("--max-evaluations"))
+    ln.add_argument("--max-seconds", type=_positive_float)
+    ln.add_argument("--episodes-per-evaluation", type=_positive_int("--episodes-per-evaluation"))
+    ln.add_argument("--batch-size", type=_positive_int("--batch-size"),
+                    help="evaluations in flight at once (the result does not depend on "
+                    "--workers, only on this)")
+    ln.add_argument("--timeout", type=_positive_float, help="seconds before an evaluation is "
+                    "killed and scored as failed")
+    ln.add_argument("--out", help="output folder (default runs/NAME-METHOD-seedS)")
+    ln.add_argument("--resume", metavar="DIR", help="continue the interrupted run in DIR")
+    ln.add_argument("--executor", choices=EXECUTORS, default="process")
+    ln.add_argument("--workers", type=_positive_int("--workers"))
+    ln.add_argument("--address", help="Dask scheduler or Ray cluster address")
+    ln.add_argument("--runtime", choices=RUNTIMES, default="fast")
+    ln.add_argument("--quiet", action="store_true", help="no progress bar or summary")
+    ln.set_defaults(func=cmd_learn)
+
+    return p
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    logging.basicConfig(level=logging.WARNING, stream=sys.stderr,
+                        format="%(levelname)s %(name)s: %(message)s")
+    try:
+        args = build_parser().parse_args(argv)
+        if args.verbose:
+            logging.getLogger().setLevel(logging.INFO if args.verbose == 1 else logging.DEBUG)
+        code: int = args.func(args)
+        return code
+    except UserInputError as e:
+        sys.stderr.write(f"error: {e}\n")
+        return 2
+    except KeyboardInterrupt:
+        sys.stderr.write("interrupted\n")
+        return 130
+    except BtSearchError as e:
+        sys.stderr.write(f"error: {e}\n")
+        return 1
+    except BrokenPipeError:
+        return 0
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

@@ -1,0 +1,133 @@
+"""Executors f(b) runs on: anything with the ``concurrent.futures.Executor`` interface.
+
+- ``serial``: in this process (``None``: the evaluator calls the worker function directly);
+- ``process`` (default): a local pool of worker processes (pebble) that kills and replaces
+  a worker whose evaluation runs past the timeout, and replaces one that dies;
+- ``dask``: ``distributed.Client.get_executor(pure=False)``; with no address a local
+  cluster on the loopback address, shut down at the end (extra ``bt-search[dask]``);
+- ``ray``: a thin adapter over ``ObjectRef.future()``; with no address a local Ray started
+  with ``num_cpus=workers`` (extra ``bt-search[ray]``).
+
+Work travels as text (the task spec JSON and the tree text), so nothing of the user's is
+pickled. Results are consumed in submission order by the evaluator, so every executor gives
+the same search.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import os
+from collections.abc import Callable, Iterator
+from concurrent.futures import Executor, Future
+from typing import Any
+
+from bt_search.errors import UserInputError
+
+EXECUTORS = ("serial", "process", "dask", "ray")
+
+
+def default_workers() -> int:
+    return max(1, len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity")
+               else (os.cpu_count() or 1))
+
+
+class PebbleExecutor(Executor):
+    """A process pool whose tasks have a timeout: a hung task's worker is killed and
+    replaced, and its future raises ``TimeoutError``; a dead worker is replaced too."""
+
+    def __init__(self, workers: int, timeout: float | None = None):
+        import pebble
+
+        self._pool = pebble.ProcessPool(max_workers=workers)
+        self._timeout = timeout
+
+    def submit(self, fn: Callable[..., Any], /, *args: Any, **kwargs: Any) -> Future[Any]:
+        fut: Future[Any] = self._pool.schedule(fn, args=args, kwargs=kwargs,
+                                               timeout=self._timeout)
+        return fut
+
+    def shutdown(self, wait: bool = True, *, cancel_futures: bool = False) -> None:
+        if cancel_futures or not wait:
+            self._pool.stop()
+        else:
+            self._pool.close()
+        self._pool.join()
+
+
+class RayExecutor(Executor):
+    """``concurrent.futures`` on Ray: each submit is a remote task, its ``.future()``."""
+
+    def __init__(self, address: str | None, workers: int):
+        ray = _import_extra("ray", "ray")
+        self._ray = ray
+        self._own = not ray.is_initialized()
+        if self._own:
+            if address:
+                ray.init(address=address, log_to_driver=False)
+            else:
+                ray.init(num_cpus=workers, include_dashboard=False, log_to_driver=False,
+                         _node_ip_address="127.0.0.1")
+        self._remote: dict[Callable[..., Any], Any] = {}
+
+    def submit(self, fn: Callable[..., Any], /, *args: Any, **kwargs: Any) -> Future[Any]:
+        remote = self._remote.get(fn)
+        if remote is None:
+            remote = self._ray.remote(fn)
+            self._remote[fn] = remote
+        fut: Future[Any] = remote.remote(*args, **kwargs).future()
+        return fut
+
+    def shutdown(self, wait: bool = True, *, cancel_futures: bool = False) -> None:
+        if self._own:
+            self._ray.shutdown()
+
+
+def _import_extra(module: str, extra: str) -> Any:
+    try:
+        return __import__(module)
+    except ImportError:
+        raise UserInputError(f"--executor {extra} needs the optional dependency: "
+                             f"pip install 'bt-search[{extra}]'") from None
+
+
+@contextlib.contextmanager
+def make_executor(kind: str = "process", workers: int | None = None,
+                  address: str | None = None,
+                  timeout: float | None = None) -> Iterator[Executor | None]:
+    """The executor named ``kind`` for the duration of a ``with`` block."""
+    workers = workers or default_workers()
+    if kind not in EXECUTORS:
+        raise UserInputError(f"--executor: unknown executor {kind!r}; allowed: "
+                             f"{', '.join(EXECUTORS)}")
+    if kind == "serial" or (kind == "process" and workers == 1 and timeout is None):
+        yield None
+        return
+    if kind == "process":
+        pool = PebbleExecutor(workers, timeout)
+        try:
+            yield pool
+        finally:
+            pool.shutdown(wait=False, cancel_futures=True)
+        return
+    if kind == "dask":
+        distributed = _import_extra("distributed", "dask")
+        if address:
+            client = distributed.Client(address)
+            cluster = None
+        else:
+            cluster = distributed.LocalCluster(n_workers=workers, threads_per_worker=1,
+                                               processes=True, host="127.0.0.1",
+                                               dashboard_address=None)
+            client = distributed.Client(cluster)
+        try:
+            yield client.get_executor(pure=False)
+        finally:
+            client.close()
+            if cluster is not None:
+                cluster.close()
+        return
+    ray_pool = RayExecutor(address, workers)
+    try:
+        yield ray_pool
+    finally:
+        ray_pool.shutdown()

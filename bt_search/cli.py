@@ -239,13 +239,15 @@ def cmd_learn(args: argparse.Namespace) -> int:
             if bar is not None:
                 bar.close()
             folder.close()
-        best = _summarise(sc, learner, result, time.monotonic() - started)
+        best = _summarise(sc, learner, result)
         _write_run_outputs(folder, sc, best)
     folder.checkpoint({"round": result.rounds, "best_reward": result.best_reward},
                       done=result.stopped != "interrupted")
     if not args.quiet:
-        print(json.dumps({k: best[k] for k in ("tree", "reward", "normalized_reward",
-                                                "evaluations", "stopped", "out")}, indent=2))
+        summary = {k: best[k] for k in ("tree", "reward", "normalized_reward", "evaluations",
+                                        "stopped")}
+        summary.update(out=out, seconds=round(time.monotonic() - started, 3))
+        print(json.dumps(summary, indent=2))
     if stop_signal[0]:
         return 128 + stop_signal[0]
     return 0
@@ -272,13 +274,12 @@ def _install_stop(learner: Any) -> list[int]:
     return received
 
 
-def _summarise(sc: Scenario, learner: Any, result: Any, seconds: float) -> dict[str, Any]:
+def _summarise(sc: Scenario, learner: Any, result: Any) -> dict[str, Any]:
     best: dict[str, Any] = {
         "tree": result.best_tree, "reward": result.best_reward,
         "method": sc.learning.method, "seed": sc.seed, "scenario": sc.name,
         "evaluations": result.evaluations, "rounds": result.rounds,
         "stopped": result.stopped, "training_seeds": list(learner.seeds),
-        "seconds": round(seconds, 3), "out": None,
     }
     ev = learner.evaluator.cache.get(result.best_tree) if result.best_tree else None
     best["reconstructed"] = ev.reconstructed if ev else None
@@ -295,7 +296,6 @@ def _summarise(sc: Scenario, learner: Any, result: Any, seconds: float) -> dict[
 def _write_run_outputs(folder: Any, sc: Scenario, best: dict[str, Any]) -> None:
     from bt_search.plots import convergence_png
 
-    best["out"] = folder.path
     folder.write_best(best)
     records = folder.records()
     folder.write_file("convergence.png", convergence_png(

@@ -128,15 +128,18 @@ class Evaluator:
         self.runtime = runtime
         self.timeout = timeout
         self.cache: dict[str, Evaluation] = {}
+        self._replay: dict[str, Evaluation] = {}
         self.distinct = 0
         self.hits = 0
         self.failures = 0
         self.seconds = 0.0
 
     def preload(self, evaluations: Iterable[Evaluation]) -> None:
-        """Fill the cache (resume): these results are not recomputed."""
+        """Results from an interrupted run's log (resume): when the replayed search asks for
+        one of these trees it counts as a distinct evaluation, exactly as the first time, but
+        is not recomputed."""
         for ev in evaluations:
-            self.cache[ev.tree] = ev
+            self._replay[ev.tree] = ev
 
     def evaluate_many(self, texts: Sequence[str],
                       on_new: Callable[[Evaluation], None] | None = None) -> list[Evaluation]:
@@ -156,7 +159,10 @@ class Evaluator:
                 pending[text] = [k]
         if pending:
             t0 = time.perf_counter()
-            results = self._compute(list(pending))
+            todo = [t for t in pending if t not in self._replay]
+            computed = dict(zip(todo, self._compute(todo), strict=True))
+            results = [self._replay.pop(t) if t in self._replay else computed[t]
+                       for t in pending]
             self.seconds += time.perf_counter() - t0
             for (text, slots), ev in zip(pending.items(), results, strict=True):
                 self.cache[text] = ev

@@ -1,0 +1,96 @@
+"""Reliability: a learn run killed with SIGKILL at random moments and resumed each time ends
+with the identical best.json and progress.jsonl; SIGINT/SIGTERM stop cleanly."""
+
+from __future__ import annotations
+
+import json
+import os
+import pathlib
+import signal
+import subprocess
+import sys
+import time
+
+import numpy as np
+
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+MULT = str(ROOT / "scenarios" / "multiplication.yaml")
+ARGS = ["--max-evaluations", "2500", "--executor", "serial", "--quiet", "--seed", "3"]
+
+
+def cmd(*args: str) -> list[str]:
+    return [sys.executable, "-m", "bt_search", *args]
+
+
+def env() -> dict[str, str]:
+    return dict(os.environ, PYTHONPATH=str(ROOT))
+
+
+def finished(out: pathlib.Path) -> bool:
+    return (out / "best.json").exists()
+
+
+def test_sigkill_at_random_moments_then_resume_gives_identical_results(tmp_path: pathlib.Path) -> None:
+    ref = tmp_path / "ref"
+    subprocess.run(cmd("learn", MULT, "--out", str(ref), *ARGS), check=True, env=env(),
+                   timeout=300)
+    out = tmp_path / "killed"
+    rng = np.random.default_rng(7)
+    kills = 0
+    first = True
+    while not finished(out):
+        if first or not (out / "run.json").exists():
+            argv = cmd("learn", MULT, "--out", str(out), *ARGS)
+            first = False
+        else:
+            argv = cmd("learn", "--resume", str(out), "--executor", "serial", "--quiet")
+        proc = subprocess.Popen(argv, env=env(), stderr=subprocess.PIPE, text=True)
+        if kills < 6:
+            time.sleep(float(rng.uniform(0.4, 3.0)))
+            if proc.poll() is None:
+                proc.send_signal(signal.SIGKILL)
+                kills += 1
+        _, err = proc.communicate(timeout=300)
+        assert proc.returncode in (0, -signal.SIGKILL), err
+    assert kills >= 5
+    assert (out / "progress.jsonl").read_bytes() == (ref / "progress.jsonl").read_bytes()
+    assert json.loads((out / "best.json").read_text()) == json.loads((ref / "best.json").read_text())
+
+
+def test_torn_last_line_is_tolerated_on_resume(tmp_path: pathlib.Path) -> None:
+    out = tmp_path / "run"
+    args = ["--max-evaluations", "400", "--executor", "serial", "--quiet"]
+    subprocess.run(cmd("learn", MULT, "--out", str(out), *args), check=True, env=env(), timeout=300)
+    log = out / "progress.jsonl"
+    full = log.read_bytes()
+    lines = full.splitlines(keepends=True)
+    log.write_bytes(b"".join(lines[:150]) + lines[150][:17])  # torn mid-line
+    (out / "best.json").unlink()
+    subprocess.run(cmd("learn", "--resume", str(out), "--executor", "serial", "--quiet"),
+                   check=True, env=env(), timeout=300)
+    assert log.read_bytes() == full
+
+
+def test_sigint_and_sigterm_stop_cleanly_with_best_written(tmp_path: pathlib.Path) -> None:
+    for sig, code in ((signal.SIGINT, 130), (signal.SIGTERM, 143)):
+        out = tmp_path / f"run-{int(sig)}"
+        proc = subprocess.Popen(cmd("learn", MULT, "--out", str(out), "--executor", "serial",
+                                    "--quiet", "--max-evaluations", "5000"), env=env(),
+                                stderr=subprocess.PIPE, text=True)
+        deadline = time.monotonic() + 60
+        while not (out / "progress.jsonl").exists() or (out / "progress.jsonl").stat().st_size < 2000:
+            assert time.monotonic() < deadline
+            time.sleep(0.1)
+        proc.send_signal(sig)
+        _, err = proc.communicate(timeout=60)
+        assert proc.returncode == code, err
+        best = json.loads((out / "best.json").read_text())
+        assert best["stopped"] == "interrupted" and best["tree"]
+        checkpoint = json.loads((out / "checkpoint.json").read_text())
+        assert checkpoint["evaluations"] == best["evaluations"]
+        # the stopped run can be resumed and carried on
+        res = subprocess.run(cmd("learn", "--resume", str(out), "--executor", "serial",
+                                 "--quiet", ), env=env(), timeout=300, capture_output=True,
+                             text=True, check=False)
+        assert res.returncode == 0, res.stderr
+        assert json.loads((out / "best.json").read_text())["evaluations"] == 5000

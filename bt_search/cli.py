@@ -196,7 +196,7 @@ def _scenario_for_learn(args: argparse.Namespace) -> tuple[Scenario, dict[str, A
         method=args.method, rounds=args.rounds, samples_per_round=args.samples_per_round,
         max_evaluations=args.max_evaluations, max_seconds=args.max_seconds,
         episodes_per_evaluation=args.episodes_per_evaluation, batch_size=args.batch_size,
-        evaluation_timeout_s=args.timeout))
+        evaluation_timeout_s=args.timeout, fail_fast=True if args.fail_fast else None))
     run = {"version": 1, "scenario": dict(sc.raw), "source": sc.source, "runtime": args.runtime}
     return sc, run
 
@@ -221,8 +221,15 @@ def cmd_learn(args: argparse.Namespace) -> int:
         folder.start()
     bar = _progress_bar(args, cfg.max_evaluations or cfg.rounds * cfg.samples_per_round)
 
+    failures: list[dict[str, Any]] = []
+    holder: list[Any] = []
+
     def on_evaluation(rec: dict[str, Any]) -> None:
         folder.on_evaluation(rec)
+        if rec.get("failed"):
+            failures.append(rec)
+            if cfg.fail_fast and holder:
+                holder[0].stop_requested = True
         if bar is not None:
             bar.update(1)
             bar.set_postfix_str(f"round {rec['round']} {rec['phase']} best "
@@ -232,6 +239,7 @@ def cmd_learn(args: argparse.Namespace) -> int:
     with make_executor(args.executor, args.workers, args.address, cfg.evaluation_timeout_s) as ex:
         learner = Learner(sc, executor=ex, runtime=run.get("runtime", "fast"), preload=preload,
                           on_evaluation=on_evaluation, on_round=folder.on_round)
+        holder.append(learner)
         stop_signal = _install_stop(learner)
         try:
             result = learner.run()
@@ -248,6 +256,12 @@ def cmd_learn(args: argparse.Namespace) -> int:
                                         "stopped")}
         summary.update(out=out, seconds=round(time.monotonic() - started, 3))
         print(json.dumps(summary, indent=2))
+    if failures:
+        sys.stderr.write(f"warning: {len(failures)} evaluations failed (scored "
+                         f"{failures[0]['reward']}); first: {failures[0].get('error')}\n")
+        if cfg.fail_fast:
+            sys.stderr.write("error: stopped at the first failed evaluation (fail_fast)\n")
+            return 1
     if stop_signal[0]:
         return 128 + stop_signal[0]
     return 0
@@ -356,6 +370,9 @@ def build_parser() -> argparse.ArgumentParser:
                     "--workers, only on this)")
     ln.add_argument("--timeout", type=_positive_float, help="seconds before an evaluation is "
                     "killed and scored as failed")
+    ln.add_argument("--fail-fast", action="store_true",
+                    help="stop at the first evaluation that fails (default: score it as failed "
+                    "and go on)")
     ln.add_argument("--out", help="output folder (default runs/NAME-METHOD-seedS)")
     ln.add_argument("--resume", metavar="DIR", help="continue the interrupted run in DIR")
     ln.add_argument("--executor", choices=EXECUTORS, default="process")

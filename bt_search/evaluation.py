@@ -110,6 +110,13 @@ def run_episodes(spec: str, tree_text: str, seeds: Sequence[int],
     return {"failed": False, "rewards": rewards, "activated": sorted(activated), "info": info}
 
 
+def _worker_died(e: BaseException) -> bool:
+    """Did the worker process die (not a timeout, not an exception in the episode)?"""
+    name = type(e).__name__
+    return name in ("ProcessExpired", "BrokenProcessPool", "WorkerLostError",
+                    "RayActorError", "WorkerCrashedError", "KilledWorker")
+
+
 def _summary(e: BaseException) -> str:
     frames = traceback.extract_tb(e.__traceback__)
     where = f" at {frames[-1].filename.rsplit('/', 1)[-1]}:{frames[-1].lineno}" if frames else ""
@@ -181,16 +188,26 @@ class Evaluator:
         if self.executor is None:
             return [self._finish(t, run_episodes(self.spec, t, self.seeds, self.runtime))
                     for t in texts]
+        executor = self.executor
         futures: list[Future[dict[str, Any]]] = [
-            self.executor.submit(run_episodes, self.spec, t, self.seeds, self.runtime)
-            for t in texts
+            executor.submit(run_episodes, self.spec, t, self.seeds, self.runtime) for t in texts
         ]
+        # a pool that kills hung tasks itself (PebbleExecutor) needs no wait limit here
+        wait = None if getattr(executor, "enforces_timeout", False) else self.timeout
         out = []
         for t, fut in zip(texts, futures, strict=True):
-            try:
-                raw = fut.result(timeout=self.timeout)
-            except Exception as e:  # timeout, killed worker, broken pool
-                raw = {"failed": True, "error": _summary(e), "rewards": []}
+            for attempt in (1, 2):
+                try:
+                    raw = fut.result(timeout=wait)
+                    break
+                except Exception as e:  # a timeout, a killed worker, a broken pool
+                    raw = {"failed": True, "error": _summary(e), "rewards": []}
+                    if attempt == 1 and _worker_died(e):
+                        log.warning("worker died evaluating %s; retrying once", t)
+                        fut = executor.submit(run_episodes, self.spec, t, self.seeds,
+                                              self.runtime)
+                        continue
+                    break
             out.append(self._finish(t, raw))
         return out
 

@@ -35,6 +35,8 @@ class PebbleExecutor(Executor):
     """A process pool whose tasks have a timeout: a hung task's worker is killed and
     replaced, and its future raises ``TimeoutError``; a dead worker is replaced too."""
 
+    enforces_timeout = True
+
     def __init__(self, workers: int, timeout: float | None = None):
         import pebble
 

@@ -35,7 +35,7 @@ class FaultyTask(MultiplicationTask):
         if self.kill and "6" in actions and os.getpid() != PARENT:
             os._exit(3)
         if self.kill_once and "6" in actions and not os.path.exists(self.kill_once):
-            open(self.kill_once, "w").close()  # noqa: SIM115
+            open(self.kill_once, "w").close()
             os._exit(4)
         return super().episode(tree, seed, runtime)
 

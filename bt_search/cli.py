@@ -324,6 +324,18 @@ def _write_run_outputs(folder: Any, sc: Scenario, best: dict[str, Any]) -> None:
             pass
 
 
+def cmd_bench(args: argparse.Namespace) -> int:
+    from bt_search.bench import run_bench
+
+    figures = run_bench(args)
+    if args.json:
+        print(json.dumps(figures, indent=2, sort_keys=True))
+    else:
+        for key, value in figures.items():
+            print(f"{key}: {value}")
+    return 0
+
+
 # --- parser -------------------------------------------------------------------------------
 def build_parser() -> argparse.ArgumentParser:
     p = _Parser(prog="bt-search", description="Learn behavior trees by Monte Carlo DAG search "
@@ -382,6 +394,12 @@ def build_parser() -> argparse.ArgumentParser:
     ln.add_argument("--quiet", action="store_true", help="no progress bar or summary")
     ln.set_defaults(func=cmd_learn)
 
+    b = sub.add_parser("bench", help="measure speed figures (ratios measured in one run)")
+    b.add_argument("scenario", nargs="?", metavar="SCENARIO", default=DEFAULT_SCENARIO)
+    b.add_argument("--json", action="store_true", help="print the figures as JSON")
+    b.add_argument("--quick", action="store_true", help="fewer repetitions")
+    b.add_argument("--workers", type=_positive_int("--workers"))
+    b.set_defaults(func=cmd_bench)
     return p
 
 

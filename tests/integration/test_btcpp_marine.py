@@ -1,0 +1,33 @@
+"""The manual marine tree, exported to BehaviorTree.CPP v4 XML and run by the real engine with
+its leaves bound to the marine simulator, earns what the py_trees runtime earns."""
+
+from __future__ import annotations
+
+import pathlib
+
+import pytest
+import yaml
+
+from bt_search.btcpp import from_btcpp_xml, to_btcpp_xml
+from marine_sim.task import make_task
+
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+
+
+@pytest.fixture(scope="module")
+def task():  # type: ignore[no-untyped-def]
+    with open(ROOT / "scenarios" / "marine.yaml", encoding="utf-8") as f:
+        params = yaml.safe_load(f)["task_params"]
+    return make_task(params)
+
+
+def test_manual_tree_through_btcpp_xml_earns_the_py_trees_return(task) -> None:  # type: ignore[no-untyped-def]
+    manual = task.manual_tree
+    xml = to_btcpp_xml(manual)
+    assert from_btcpp_xml(xml) == manual
+    for seed in range(100000, 100010):
+        ref = task.episode(manual, seed, "py_trees")
+        engine = task.episode(manual, seed, "btcpp")
+        assert engine.reward == ref.reward, seed
+        assert engine.activated == ref.activated, seed
+        assert engine.info == ref.info, seed

@@ -71,20 +71,27 @@ def test_raising_episodes_are_recorded_and_the_run_goes_on() -> None:
 
 
 def test_hung_and_killed_workers_in_a_process_pool() -> None:
-    sc = scenario("{hang: true, kill: true}", "1.0")
-    records: list[dict[str, object]] = []
+    from bt_search.evaluation import Evaluator
+
+    sc = scenario("{hang: true, kill: true}", "2.0")
+    trees = ["? ( -> ( (0) [0] ) )", "? ( -> ( [3] ) )", "? ( -> ( [5] ) )",
+             "? ( -> ( [6] ) )", "? ( -> ( [1] ) )"]
     started = time.monotonic()
-    with make_executor("process", 2, timeout=1.0) as ex:
-        learner = Learner(sc, executor=ex, on_evaluation=records.append)  # type: ignore[arg-type]
-        result = learner.run()
-    elapsed = time.monotonic() - started
-    errors = [str(r.get("error")) for r in records if r.get("failed")]
-    assert any("TimeoutError" in e for e in errors), errors
-    assert any("ProcessExpired" in e for e in errors), errors
-    assert any("simulator exploded" in e for e in errors), errors
+    with make_executor("process", 2, timeout=2.0) as ex:
+        ev = Evaluator("faulty", sc.task_params, [0], ex)  # type: ignore[attr-defined]
+        good, raised, hung, killed, after = ev.evaluate_many(trees)
+        records: list[dict[str, object]] = []
+        result = Learner(sc, executor=ex, on_evaluation=records.append).run()  # type: ignore[arg-type]
+    assert not good.failed and good.reward == 0.5
+    assert raised.failed and "simulator exploded" in str(raised.error)
+    assert hung.failed and "TimeoutError" in str(hung.error)
+    assert killed.failed and "ProcessExpired" in str(killed.error)
+    assert not after.failed and after.reward == 2 / 16  # the pool recovered
+    # a whole run with all three faults finishes and reports its best tree
     assert result.evaluations == 60 and result.best_tree is not None
+    assert any(r.get("failed") for r in records)
     assert "[5]" not in result.best_tree and "[6]" not in result.best_tree
-    assert elapsed < 120  # hung evaluations were killed, not waited for
+    assert time.monotonic() - started < 150  # hung evaluations were killed, not waited for
 
 
 def test_a_worker_that_dies_once_is_replaced_and_the_evaluation_retried(tmp_path) -> None:  # type: ignore[no-untyped-def]

@@ -1,0 +1,180 @@
+"""The ``marine`` task: groups, default action, manual tree, and the episode loop.
+
+``make_task(task_params)`` validates the parameters (:mod:`marine_sim.params`) and returns a
+:class:`MarineTask`, cheap to build (workers rebuild it from the mapping) and satisfying
+:class:`bt_search.base.Task`::
+
+    task = make_task({"current": {"speed": 0.5}})
+    result = task.episode(task.manual_tree, seed=100000)          # runtime "fast"
+    result.reward, result.info["reports"], result.activated
+    task.profile_episode(task.manual_tree, seed=100000)           # timings for the benchmark
+
+An episode builds world ``seed`` (layout, sensor and random-walk streams from
+``SeedSequence(seed)``; layouts are cached per seed, so repeated seeds skip the roadmap),
+binds the leaves, and every tick period: takes a sonar look, ticks the tree once, and steps
+the physics until the next tick. It ends at ``duration_s`` or as soon as nothing is left to
+earn; then the tree is halted.
+"""
+
+from __future__ import annotations
+
+import logging
+import time
+from collections import OrderedDict
+from collections.abc import Mapping
+
+from bt_search.base import EpisodeResult, Group
+from bt_search.runtime import build_runner
+from bt_search.tree import Tree, parse
+from marine_sim.behaviours import leaf_factory
+from marine_sim.params import MarineParams, parse_params
+from marine_sim.trace import Recorder, make_frame
+from marine_sim.world import Layout, World, streams
+
+GROUPS = (
+    Group("comms", ("go_to_comms", "report"), ("in_comms", "target_found", "at_surface")),
+    Group("mines", ("disarm",), ("mine_found", "is_armed")),
+    Group("objects", ("pick_up", "take_to_drop_off"), ("object_found", "carrying_object")),
+    Group("likely", ("go_to_likely_target",), ("likely_target_found",)),
+    Group("random_walk", ("random_walk",)),
+    Group("shortest_path", ("shortest_path",)),
+    Group("coverage", ("coverage",)),
+)
+"""The paper's seven groups, in order."""
+
+DEFAULT_ACTION = "coverage"
+
+MANUAL_TREE_TEXT = (
+    "? ( -> ( (target_found) ? ( (in_comms) [go_to_comms] ) [report] ) "
+    "-> ( (mine_found) ? ( ! ( (is_armed) ) [disarm] ) ) "
+    "-> ( ? ( ! ( (carrying_object) ) [take_to_drop_off] ) (object_found) [pick_up] ) "
+    "-> ( (likely_target_found) [go_to_likely_target] ) -> ( [coverage] ) )"
+)
+"""The authors' manual design (paper Fig. 2)."""
+
+_LAYOUT_CACHE = 256
+_log = logging.getLogger(__name__)
+
+
+class MarineTask:
+    """The marine target search and response task (paper V-C) in a pymunk world."""
+
+    def __init__(self, params: MarineParams):
+        self.params = params
+        self._manual = parse(MANUAL_TREE_TEXT)
+        self._layouts: OrderedDict[int, Layout] = OrderedDict()
+
+    # --- the Task protocol ------------------------------------------------------------------
+    @property
+    def groups(self) -> tuple[Group, ...]:
+        return GROUPS
+
+    @property
+    def default_action(self) -> str:
+        return DEFAULT_ACTION
+
+    @property
+    def manual_tree(self) -> Tree:
+        """The authors' manual design (:data:`MANUAL_TREE_TEXT`)."""
+        return self._manual
+
+    def episode(self, tree: Tree, seed: int, runtime: str = "fast",
+                recorder: Recorder | None = None) -> EpisodeResult:
+        """Run ``tree`` in world ``seed``; optionally feed a :class:`~marine_sim.trace.Recorder`."""
+        world = self.world(seed)
+        runner = build_runner(tree, leaf_factory(world), runtime)
+        if recorder is not None:
+            recorder.start(world)
+        spt = self.params.steps_per_tick
+        for _ in range(self.params.n_ticks):
+            world.sense()
+            world.running_action = None
+            runner.tick()
+            if recorder is not None:
+                recorder.frame(make_frame(world))
+            if world.finished:
+                break
+            world.step_physics(spt)
+        runner.halt()
+        result = EpisodeResult(world.reward, runner.activated(), world.info())
+        if recorder is not None:
+            recorder.end(world, result)
+        if _log.isEnabledFor(logging.DEBUG):
+            _log.debug("marine episode seed %d: reward %g, %s", seed, world.reward,
+                       {k: v for k, v in result.info.items() if v})
+        return result
+
+    # --- worlds --------------------------------------------------------------------------------
+    def layout(self, seed: int) -> Layout:
+        """The immutable layout of world ``seed`` (cached)."""
+        layout = self._layouts.get(seed)
+        if layout is None:
+            layout = Layout.generate(self.params, streams(seed)[0])
+            _log.debug("marine world %d: layout built (%d waypoints, %d entities)", seed,
+                       layout.roadmap.n, len(layout.placement.kinds))
+            self._layouts[seed] = layout
+            if len(self._layouts) > _LAYOUT_CACHE:
+                self._layouts.popitem(last=False)
+        else:
+            self._layouts.move_to_end(seed)
+        return layout
+
+    def world(self, seed: int) -> World:
+        """A fresh world for episode ``seed``."""
+        _, sensor_rng, walk_rng = streams(seed)
+        return World(self.params, self.layout(seed), sensor_rng, walk_rng)
+
+    # --- benchmark -------------------------------------------------------------------------------
+    def profile_episode(self, tree: Tree, seed: int, runtime: str = "fast") -> dict[str, float]:
+        """Run one episode like :meth:`episode` and time its parts (seconds).
+
+        ``physics_seconds``: vehicle forces + ``space.step``; ``sensing_seconds``: the sonar
+        looks (spatial queries, belief update) and visit marking; ``tree_seconds``: ticking
+        the tree (the leaves' logic and planning included); ``setup_seconds``: building the
+        world (layout from the cache when warm) and binding the tree; ``baseline_seconds``:
+        building a fresh world of the same seed and running the same number of bare steps
+        and looks in it with the vehicle passive (physics + current + sensing only, no tree,
+        no pilot), for the "at most 2x" target.
+        """
+        perf = time.perf_counter
+        t0 = perf()
+        world = self.world(seed)
+        runner = build_runner(tree, leaf_factory(world), runtime)
+        t_setup = perf() - t0
+        spt = self.params.steps_per_tick
+        t_phys = t_sense = t_tree = 0.0
+        for _ in range(self.params.n_ticks):
+            a = perf()
+            world.sense()
+            b = perf()
+            world.running_action = None
+            runner.tick()
+            c = perf()
+            t_sense += b - a
+            t_tree += c - b
+            if world.finished:
+                break
+            world.step_physics(spt)
+            t_phys += perf() - c
+        runner.halt()
+        total = perf() - t0
+        ticks, steps = world.ticks, world.steps
+        a = perf()
+        base = self.world(seed)
+        for _ in range(ticks):
+            base.sense()
+            base.step_physics(spt)
+        t_base = perf() - a
+        return {"steps": float(steps), "ticks": float(ticks), "seconds": total,
+                "physics_seconds": t_phys + t_sense, "step_seconds": t_phys,
+                "sensing_seconds": t_sense, "tree_seconds": t_tree, "setup_seconds": t_setup,
+                "baseline_seconds": t_base, "reward": world.reward}
+
+
+def make_task(params: Mapping[str, object] | None = None) -> MarineTask:
+    """Validate the scenario's ``task_params`` and build the task (entry point ``marine``)."""
+    return MarineTask(parse_params(params))
+
+
+__all__ = ["DEFAULT_ACTION", "GROUPS", "MANUAL_TREE_TEXT", "MarineTask",
+           "make_task"]

@@ -1,0 +1,318 @@
+"""The vehicle: a pymunk dynamic body with water drag, a crabbing waypoint pilot, and depth.
+
+Physics, every step (before ``space.step``):
+
+- drag on the velocity *relative to the water*: ``F = -(drag_linear + drag_quadratic |u|) u``
+  with ``u = v - c(x, t)``; a vehicle that does not thrust therefore drifts with the current
+  (the step is limited so that drag never reverses ``u``, so any step size is stable);
+- thrust along the heading (forward only, at most ``max_thrust``), with the heading turned
+  at most ``turn_rate`` per second (the body's angular velocity).
+
+The pilot follows a list of waypoints. Towards waypoint direction ``d`` in current ``c`` it
+*crabs*: it picks the water-relative velocity ``w = s d - c`` of magnitude ``max_speed``
+whose ground track points at the waypoint (``s = d.c + sqrt((d.c)^2 - |c|^2 + V^2)``; on
+the final waypoint ``s`` is capped by ``gain * distance`` so that it arrives and holds
+station there), then commands the thrust that holds ``w`` against drag plus a term closing
+the velocity error. A current slower than ``max_speed`` can always be beaten.
+
+Depth is a fraction ``1`` (submerged) .. ``0`` (at the surface); diving takes
+``dive_time_s``, surfacing ``surface_time_s``. Near the surface the current is scaled by
+``surface_factor`` (interpolated with depth). The sensor works only fully submerged.
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+from collections.abc import Callable
+from enum import Enum
+from functools import partial
+
+import pymunk
+
+from marine_sim.current import CurrentField
+from marine_sim.params import VehicleParams
+
+try:  # pymunk's own cffi bindings: the same C calls as the Body properties, without Vec2d
+    from pymunk._chipmunk_cffi import lib as _lib
+
+    _HAVE_LIB = all(hasattr(_lib, n) for n in (
+        "cpBodyGetPosition", "cpBodyGetVelocity", "cpBodySetForce", "cpBodyGetAngle",
+        "cpBodySetAngularVelocity", "cpSpaceStep"))
+except ImportError:  # pragma: no cover - another pymunk layout
+    _HAVE_LIB = False
+
+FAST_PYMUNK = _HAVE_LIB
+"""Read and write the body through pymunk's cffi library (``pymunk._chipmunk_cffi.lib``)
+instead of the ``Body`` properties: the same Chipmunk calls, hence bit-identical results
+(a test checks it), at about a third of the cost. Set to False before building a world to
+use only the public API."""
+
+CAT_VEHICLE = 0x10
+"""ShapeFilter category of the vehicle; it collides with nothing (mask 0)."""
+
+_ARRIVAL_GAIN = 0.3  # 1/s: ground speed per metre to go on the final waypoint
+_TRACK_TIME = 2.0  # s: time constant closing the water-velocity error
+
+
+class DepthState(str, Enum):
+    SUBMERGED = "submerged"
+    DIVING = "diving"
+    SURFACING = "surfacing"
+    AT_SURFACE = "at_surface"
+
+
+class Vehicle:
+    """A drifting, thrust- and turn-limited vehicle with a waypoint pilot."""
+
+    def __init__(self, params: VehicleParams, current: CurrentField, surface_factor: float,
+                 space: pymunk.Space, x: float, y: float, heading: float, dt: float):
+        self.params = params
+        self.current = current
+        self.dt = dt
+        self.body = pymunk.Body(params.mass, pymunk.moment_for_circle(params.mass, 0, 1.0))
+        self.body.position = (x, y)
+        self.body.angle = heading
+        self.shape = pymunk.Circle(self.body, 1.0)
+        self.shape.sensor = True
+        self.shape.filter = pymunk.ShapeFilter(categories=CAT_VEHICLE, mask=0)
+        space.add(self.body, self.shape)
+        self._surface_factor = surface_factor
+        self._max_turn = math.radians(params.turn_rate_deg_s) * dt
+        self._drag_cap = params.mass / dt  # drag coefficient that would stop u in one step
+        self._dive_rate = dt / params.dive_time_s if params.dive_time_s > 0 else 2.0
+        self._surface_rate = dt / params.surface_time_s if params.surface_time_s > 0 else 2.0
+        self._wr2 = params.waypoint_radius ** 2
+        self._c1, self._c2 = params.drag_linear, params.drag_quadratic
+        self._vmax2 = params.max_speed ** 2
+        self._tmax = params.max_thrust
+        self._track = params.mass / _TRACK_TIME
+        self._inv_dt = 1.0 / dt
+        self._steady = current.steady
+        self._steady_uv = current.at(0.0, 0.0, 0.0)
+        self._turning = False
+        # pilot state
+        self.owner: object | None = None
+        self.waypoints: list[tuple[float, float]] = []
+        self.index = 0
+        # depth: 1 submerged .. 0 at the surface; target 1.0 or 0.0
+        self.depth = 1.0
+        self.depth_target = 1.0
+        self.distance = 0.0  # m travelled over ground (summed per step)
+        self._bind(space)
+
+    def _bind(self, space: pymunk.Space | None) -> None:
+        """Choose how the body is read and written (see :data:`FAST_PYMUNK`)."""
+        body = self.body
+        self.fast = (FAST_PYMUNK and space is not None and hasattr(body, "_body")
+                     and hasattr(space, "_space"))
+        self._cbody: object | None = None
+        if self.fast and space is not None:
+            cbody, cspace = body._body, space._space
+            self._cbody = cbody
+            get_p, get_v = _lib.cpBodyGetPosition, _lib.cpBodyGetVelocity
+            get_a, set_f = _lib.cpBodyGetAngle, _lib.cpBodySetForce
+            set_w, step = _lib.cpBodySetAngularVelocity, _lib.cpSpaceStep
+
+            def state() -> tuple[float, float, float, float]:
+                p = get_p(cbody)
+                v = get_v(cbody)
+                return p.x, p.y, v.x, v.y
+
+            self._state: Callable[[], tuple[float, float, float, float]] = state
+            self._angle: Callable[[], float] = partial(get_a, cbody)
+            self._set_force: Callable[[tuple[float, float]], None] = partial(set_f, cbody)
+            self._set_omega: Callable[[float], None] = partial(set_w, cbody)
+            self.space_step: Callable[[float], None] = partial(step, cspace)
+        else:
+            def state() -> tuple[float, float, float, float]:
+                px, py = body.position
+                vx, vy = body.velocity
+                return px, py, vx, vy
+
+            def set_force(f: tuple[float, float]) -> None:
+                body.force = f
+
+            def set_omega(w: float) -> None:
+                body.angular_velocity = w
+
+            self._state = state
+            self._angle = lambda: body.angle
+            self._set_force = set_force
+            self._set_omega = set_omega
+            self.space_step = space.step if space is not None else _no_space
+
+    def __deepcopy__(self, memo: dict[int, object]) -> Vehicle:
+        new = object.__new__(Vehicle)
+        memo[id(self)] = new
+        skip = {"_state", "_angle", "_set_force", "_set_omega", "space_step", "_cbody"}
+        for k, v in self.__dict__.items():
+            if k not in skip:
+                setattr(new, k, copy.deepcopy(v, memo))
+        new._bind(new.body.space)  # None when the body was copied without its space
+        return new
+
+    # --- pilot ----------------------------------------------------------------------------
+    def command(self, owner: object, waypoints: list[tuple[float, float]]) -> None:
+        """Follow ``waypoints`` (the last one is held) on behalf of ``owner``."""
+        self.owner = owner
+        self.waypoints = waypoints
+        self.index = 0
+
+    def release(self, owner: object) -> None:
+        """Stop thrusting, if ``owner`` still commands the vehicle."""
+        if self.owner is owner:
+            self.owner = None
+            self.waypoints = []
+            self.index = 0
+
+    @property
+    def goal(self) -> tuple[float, float] | None:
+        """The final waypoint being followed, if any."""
+        return self.waypoints[-1] if self.waypoints else None
+
+    # --- depth ------------------------------------------------------------------------------
+    def dive(self) -> None:
+        self.depth_target = 1.0
+
+    def surface(self) -> None:
+        self.depth_target = 0.0
+
+    @property
+    def depth_state(self) -> DepthState:
+        d = self.depth
+        if d >= 1.0:
+            return DepthState.SUBMERGED
+        if d <= 0.0:
+            return DepthState.AT_SURFACE
+        return DepthState.DIVING if self.depth_target > d else DepthState.SURFACING
+
+    @property
+    def submerged(self) -> bool:
+        return self.depth >= 1.0
+
+    @property
+    def at_surface(self) -> bool:
+        return self.depth <= 0.0
+
+    def position(self) -> tuple[float, float]:
+        """Where the body is now."""
+        cbody = self._cbody
+        if cbody is not None:
+            p = _lib.cpBodyGetPosition(cbody)
+            return p.x, p.y
+        px, py, _, _ = self._state()
+        return px, py
+
+    def water_current(self, x: float, y: float, t: float) -> tuple[float, float]:
+        """The current acting on the vehicle at its depth."""
+        cx, cy = self.current.at(x, y, t)
+        d = self.depth
+        if d < 1.0:
+            k = 1.0 + (self._surface_factor - 1.0) * (1.0 - d)
+            cx *= k
+            cy *= k
+        return cx, cy
+
+    # --- physics ---------------------------------------------------------------------------
+    def step(self, t: float) -> None:
+        """Apply drag and thrust for the coming ``space.step`` at time ``t``.
+
+        Written out in local floats: it runs every physics step.
+        """
+        cbody = self._cbody
+        if cbody is not None:
+            pos = _lib.cpBodyGetPosition(cbody)
+            vel = _lib.cpBodyGetVelocity(cbody)
+            px, py, vx, vy = pos.x, pos.y, vel.x, vel.y
+        else:
+            px, py, vx, vy = self._state()
+        if self._steady:
+            cx, cy = self._steady_uv
+        else:
+            cx, cy = self.current.at(px, py, t)
+        d = self.depth
+        if d < 1.0:
+            k = 1.0 + (self._surface_factor - 1.0) * (1.0 - d)
+            cx *= k
+            cy *= k
+        ux, uy = vx - cx, vy - cy
+        c1, c2 = self._c1, self._c2
+        k = c1 + c2 * math.sqrt(ux * ux + uy * uy)
+        if k > self._drag_cap:
+            k = self._drag_cap
+        fx, fy = -k * ux, -k * uy
+        wps = self.waypoints
+        if wps:
+            # the waypoint, advancing past reached ones
+            last = len(wps) - 1
+            i = self.index
+            gx, gy = wps[i]
+            dx, dy = gx - px, gy - py
+            d2 = dx * dx + dy * dy
+            while i < last and d2 < self._wr2:
+                i += 1
+                gx, gy = wps[i]
+                dx, dy = gx - px, gy - py
+                d2 = dx * dx + dy * dy
+            self.index = i
+            # crab: water velocity w = s e - c whose ground track heads along e
+            if d2 > 1e-12:
+                dist = math.sqrt(d2)
+                ex, ey = dx / dist, dy / dist
+                dc = ex * cx + ey * cy
+                disc = dc * dc - (cx * cx + cy * cy) + self._vmax2
+                s = dc + math.sqrt(disc) if disc > 0.0 else 0.0
+                if i == last and s > _ARRIVAL_GAIN * dist:
+                    s = _ARRIVAL_GAIN * dist
+                wx, wy = s * ex - cx, s * ey - cy
+            else:
+                wx, wy = -cx, -cy
+            # thrust holding w against drag, plus closing the velocity error
+            kd = c1 + c2 * math.sqrt(wx * wx + wy * wy)
+            a = self._track
+            tx = kd * wx + a * (wx - ux)
+            ty = kd * wy + a * (wy - uy)
+            h = _lib.cpBodyGetAngle(cbody) if cbody is not None else self._angle()
+            ch, sh = math.cos(h), math.sin(h)
+            thrust = tx * ch + ty * sh  # the desired force along the heading
+            if tx * tx + ty * ty > 1e-12:
+                # heading error in (-pi, pi], from the force's components across and along
+                err = math.atan2(ty * ch - tx * sh, thrust)
+                turn = self._max_turn
+                if err > turn:
+                    err = turn
+                elif err < -turn:
+                    err = -turn
+                self._set_omega(err * self._inv_dt)
+                self._turning = True
+            elif self._turning:
+                self._set_omega(0.0)
+                self._turning = False
+            if thrust > 0.0:
+                if thrust > self._tmax:
+                    thrust = self._tmax
+                fx += thrust * ch
+                fy += thrust * sh
+        elif self._turning:
+            self._set_omega(0.0)
+            self._turning = False
+        if cbody is not None:
+            _lib.cpBodySetForce(cbody, (fx, fy))
+        else:
+            self._set_force((fx, fy))
+        self.distance += math.sqrt(vx * vx + vy * vy) * self.dt
+        if d != self.depth_target:
+            self._change_depth()
+
+    def _change_depth(self) -> None:
+        if self.depth_target > self.depth:
+            d = self.depth + self._dive_rate
+            self.depth = 1.0 if d >= 1.0 - 1e-9 else d
+        else:
+            d = self.depth - self._surface_rate
+            self.depth = 0.0 if d <= 1e-9 else d
+
+
+def _no_space(dt: float) -> None:
+    raise RuntimeError("this vehicle's body is in no space: copy whole worlds (World.copy)")

@@ -1,0 +1,331 @@
+"""The world of one episode: pymunk space, current, vehicle, entities, sensor, clock, rewards.
+
+A :class:`Layout` (roadmap, entity placement) is drawn from the world seed's *layout*
+stream and is immutable, so episodes of the same seed share it. A :class:`World` adds the
+mutable state of one episode. The episode loop (in :mod:`marine_sim.task`) calls, every tick
+period, :meth:`World.sense` (pose, visited waypoints, one sonar look), then ticks the tree,
+then :meth:`World.step_physics` for the steps until the next tick.
+
+Rewards (each entity counts once, never negative): +3 per target reported (at the surface,
+in comms), +3 per mine disarmed, +3 per object picked up, +2 per object delivered.
+Reporting a contact that is no real target, or disarming / picking up where nothing is,
+earns nothing. :attr:`World.finished` is true once every target is reported, every mine
+disarmed and every object delivered.
+
+Randomness: ``numpy.random.SeedSequence(seed).spawn(3)`` gives the layout, sensor and
+random-walk streams; there is no global random state.
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import pymunk
+
+from marine_sim.current import CurrentField
+from marine_sim.entities import MINE, OBJECT, TARGET, Entities, Placement
+from marine_sim.params import MarineParams
+from marine_sim.roadmap import Roadmap
+from marine_sim.sensors import FOUND_MINE, FOUND_OBJECT, FOUND_TARGET, LIKELY, Contact, Sensor
+from marine_sim.vehicle import Vehicle
+
+REWARD_REPORT, REWARD_DISARM, REWARD_PICK_UP, REWARD_DELIVER = 3.0, 3.0, 3.0, 2.0
+_BLOCK = 1024
+
+
+@dataclass(frozen=True)
+class Layout:
+    """The immutable part of one world: roadmap and where the entities are."""
+
+    roadmap: Roadmap
+    placement: Placement
+    heading: float
+
+    @classmethod
+    def generate(cls, params: MarineParams, rng: np.random.Generator) -> Layout:
+        special = {"base": (params.base.x, params.base.y),
+                   "comms": (params.comms.x, params.comms.y),
+                   "drop_off": (params.drop_off.x, params.drop_off.y)}
+        roadmap = Roadmap.build(params.roadmap, params.width, params.height, special, rng)
+        placement = Placement.sample(params.entities, params.width, params.height, rng)
+        return cls(roadmap, placement, float(rng.uniform(-math.pi, math.pi)))
+
+
+def streams(seed: int) -> tuple[np.random.Generator, np.random.Generator, np.random.Generator]:
+    """The layout, sensor and random-walk generators of world ``seed``."""
+    layout, sensor, walk = np.random.SeedSequence(seed).spawn(3)
+    return (np.random.default_rng(layout), np.random.default_rng(sensor),
+            np.random.default_rng(walk))
+
+
+class Uniforms:
+    """Uniform [0, 1) numbers from a generator, drawn in blocks."""
+
+    def __init__(self, rng: np.random.Generator):
+        self.rng = rng
+        self._buf: list[float] = []
+        self._i = 0
+
+    def next(self) -> float:
+        if self._i >= len(self._buf):
+            self._buf = self.rng.random(_BLOCK).tolist()
+            self._i = 0
+        u = self._buf[self._i]
+        self._i += 1
+        return u
+
+
+class World:
+    """Everything that changes during one episode."""
+
+    def __init__(self, params: MarineParams, layout: Layout, sensor_rng: np.random.Generator,
+                 walk_rng: np.random.Generator):
+        self.params = params
+        self.layout = layout
+        self.roadmap = layout.roadmap
+        self.dt = params.physics_dt_s
+        space = pymunk.Space()
+        space.iterations = 10
+        space.damping = 1.0
+        space.gravity = (0.0, 0.0)
+        self.space = space
+        self.current = CurrentField(params.current, params.width, params.height)
+        self.vehicle = Vehicle(params.vehicle, self.current, params.current.surface_factor,
+                               space, params.base.x, params.base.y, layout.heading, self.dt)
+        self.entities = Entities(layout.placement, params.entities.radius, space)
+        self.sensor = Sensor(params.sensor, params.belief, sensor_rng)
+        self.walk = Uniforms(walk_rng)
+        self.visited = bytearray(self.roadmap.n)
+        self.n_visited = 0
+        self.time = 0.0
+        self.steps = 0
+        self.ticks = 0
+        self.x, self.y = params.base.x, params.base.y
+        self.carrying = -1  # entity index of the object on board
+        self.running_action: str | None = None  # the action that returned RUNNING this tick
+        self.sweep = 0  # coverage: position in the roadmap's sweep order
+        self._visit_cell = -1
+        self._visit_cands: list[int] = []
+        # rewards and counts
+        self.reward = 0.0
+        self.reports = self.false_reports = 0
+        self.disarms = self.failed_disarms = 0
+        self.pickups = self.failed_pickups = 0
+        self.deliveries = 0
+        self.remaining = (self.entities.count(TARGET) + self.entities.count(MINE)
+                          + self.entities.count(OBJECT))
+        # belief summary, recomputed lazily
+        self._dirty = True
+        self._targets: list[Contact] = []
+        self._mines: list[Contact] = []
+        self._objects: list[Contact] = []
+        self._likely: list[Contact] = []
+        c = params.comms
+        self._comms = (c.x, c.y, c.radius * c.radius)
+
+    # --- the loop ---------------------------------------------------------------------------
+    def sense(self) -> None:
+        """Start a tick: read the pose, mark visited waypoints, take a sonar look."""
+        self.ticks += 1
+        x, y = self.vehicle.position()
+        self.x, self.y = x, y
+        rm = self.roadmap
+        cell = rm.cell(x, y)
+        if cell != self._visit_cell:
+            self._visit_cell = cell
+            visited = self.visited
+            self._visit_cands = [i for i in rm.bucket(cell) if not visited[i]]
+        if self._visit_cands:
+            self._mark_visited(x, y)
+        if self.vehicle.submerged and self.sensor.look(self.space, x, y, self.entities):
+            self._dirty = True
+        else:
+            self.sensor.last_detections = []
+
+    def _mark_visited(self, x: float, y: float) -> None:
+        rm, visited = self.roadmap, self.visited
+        r2 = rm.visit_radius ** 2
+        left = []
+        for i in self._visit_cands:
+            if (rm.xs[i] - x) ** 2 + (rm.ys[i] - y) ** 2 <= r2:
+                visited[i] = 1
+                self.n_visited += 1
+            else:
+                left.append(i)
+        self._visit_cands = left
+
+    def reset_visits(self) -> None:
+        """Forget every visit (the planners start a new sweep)."""
+        self.visited[:] = bytes(self.roadmap.n)
+        self.n_visited = 0
+        self.sweep = 0
+        self._visit_cell = -1
+
+    def step_physics(self, n: int) -> None:
+        """Advance ``n`` physics steps."""
+        dt = self.dt
+        vstep, space_step = self.vehicle.step, self.vehicle.space_step
+        steps = self.steps
+        for _ in range(n):
+            vstep(steps * dt)
+            space_step(dt)
+            steps += 1
+        self.steps = steps
+        self.time = steps * dt
+
+    @property
+    def finished(self) -> bool:
+        """Nothing left to earn."""
+        return self.remaining == 0
+
+    def copy(self) -> World:
+        """An independent copy (the space, vehicle, belief and streams; the layout is shared)."""
+        memo = {id(self.layout): self.layout, id(self.roadmap): self.roadmap,
+                id(self.params): self.params}
+        new: World = copy.deepcopy(self, memo)
+        new.vehicle._bind(new.space)
+        return new
+
+    # --- belief summary -----------------------------------------------------------------------
+    def _refresh(self) -> None:
+        t, m, o, lk = [], [], [], []
+        for c in self.sensor.contacts:
+            f = c.flags
+            if not f or c.done:
+                continue
+            if f & FOUND_TARGET:
+                t.append(c)
+            if f & FOUND_MINE:
+                m.append(c)
+            if f & FOUND_OBJECT:
+                o.append(c)
+            if f & LIKELY and not c.inspected:
+                lk.append(c)
+        self._targets, self._mines, self._objects, self._likely = t, m, o, lk
+        self._dirty = False
+
+    def changed(self) -> None:
+        """Contacts were handled: recompute the summary before the next question."""
+        self._dirty = True
+
+    def targets(self) -> list[Contact]:
+        """Believed targets (P >= found) not yet reported."""
+        if self._dirty:
+            self._refresh()
+        return self._targets
+
+    def mines(self) -> list[Contact]:
+        """Believed mines (P >= found) not yet dealt with."""
+        if self._dirty:
+            self._refresh()
+        return self._mines
+
+    def objects(self) -> list[Contact]:
+        """Believed objects (P >= found) not yet picked up."""
+        if self._dirty:
+            self._refresh()
+        return self._objects
+
+    def likely(self) -> list[Contact]:
+        """Uninspected contacts likely of interest (P(target, mine or object) >= likely) that
+        are not yet found as any class."""
+        if self._dirty:
+            self._refresh()
+        return self._likely
+
+    def nearest(self, contacts: list[Contact]) -> Contact | None:
+        best, best_d = None, math.inf
+        x, y = self.x, self.y
+        for c in contacts:
+            d = (c.x - x) ** 2 + (c.y - y) ** 2
+            if d < best_d:
+                best, best_d = c, d
+        return best
+
+    def in_comms(self) -> bool:
+        cx, cy, r2 = self._comms
+        return (self.x - cx) ** 2 + (self.y - cy) ** 2 <= r2
+
+    def distance_to(self, x: float, y: float) -> float:
+        return math.hypot(x - self.x, y - self.y)
+
+    # --- rewards ---------------------------------------------------------------------------
+    def report(self) -> int:
+        """Transmit every believed target not yet reported; returns how many were real.
+
+        Only works at the surface and in comms (else nothing is sent and 0 returned).
+        """
+        if not (self.vehicle.at_surface and self.in_comms()):
+            return 0
+        ents, radius = self.entities, self.params.work.match_radius
+        credited = 0
+        for c in self.targets():
+            c.done = True
+            i = ents.nearest_pending(TARGET, c.x, c.y, radius)
+            if i >= 0:
+                ents.state[i] = 1
+                credited += 1
+            else:
+                self.false_reports += 1
+        self.reports += credited
+        self.reward += REWARD_REPORT * credited
+        self.remaining -= credited
+        self._dirty = True
+        return credited
+
+    def disarm(self, contact: Contact) -> bool:
+        """Disarm the armed mine at the vehicle's spot, if there is one."""
+        contact.done = True
+        self._dirty = True
+        i = self.entities.nearest_pending(MINE, self.x, self.y, self.params.work.match_radius)
+        if i < 0:
+            self.failed_disarms += 1
+            return False
+        self.entities.state[i] = 1
+        self.disarms += 1
+        self.reward += REWARD_DISARM
+        self.remaining -= 1
+        return True
+
+    def pick_up(self, contact: Contact) -> bool:
+        """Pick up the object at the vehicle's spot, if there is one (and hands are free)."""
+        contact.done = True
+        self._dirty = True
+        if self.carrying >= 0:
+            return False
+        i = self.entities.nearest_pending(OBJECT, self.x, self.y, self.params.work.match_radius)
+        if i < 0:
+            self.failed_pickups += 1
+            return False
+        self.entities.take(i)
+        self.carrying = i
+        self.pickups += 1
+        self.reward += REWARD_PICK_UP
+        return True
+
+    def deliver(self) -> bool:
+        """Hand the carried object over at the drop-off."""
+        if self.carrying < 0:
+            return False
+        self.entities.state[self.carrying] = 2
+        self.carrying = -1
+        self.deliveries += 1
+        self.reward += REWARD_DELIVER
+        self.remaining -= 1
+        return True
+
+    def info(self) -> dict[str, float]:
+        """Figures of the episode so far."""
+        return {
+            "reward": self.reward, "reports": self.reports, "false_reports": self.false_reports,
+            "disarms": self.disarms, "failed_disarms": self.failed_disarms,
+            "pickups": self.pickups, "failed_pickups": self.failed_pickups,
+            "deliveries": self.deliveries, "steps": self.steps, "ticks": self.ticks,
+            "sim_time": self.time, "distance": self.vehicle.distance,
+            "looks": self.sensor.looks, "detections": self.sensor.detections,
+            "false_alarms": self.sensor.false_alarms, "contacts": len(self.sensor.contacts),
+            "visited": self.n_visited, "finished": float(self.finished),
+        }

@@ -1,0 +1,31 @@
+# A strong, tidal cross-current with an eddy in the middle and the comms zone in the far
+# corner: every report costs a long crab across the stream, so the best tree likely reports
+# less eagerly than the manual design (or gives disarming and pick-ups priority).
+name: marine-crosscurrent
+task: marine
+seed: 0
+task_params:
+  current:
+    speed: 1.1                  # m/s, flowing east across the area
+    direction_deg: 0
+    shear: 0.001                # faster to the north
+    vortices:
+      - {x: 300, y: 300, radius: 80, speed: 0.4}
+    tidal_period_s: 1200        # slack to full flood within an episode
+    tidal_amplitude: 0.3
+    tidal_phase_deg: 0
+    surface_factor: 1.25        # worst case (1.1 + 0.42 + 0.4) * 1.25 = 2.4 < 2.5 m/s
+  comms: {x: 560, y: 560, radius: 60}
+  base: {x: 40, y: 40}
+  drop_off: {x: 560, y: 40, radius: 20}
+groups:
+  - {name: comms, actions: [go_to_comms, report], conditions: [in_comms, target_found, at_surface]}
+  - {name: mines, actions: [disarm], conditions: [mine_found, is_armed]}
+  - {name: objects, actions: [pick_up, take_to_drop_off], conditions: [object_found, carrying_object]}
+  - {name: likely, actions: [go_to_likely_target], conditions: [likely_target_found]}
+  - {name: random_walk, actions: [random_walk], conditions: []}
+  - {name: shortest_path, actions: [shortest_path], conditions: []}
+  - {name: coverage, actions: [coverage], conditions: []}
+default_action: coverage
+learning: {method: mcdags-sa, rounds: 20, samples_per_round: 300, episodes_per_evaluation: 4}
+evaluation: {episodes: 100, seed: 100000}

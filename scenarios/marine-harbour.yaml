@@ -1,0 +1,31 @@
+# A cluttered harbour: debris everywhere that the sonar often mistakes for targets, mines
+# and objects, and many false contacts. Checking every likely contact no longer pays, and
+# reports of clutter waste trips: the best tree likely drops or demotes go_to_likely_target.
+name: marine-harbour
+task: marine
+seed: 0
+task_params:
+  area: {width: 500, height: 500}
+  current: {speed: 0.15, direction_deg: 135}
+  sensor:
+    false_alarm_rate: 0.15      # per look
+    confusion:
+      clutter: {clutter: 0.4, target: 0.2, mine: 0.2, object: 0.2}
+  belief:
+    prior: {nothing: 0.75, target: 0.0833333333, mine: 0.0833333333, object: 0.0833333334}
+  entities: {targets: 4, mines: 4, objects: 4, clutter: 30, min_separation: 15}
+  comms: {x: 250, y: 40, radius: 120}
+  base: {x: 250, y: 20}
+  drop_off: {x: 470, y: 470, radius: 20}
+  roadmap: {waypoints: 80}
+groups:
+  - {name: comms, actions: [go_to_comms, report], conditions: [in_comms, target_found, at_surface]}
+  - {name: mines, actions: [disarm], conditions: [mine_found, is_armed]}
+  - {name: objects, actions: [pick_up, take_to_drop_off], conditions: [object_found, carrying_object]}
+  - {name: likely, actions: [go_to_likely_target], conditions: [likely_target_found]}
+  - {name: random_walk, actions: [random_walk], conditions: []}
+  - {name: shortest_path, actions: [shortest_path], conditions: []}
+  - {name: coverage, actions: [coverage], conditions: []}
+default_action: coverage
+learning: {method: mcdags-sa, rounds: 20, samples_per_round: 300, episodes_per_evaluation: 4}
+evaluation: {episodes: 100, seed: 100000}

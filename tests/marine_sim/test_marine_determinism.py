@@ -1,0 +1,111 @@
+"""Same seed, same episode: bit for bit, across copies, runtimes and processes."""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+
+import pytest
+
+from bt_search.runtime import build_runner
+from marine_sim.behaviours import leaf_factory
+from marine_sim.task import make_task
+from marine_sim.trace import Frame, TraceRecorder
+from marine_sim.world import World
+
+PARAMS = {"current": {"speed": 0.6, "direction_deg": 20, "shear": 0.0005,
+                      "vortices": [{"x": 300, "y": 300, "radius": 70, "speed": 0.3}],
+                      "tidal_period_s": 800, "tidal_amplitude": 0.4}}
+
+
+def _trace(seed: int, runtime: str = "fast") -> tuple[list[Frame], float]:
+    task = make_task(PARAMS)
+    rec = TraceRecorder()
+    result = task.episode(task.manual_tree, seed, runtime=runtime, recorder=rec)
+    return rec.frames, result.reward
+
+
+def test_same_seed_gives_an_identical_trajectory_and_return() -> None:
+    a, ra = _trace(5)
+    b, rb = _trace(5)
+    assert ra == rb
+    assert len(a) == len(b)
+    for i, (fa, fb) in enumerate(zip(a, b, strict=True)):
+        assert fa == fb, f"tick {i} differs"
+
+
+def test_different_seeds_give_different_worlds() -> None:
+    task = make_task({})
+    a, b = task.layout(1), task.layout(2)
+    assert a.placement != b.placement and a.roadmap.xs != b.roadmap.xs
+
+
+def _state(world: World) -> tuple[object, ...]:
+    x, y, vx, vy = world.vehicle._state()
+    return (world.time, x, y, vx, vy, world.vehicle.body.angle, world.vehicle.depth,
+            tuple((c.x, c.y, tuple(c.p)) for c in world.sensor.contacts), world.reward,
+            world.n_visited)
+
+
+def test_world_copied_mid_episode_steps_on_like_the_original() -> None:
+    task = make_task(PARAMS)
+    world = task.world(9)
+    runner = build_runner(task.manual_tree, leaf_factory(world), "fast")
+    spt = world.params.steps_per_tick
+    for _ in range(120):
+        world.sense()
+        runner.tick()
+        world.step_physics(spt)
+    twin = world.copy()
+    assert twin.space is not world.space and twin.vehicle.body is not world.vehicle.body
+    assert _state(twin) == _state(world)
+    for i in range(150):
+        for w in (world, twin):
+            w.sense()
+            w.step_physics(spt)
+        assert _state(twin) == _state(world), f"tick {i} after the copy differs"
+
+
+def test_copy_is_independent() -> None:
+    task = make_task({})
+    world = task.world(3)
+    twin = world.copy()
+    twin.step_physics(50)
+    assert world.steps == 0 and twin.steps == 50
+    assert world.vehicle._state() != twin.vehicle._state()  # it drifted in the copy only
+
+
+@pytest.mark.parametrize("seed", [100000, 100001, 100002])
+def test_fast_and_py_trees_runtimes_give_identical_episodes(seed: int) -> None:
+    fast, rf = _trace(seed, "fast")
+    ref, rp = _trace(seed, "py_trees")
+    assert rf == rp
+    assert fast == ref
+
+
+def test_fast_and_py_trees_agree_on_activated_nodes_and_info() -> None:
+    task = make_task({})
+    a = task.episode(task.manual_tree, 100003, runtime="fast")
+    b = task.episode(task.manual_tree, 100003, runtime="py_trees")
+    assert a == b
+
+
+_CHILD = """
+import json
+from marine_sim.task import make_task
+task = make_task({})
+r = task.episode(task.manual_tree, 100004)
+print(json.dumps([r.reward, r.info["distance"], sorted(r.activated)]))
+"""
+
+
+def test_results_do_not_depend_on_the_process_hash_seed() -> None:
+    outs = []
+    for hash_seed in ("1", "12345"):
+        env = {**os.environ, "PYTHONHASHSEED": hash_seed}
+        done = subprocess.run([sys.executable, "-c", _CHILD], env=env, capture_output=True,
+                              text=True, check=True, timeout=120)
+        outs.append(json.loads(done.stdout))
+    assert outs[0] == outs[1]

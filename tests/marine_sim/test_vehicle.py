@@ -1,0 +1,178 @@
+"""The vehicle's physics: drift with the water, crabbing waypoint control, depth changes."""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+from marine_helpers import make_world, place
+
+from marine_sim.vehicle import DepthState
+from marine_sim.world import World
+
+VMAX = 2.5  # the default vehicle.max_speed, which is also its stated maximum current
+
+
+def _world(speed: float, direction: float, **current: object) -> World:
+    return make_world({"current": {"speed": speed, "direction_deg": direction, **current},
+                       "sensor": {"max_range": 0}}, start=(300.0, 300.0))
+
+
+def _speed_error(world: World) -> float:
+    x, y, vx, vy = world.vehicle._state()
+    cx, cy = world.current.at(x, y, world.time)
+    return math.hypot(vx - cx, vy - cy) / math.hypot(cx, cy)
+
+
+@pytest.mark.parametrize("direction", [0.0, 30.0, 135.0, 250.0])
+def test_passive_vehicle_converges_to_the_uniform_current(direction: float) -> None:
+    world = _world(0.6, direction)
+    world.step_physics(int(120 / world.dt))
+    assert _speed_error(world) < 0.02
+
+
+def test_passive_vehicle_converges_to_the_local_current_in_shear() -> None:
+    # shear: the along-flow speed depends on the cross-flow position, which a drifting
+    # vehicle keeps, so it settles on its own streamline's speed
+    world = _world(0.4, 0.0, shear=0.002)
+    place(world, 100.0, 420.0)
+    world.step_physics(int(120 / world.dt))
+    assert _speed_error(world) < 0.02
+    _x, y, vx, _vy = world.vehicle._state()
+    assert vx == pytest.approx(0.4 + 0.002 * (y - 300.0), rel=0.02)
+
+
+def test_vehicle_starting_fast_in_still_water_comes_to_rest() -> None:
+    world = _world(0.0, 0.0)
+    world.vehicle.body.velocity = (2.0, -1.0)
+    world.step_physics(int(60 / world.dt))
+    _, _, vx, vy = world.vehicle._state()
+    assert math.hypot(vx, vy) < 0.02
+
+
+def _time_to_reach(speed: float, direction: float, goal: tuple[float, float],
+                   limit_s: float) -> float:
+    # surface_factor 1: the whole of max_speed is available against the current at depth
+    world = _world(speed, direction, surface_factor=1.0)
+    world.vehicle.command(object(), [goal])
+    steps = int(limit_s / world.dt)
+    for _ in range(steps):
+        world.step_physics(1)
+        x, y, _, _ = world.vehicle._state()
+        if math.hypot(x - goal[0], y - goal[1]) < 2.0:
+            return world.time
+    return math.inf
+
+
+@pytest.mark.parametrize("fraction", [0.0, 0.5, 0.9, 0.95])
+@pytest.mark.parametrize("direction", [0.0, 45.0, 90.0, 180.0, 270.0])
+def test_controller_reaches_waypoints_against_any_beatable_current(fraction: float,
+                                                                    direction: float) -> None:
+    speed = fraction * VMAX
+    goal = (420.0, 300.0)  # 120 m east; direction 180 is a head current
+    worst = 120.0 / (VMAX - speed)
+    t = _time_to_reach(speed, direction, goal, limit_s=1.5 * worst + 120.0)
+    assert t < math.inf, f"did not reach the waypoint in current {speed} m/s at {direction} deg"
+
+
+def test_stronger_head_current_costs_more_time() -> None:
+    goal = (420.0, 300.0)
+    times = [_time_to_reach(s, 180.0, goal, limit_s=2000.0) for s in (0.0, 0.8, 1.6)]
+    assert times[0] < times[1] < times[2]
+    assert times[2] > 1.5 * times[0]
+
+
+def test_vehicle_holds_station_at_its_last_waypoint_in_a_current() -> None:
+    world = _world(1.0, 90.0)
+    world.vehicle.command(object(), [(300.0, 300.0)])
+    world.step_physics(int(60 / world.dt))
+    worst = 0.0
+    for _ in range(int(60 / world.dt)):
+        world.step_physics(1)
+        x, y, _, _ = world.vehicle._state()
+        worst = max(worst, math.hypot(x - 300.0, y - 300.0))
+    assert worst < 2.0
+
+
+def test_heading_changes_no_faster_than_the_turn_rate() -> None:
+    world = _world(0.3, 0.0)
+    world.vehicle.command(object(), [(100.0, 300.0)])  # straight behind: a full turn
+    limit = math.radians(world.params.vehicle.turn_rate_deg_s) * world.dt
+    before = world.vehicle.body.angle
+    turned = 0.0
+    for _ in range(40):
+        world.step_physics(1)
+        now = world.vehicle.body.angle
+        assert abs(now - before) <= limit + 1e-9
+        turned += abs(now - before)
+        before = now
+    assert turned > math.radians(150)
+
+
+def test_released_vehicle_stops_thrusting_and_drifts() -> None:
+    world = _world(0.5, 90.0)
+    owner = object()
+    world.vehicle.command(owner, [(300.0, 100.0)])
+    world.step_physics(40)
+    world.vehicle.release(object())  # not the owner: no effect
+    assert world.vehicle.owner is owner
+    world.vehicle.release(owner)
+    assert world.vehicle.owner is None and world.vehicle.goal is None
+    world.step_physics(int(120 / world.dt))
+    assert _speed_error(world) < 0.02
+
+
+def test_surfacing_and_diving_take_their_times() -> None:
+    world = _world(0.0, 0.0)
+    v = world.vehicle
+    p = world.params.vehicle
+    assert v.depth_state is DepthState.SUBMERGED
+    v.surface()
+    world.step_physics(1)
+    assert v.depth_state is DepthState.SURFACING
+    world.step_physics(int(p.surface_time_s / world.dt) - 2)
+    assert not v.at_surface
+    world.step_physics(1)
+    assert v.at_surface and v.depth_state is DepthState.AT_SURFACE
+    v.dive()
+    world.step_physics(1)
+    assert v.depth_state is DepthState.DIVING and not v.submerged
+    world.step_physics(int(p.dive_time_s / world.dt) - 1)
+    assert v.submerged
+
+
+def test_surface_drift_is_faster_than_submerged_drift() -> None:
+    world = _world(0.4, 0.0)
+    world.vehicle.surface()
+    world.step_physics(int(150 / world.dt))
+    _, _, vx, _ = world.vehicle._state()
+    assert vx == pytest.approx(0.4 * world.params.current.surface_factor, rel=0.02)
+
+
+def test_stated_maximum_current_is_the_max_speed() -> None:
+    world = _world(0.0, 0.0)
+    p = world.params.vehicle
+    assert p.max_current == p.max_speed == VMAX
+    assert p.terminal_speed > p.max_speed
+    # at depth, the surface factor leaves max_speed / surface_factor
+    assert world.params.max_current == pytest.approx(VMAX / world.params.current.surface_factor)
+
+
+def test_public_api_path_is_bit_identical_to_the_fast_path(monkeypatch: pytest.MonkeyPatch
+                                                           ) -> None:
+    import marine_sim.vehicle as vehicle_module
+
+    def trajectory() -> list[tuple[float, float, float, float, float]]:
+        world = _world(0.8, 60.0, vortices=[{"x": 350, "y": 320, "radius": 60, "speed": 0.5}])
+        world.vehicle.command(object(), [(200.0, 200.0), (450.0, 400.0)])
+        out = []
+        for _ in range(300):
+            world.step_physics(1)
+            x, y, vx, vy = world.vehicle._state()
+            out.append((x, y, vx, vy, world.vehicle.body.angle))
+        return out
+
+    fast = trajectory()
+    monkeypatch.setattr(vehicle_module, "FAST_PYMUNK", False)
+    slow = trajectory()
+    assert fast == slow

@@ -336,6 +336,25 @@ def cmd_bench(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_render(args: argparse.Namespace) -> int:
+    sc = load_scenario(args.scenario)
+    tree, source = load_tree(args.tree)
+    sc.check_tree(tree, source)
+    fmt = os.path.splitext(args.out)[1].lower().lstrip(".")
+    if fmt not in ("png", "gif"):
+        raise UserInputError(f"--out {args.out}: expected a .png or .gif file name")
+    render = getattr(sc.task, "render_episode", None)
+    if render is None:
+        raise UserInputError(f"{sc.source}: task {sc.task_id!r} cannot render episodes")
+    folder = os.path.dirname(os.path.abspath(args.out))
+    if not os.path.isdir(folder):
+        raise UserInputError(f"--out {args.out}: folder {folder} does not exist")
+    seed = sc.evaluation.seed if args.seed is None else args.seed
+    data = render(tree, seed, fmt, args.fps)
+    _write_output(args.out, data)
+    return 0
+
+
 # --- parser -------------------------------------------------------------------------------
 def build_parser() -> argparse.ArgumentParser:
     p = _Parser(prog="bt-search", description="Learn behavior trees by Monte Carlo DAG search "
@@ -393,6 +412,15 @@ def build_parser() -> argparse.ArgumentParser:
     ln.add_argument("--runtime", choices=RUNTIMES, default="fast")
     ln.add_argument("--quiet", action="store_true", help="no progress bar or summary")
     ln.set_defaults(func=cmd_learn)
+
+    r = sub.add_parser("render", help="render an episode to PNG or GIF (headless)")
+    r.add_argument("scenario", metavar="SCENARIO")
+    r.add_argument("tree", metavar="TREE")
+    r.add_argument("--out", required=True, help="FILE.png or FILE.gif")
+    r.add_argument("--seed", type=_non_negative_int, help="world seed (default: the "
+                   "scenario's first held-out seed)")
+    r.add_argument("--fps", type=_positive_int("--fps"), default=10, help="GIF frame rate")
+    r.set_defaults(func=cmd_render)
 
     b = sub.add_parser("bench", help="measure speed figures (ratios measured in one run)")
     b.add_argument("scenario", nargs="?", metavar="SCENARIO", default=DEFAULT_SCENARIO)

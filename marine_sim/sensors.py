@@ -99,7 +99,7 @@ class Sensor:
         self._poisson = _poisson_table(lam)
         r = sensor.max_range
         # chance that a false alarm lands within a gate of radius g: lam * g^2 / R^2
-        self._fa_density = lam / (r * r) if r > 0 else 0.0
+        self._fa_density = lam / (r * r) if r * r > 0 else 0.0
         prior = belief.prior
         cs = belief.clutter_share
         self._prior = (prior[0] * (1 - cs), prior[0] * cs, prior[1], prior[2], prior[3])

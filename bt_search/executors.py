@@ -31,6 +31,13 @@ def default_workers() -> int:
                else (os.cpu_count() or 1))
 
 
+def _ignore_interrupts() -> None:
+    """Workers leave Ctrl-C to the parent, which stops at an evaluation boundary."""
+    import signal
+
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
 class PebbleExecutor(Executor):
     """A process pool whose tasks have a timeout: a hung task's worker is killed and
     replaced, and its future raises ``TimeoutError``; a dead worker is replaced too."""
@@ -40,7 +47,7 @@ class PebbleExecutor(Executor):
     def __init__(self, workers: int, timeout: float | None = None):
         import pebble
 
-        self._pool = pebble.ProcessPool(max_workers=workers)
+        self._pool = pebble.ProcessPool(max_workers=workers, initializer=_ignore_interrupts)
         self._timeout = timeout
 
     def submit(self, fn: Callable[..., Any], /, *args: Any, **kwargs: Any) -> Future[Any]:

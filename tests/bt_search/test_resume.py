@@ -94,3 +94,31 @@ def test_sigint_and_sigterm_stop_cleanly_with_best_written(tmp_path: pathlib.Pat
                              text=True, check=False)
         assert res.returncode == 0, res.stderr
         assert json.loads((out / "best.json").read_text())["evaluations"] == 5000
+
+
+def test_interrupt_leaves_no_worker_processes(tmp_path: pathlib.Path) -> None:
+    out = tmp_path / "run"
+    proc = subprocess.Popen(cmd("learn", MULT, "--out", str(out), "--executor", "process",
+                                "--workers", "2", "--batch-size", "4", "--quiet",
+                                "--max-evaluations", "100000"), env=env(),
+                            stderr=subprocess.PIPE, text=True)
+    deadline = time.monotonic() + 60
+    children: list[int] = []
+    while len(children) < 2 or not (out / "progress.jsonl").exists():
+        assert time.monotonic() < deadline
+        time.sleep(0.2)
+        res = subprocess.run(["pgrep", "-P", str(proc.pid)], capture_output=True, text=True,
+                             check=False)
+        children = [int(x) for x in res.stdout.split()]
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 130, err
+    for pid in children:
+        try:
+            os.kill(pid, 0)
+        except ProcessLookupError:
+            continue
+        # a zombie already reaped by init is gone; anything else is a leak
+        with open(f"/proc/{pid}/stat") as f:
+            assert f.read().split()[2] == "Z", f"worker {pid} still running"
+    assert json.loads((out / "best.json").read_text())["stopped"] == "interrupted"

@@ -96,6 +96,20 @@ def test_sigint_and_sigterm_stop_cleanly_with_best_written(tmp_path: pathlib.Pat
         assert json.loads((out / "best.json").read_text())["evaluations"] == 5000
 
 
+def child_pids(parent: int) -> list[int]:
+    out = []
+    for entry in os.listdir("/proc"):
+        if entry.isdigit():
+            try:
+                with open(f"/proc/{entry}/stat") as f:
+                    fields = f.read().rsplit(")", 1)[1].split()
+            except OSError:
+                continue
+            if int(fields[1]) == parent:
+                out.append(int(entry))
+    return out
+
+
 def test_interrupt_leaves_no_worker_processes(tmp_path: pathlib.Path) -> None:
     out = tmp_path / "run"
     proc = subprocess.Popen(cmd("learn", MULT, "--out", str(out), "--executor", "process",
@@ -107,9 +121,7 @@ def test_interrupt_leaves_no_worker_processes(tmp_path: pathlib.Path) -> None:
     while len(children) < 2 or not (out / "progress.jsonl").exists():
         assert time.monotonic() < deadline
         time.sleep(0.2)
-        res = subprocess.run(["pgrep", "-P", str(proc.pid)], capture_output=True, text=True,
-                             check=False)
-        children = [int(x) for x in res.stdout.split()]
+        children = child_pids(proc.pid)
     proc.send_signal(signal.SIGINT)
     _, err = proc.communicate(timeout=60)
     assert proc.returncode == 130, err
@@ -120,5 +132,5 @@ def test_interrupt_leaves_no_worker_processes(tmp_path: pathlib.Path) -> None:
             continue
         # a zombie already reaped by init is gone; anything else is a leak
         with open(f"/proc/{pid}/stat") as f:
-            assert f.read().split()[2] == "Z", f"worker {pid} still running"
+            assert f.read().rsplit(")", 1)[1].split()[0] == "Z", f"worker {pid} still running"
     assert json.loads((out / "best.json").read_text())["stopped"] == "interrupted"

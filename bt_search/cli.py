@@ -120,6 +120,15 @@ def cmd_show(args: argparse.Namespace) -> int:
     if args.scenario:
         load_scenario(args.scenario).check_tree(tree, args.tree)
     fmt = args.format
+    if args.out and args.out.lower().endswith(".png") and fmt == "text":
+        fmt = "png"
+    if fmt == "png":
+        if not args.out:
+            raise UserInputError("show --format png: give --out FILE.png")
+        from bt_search.tree_picture import tree_png
+
+        _write_output(args.out, tree_png(tree))
+        return 0
     if fmt == "canonical":
         text = str(tree) + "\n"
     elif fmt == "text":
@@ -322,6 +331,11 @@ def _write_run_outputs(folder: Any, sc: Scenario, best: dict[str, Any]) -> None:
             folder.write_file("best.xml", to_btcpp_xml(tree).encode("utf-8"))
         except ImportError:  # pragma: no cover - btcpp export has no extra dependency
             pass
+        from bt_search.tree_picture import tree_png
+
+        folder.write_file("best-tree.png", tree_png(
+            tree, title=f"{sc.name}: best tree ({sc.learning.method}), reward "
+            f"{best['reward']:.4g} on the training worlds"))
 
 
 def cmd_bench(args: argparse.Namespace) -> int:
@@ -355,6 +369,16 @@ def cmd_render(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_experiment(args: argparse.Namespace) -> int:
+    from bt_search.experiment import run_experiment
+
+    summary = run_experiment(args.scenario, args.methods.split(","), args.trials, args.out,
+                             max_evaluations=args.max_evaluations, workers=args.workers,
+                             plot_only=args.plot_only, heldout_episodes=args.heldout_episodes)
+    print(json.dumps(summary, indent=2, sort_keys=True, default=str))
+    return 0
+
+
 # --- parser -------------------------------------------------------------------------------
 def build_parser() -> argparse.ArgumentParser:
     p = _Parser(prog="bt-search", description="Learn behavior trees by Monte Carlo DAG search "
@@ -369,7 +393,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     s = sub.add_parser("show", help="print or draw a tree")
     s.add_argument("tree", metavar="TREE", help="tree text, or a file (.txt, .xml, best.json)")
-    s.add_argument("--format", choices=["text", "canonical", "py_trees", "dot", "btcpp"],
+    s.add_argument("--format", choices=["text", "canonical", "py_trees", "dot", "btcpp", "png"],
                    default="text")
     s.add_argument("--out", help="write to this file instead of printing")
     s.add_argument("--scenario", help="check the tree's names against this scenario")
@@ -421,6 +445,18 @@ def build_parser() -> argparse.ArgumentParser:
                    "scenario's first held-out seed)")
     r.add_argument("--fps", type=_positive_int("--fps"), default=10, help="GIF frame rate")
     r.set_defaults(func=cmd_render)
+
+    x = sub.add_parser("experiment", help="compare methods over trials (the paper's Fig. 4/5)")
+    x.add_argument("scenario", metavar="SCENARIO")
+    x.add_argument("--methods", default=",".join(METHODS), help="comma-separated methods")
+    x.add_argument("--trials", type=_positive_int("--trials"), default=3)
+    x.add_argument("--max-evaluations", type=_positive_int("--max-evaluations"))
+    x.add_argument("--heldout-episodes", type=_positive_int("--heldout-episodes"))
+    x.add_argument("--out", required=True, help="experiment folder (resumable)")
+    x.add_argument("--workers", type=_positive_int("--workers"))
+    x.add_argument("--plot-only", action="store_true",
+                   help="re-plot and re-tabulate from the folder without running anything")
+    x.set_defaults(func=cmd_experiment)
 
     b = sub.add_parser("bench", help="measure speed figures (ratios measured in one run)")
     b.add_argument("scenario", nargs="?", metavar="SCENARIO", default=DEFAULT_SCENARIO)

@@ -69,7 +69,7 @@ def read_jsonl(path: str) -> tuple[list[dict[str, Any]], int]:
 class JsonlWriter:
     """Appends records to a JSON-lines file, flushing each line (fsync every ``sync_every``)."""
 
-    def __init__(self, path: str, truncate_at: int | None = None, sync_every: int = 50):
+    def __init__(self, path: str, truncate_at: int | None = None, sync_every: int = 500):
         if truncate_at is not None and os.path.exists(path):
             with open(path, "r+b") as f:
                 f.truncate(truncate_at)

@@ -63,7 +63,7 @@ def read_run(path: str) -> dict[str, Any]:
 class RunFolder:
     """Writes a run's files; subscribe :meth:`on_evaluation` and :meth:`on_round`."""
 
-    def __init__(self, path: str, run: Mapping[str, Any], every: int = 100):
+    def __init__(self, path: str, run: Mapping[str, Any], every: int = 500):
         self.path = path
         self.run = dict(run)
         self.every = every

@@ -181,3 +181,18 @@ def test_validate_every_scenario() -> None:
     res = run("validate", *files)
     assert res.returncode == 0, res.stderr
     assert res.stdout.count("ok: ") == len(files)
+
+
+def test_show_png_and_experiment_through_the_command_line(tmp_path: pathlib.Path) -> None:
+    png = tmp_path / "tree.png"
+    res = run("show", GOOD_TREE, "--out", str(png))
+    assert res.returncode == 0, res.stderr
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    out = tmp_path / "exp"
+    res = run("experiment", MULT, "--methods", "mcdags,random", "--trials", "1",
+              "--max-evaluations", "120", "--out", str(out), "--workers", "1")
+    assert res.returncode == 0, res.stderr
+    assert {"results.csv", "results.md", "convergence.png"} <= set(os.listdir(out))
+    res = run("experiment", MULT, "--methods", "mcdags,nope", "--trials", "1", "--out",
+              str(tmp_path / "exp2"))
+    assert res.returncode == 2 and "nope" in res.stderr

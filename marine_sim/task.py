@@ -104,6 +104,17 @@ class MarineTask:
                        {k: v for k, v in result.info.items() if v})
         return result
 
+    def render_episode(self, tree: Tree, seed: int, fmt: str = "png", fps: int = 10,
+                       runtime: str = "py_trees") -> bytes:
+        """PNG or GIF bytes of one episode (:mod:`marine_sim.render`, imported only here)."""
+        from marine_sim import render
+
+        if fmt == "png":
+            return render.render_png(self, tree, seed, runtime=runtime)
+        if fmt == "gif":
+            return render.render_gif(self, tree, seed, runtime=runtime, fps=fps)
+        raise ValueError(f"fmt: expected 'png' or 'gif', got {fmt!r}")
+
     # --- worlds --------------------------------------------------------------------------------
     def layout(self, seed: int) -> Layout:
         """The immutable layout of world ``seed`` (cached)."""

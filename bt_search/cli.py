@@ -256,7 +256,7 @@ def cmd_learn(args: argparse.Namespace) -> int:
             if bar is not None:
                 bar.close()
             folder.close()
-        best = _summarise(sc, learner, result)
+        best = _summarise(sc, learner, result, ex, run.get("runtime", "fast"))
         _write_run_outputs(folder, sc, best)
     folder.checkpoint({"round": result.rounds, "best_reward": result.best_reward},
                       done=result.stopped != "interrupted")
@@ -297,22 +297,45 @@ def _install_stop(learner: Any) -> list[int]:
     return received
 
 
-def _summarise(sc: Scenario, learner: Any, result: Any) -> dict[str, Any]:
+def _summarise(sc: Scenario, learner: Any, result: Any, executor: Any,
+               runtime: str) -> dict[str, Any]:
+    cfg = sc.learning
     best: dict[str, Any] = {
         "tree": result.best_tree, "reward": result.best_reward,
-        "method": sc.learning.method, "seed": sc.seed, "scenario": sc.name,
+        "method": cfg.method, "seed": sc.seed, "scenario": sc.name,
         "evaluations": result.evaluations, "rounds": result.rounds,
         "stopped": result.stopped, "training_seeds": list(learner.seeds),
     }
-    ev = learner.evaluator.cache.get(result.best_tree) if result.best_tree else None
-    best["reconstructed"] = ev.reconstructed if ev else None
     manual = sc.task.manual_tree
+    pool = dict(learner.evaluator.cache)  # what the search evaluated
+    manual_ref = learner.evaluator.evaluate(str(manual)) if manual is not None else None
+    if cfg.validation_episodes and result.best_tree is not None:
+        from bt_search.selection import select, validation_seeds
+
+        sel = select(pool, sc.task_id, sc.task_params, sc.seed, learner.seeds,
+                     cfg.validation_episodes, cfg.validation_candidates, executor, runtime)
+        if sel is not None:
+            best.update(search_best_tree=result.best_tree,
+                        search_best_reward=result.best_reward, tree=sel.tree,
+                        reward=sel.training_reward, validation_reward=sel.validation_reward,
+                        validation_episodes=cfg.validation_episodes,
+                        validation_candidates=[list(c) for c in sel.candidates])
+            if manual is not None:
+                from bt_search.evaluation import Evaluator
+
+                seeds = validation_seeds(sc.seed, cfg.validation_episodes, learner.seeds)
+                ref = Evaluator(sc.task_id, sc.task_params, seeds, executor, runtime)
+                best["manual_validation_reward"] = ref.evaluate(str(manual)).reward
+    ev = learner.evaluator.cache.get(best["tree"]) if best["tree"] else None
+    best["reconstructed"] = ev.reconstructed if ev else None
     best["manual_reward"] = best["normalized_reward"] = None
-    if manual is not None:
-        ref = learner.evaluator.evaluate(str(manual))
-        best["manual_reward"] = ref.reward
-        if ref.reward:
-            best["normalized_reward"] = result.best_reward / ref.reward
+    if manual_ref is not None:
+        best["manual_reward"] = manual_ref.reward
+        if best.get("manual_validation_reward"):
+            best["normalized_reward"] = best["validation_reward"] / best[
+                "manual_validation_reward"]
+        elif manual_ref.reward:
+            best["normalized_reward"] = best["reward"] / manual_ref.reward
     return best
 
 

@@ -58,6 +58,8 @@ class LearningConfig:
     batch_size: int = 1
     evaluation_timeout_s: float | None = None
     fail_fast: bool = False
+    validation_episodes: int = 0
+    validation_candidates: int = 10
 
     def replace(self, **changes: Any) -> LearningConfig:
         """A copy with some fields changed (``None`` values are ignored), validated."""
@@ -129,6 +131,10 @@ def learning_from_mapping(value: object, where: str = "learning") -> LearningCon
         evaluation_timeout_s=None if timeout is None else check_number(
             timeout, f"{where}.evaluation_timeout_s", minimum=0.0, exclusive_minimum=True),
         fail_fast=check_bool(get("fail_fast", d.fail_fast), f"{where}.fail_fast"),
+        validation_episodes=check_int(get("validation_episodes", d.validation_episodes),
+                                      f"{where}.validation_episodes", minimum=0,
+                                      maximum=100_000),
+        validation_candidates=pos_int("validation_candidates", d.validation_candidates, 1000),
     )
 
 

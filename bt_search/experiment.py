@@ -47,7 +47,13 @@ from bt_search.config import METHODS
 from bt_search.errors import BtSearchError, UserInputError
 from bt_search.evaluation import held_out
 from bt_search.executors import default_workers
-from bt_search.files import atomic_write_bytes, atomic_write_json, atomic_write_text, read_jsonl
+from bt_search.files import (
+    atomic_write_bytes,
+    atomic_write_json,
+    atomic_write_text,
+    read_jsonl,
+    read_versioned_json,
+)
 from bt_search.learner import Learner
 from bt_search.outputs import BEST, FORMAT_VERSION, PROGRESS, RUN, ResumeMismatch, RunFolder
 from bt_search.plots import figure_png
@@ -247,14 +253,7 @@ def _spec(sc: Scenario, max_evaluations: int | None,
 def _read_spec(path: str, out: str) -> dict[str, Any]:
     if not os.path.exists(path):
         raise UserInputError(f"{out}: no experiment here (no {EXPERIMENT}); run it first")
-    try:
-        with open(path, encoding="utf-8") as f:
-            spec = json.load(f)
-    except (OSError, ValueError) as e:
-        raise UserInputError(f"{path}: unreadable: {e}") from None
-    if not isinstance(spec, dict) or spec.get("version") != FORMAT_VERSION:
-        raise UserInputError(f"{path}: not an experiment file of this version")
-    return spec
+    return read_versioned_json(path, FORMAT_VERSION, "an experiment file")
 
 
 _SAME = ("scenario", "max_evaluations", "heldout_episodes", "heldout_seed")

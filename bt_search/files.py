@@ -95,5 +95,20 @@ class JsonlWriter:
             self._f.close()
 
 
+def read_versioned_json(path: str, version: int, what: str) -> dict[str, Any]:
+    """A JSON object written by this project (``{"version": N, ...}``), or a one-line
+    :class:`~bt_search.errors.UserInputError` naming the file."""
+    from bt_search.errors import UserInputError
+
+    try:
+        with open(path, encoding="utf-8") as f:
+            data = json.load(f)
+    except (OSError, ValueError) as e:
+        raise UserInputError(f"{path}: unreadable: {e}") from None
+    if not isinstance(data, dict) or data.get("version") != version:
+        raise UserInputError(f"{path}: not {what} of this version")
+    return data
+
+
 def iter_jsonl(path: str) -> Iterator[dict[str, Any]]:
     yield from read_jsonl(path)[0]

@@ -11,14 +11,19 @@ run stands, atomically rewritten at every round end and every ``every`` evaluati
 
 from __future__ import annotations
 
-import json
 import os
 from collections.abc import Mapping
 from typing import Any
 
 from bt_search.errors import UserInputError
 from bt_search.evaluation import Evaluation
-from bt_search.files import JsonlWriter, atomic_write_bytes, atomic_write_json, read_jsonl
+from bt_search.files import (
+    JsonlWriter,
+    atomic_write_bytes,
+    atomic_write_json,
+    read_jsonl,
+    read_versioned_json,
+)
 
 RUN = "run.json"
 PROGRESS = "progress.jsonl"
@@ -50,14 +55,7 @@ def read_run(path: str) -> dict[str, Any]:
         raise UserInputError(f"--resume {path}: no such folder")
     if not os.path.exists(run_file):
         raise UserInputError(f"--resume {path}: not a run folder (no {RUN})")
-    try:
-        with open(run_file, encoding="utf-8") as f:
-            data = json.load(f)
-    except (OSError, ValueError) as e:
-        raise UserInputError(f"{run_file}: unreadable: {e}") from None
-    if not isinstance(data, dict) or data.get("version") != FORMAT_VERSION:
-        raise UserInputError(f"{run_file}: not a run file of this version")
-    return data
+    return read_versioned_json(run_file, FORMAT_VERSION, "a run file")
 
 
 class RunFolder:

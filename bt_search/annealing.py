@@ -1,15 +1,27 @@
 """Simulated annealing over ordered lists of level-1 subtrees (the paper's Sec. IV-C).
 
 The state is the list of level-1 subtrees of a tree (the default subtree, when there is one,
-stays fixed at the right end). Neighbours: swap two subtrees, remove one, or insert one of
-the retained shortcut subtrees at a random place. A neighbour that is at least as good
-replaces the current state; a worse one with the Metropolis probability
-``exp((f' - f) / (T * scale))``, where ``scale`` is the magnitude of the best reward so far
-(so the temperature is relative and the same schedule suits rewards in [0, 1] and in the
-tens) and ``T`` cools linearly from ``initial_temperature`` to 0 over the iterations. After
-``patience`` iterations without a new best, the search returns to the best state.
+stays fixed at the right end). Design choices where the paper leaves room (and why):
 
-Neighbour moves and the cooling schedule are plain callables, replaceable by the caller.
+- **Start**: the best tree so far, as its reconstructed tree b' (the paper: "initialized
+  with the current overall best-performing behavior tree").
+- **Neighbours**: one of swap two subtrees, remove one, or insert one of the retained
+  shortcut subtrees at a random place, the move drawn uniformly (the paper's three moves;
+  a move that does not apply is redrawn). Neighbours with fewer than ``min_subtrees``
+  subtrees are not proposed, so that a structured-grammar tree keeps the two subtrees
+  Table I derives at least.
+- **Acceptance**: a neighbour at least as good replaces the current state; a worse one with
+  the Metropolis probability ``exp((f' - f) / (T * scale))``, where ``scale`` is the
+  magnitude of the best reward so far, so the temperature is relative and the same schedule
+  suits rewards in [0, 1] and in the tens.
+- **Schedule**: ``T`` cools linearly from ``initial_temperature`` to 0 over the iterations
+  (the simplest schedule that ends greedy).
+- **Return to the best** ("SA returns to the previous best solution if no progress is being
+  made"): after ``patience`` iterations without a new best, the search resumes from the
+  best state.
+
+SA never returns a tree worse than its start. Neighbour moves and the cooling schedule are
+plain callables, replaceable by the caller.
 """
 
 from __future__ import annotations
@@ -88,8 +100,11 @@ def anneal(
     schedule: Schedule = linear_cooling,
     moves: Sequence[Move] = MOVES,
     batch: int = 1,
+    min_subtrees: int = 1,
 ) -> AnnealingResult:
-    """Anneal from ``initial`` (level-1 subtrees without the default one).
+    """Anneal from ``initial`` (level-1 subtrees without the default one). Neighbours with
+    fewer than ``min_subtrees`` subtrees are not proposed (the structured grammar derives
+    at least two besides the default).
 
     With ``batch > 1`` several neighbours of the current state are proposed and evaluated
     together, then considered in order (each against the state as it then is), which keeps
@@ -112,8 +127,9 @@ def anneal(
             for _attempt in range(8):
                 move = moves[int(rng.integers(len(moves)))]
                 cand = move(current, pool, rng)
-                if cand is not None:
+                if cand is not None and len(cand) >= min_subtrees:
                     break
+                cand = None
             if cand is None:
                 return AnnealingResult(tree_of(best), best_f, k)
             proposals.append(cand)

@@ -1,8 +1,11 @@
 """Configuration values: the learning and evaluation settings of a scenario (frozen).
 
-Defaults follow the authors' configuration (50 rounds of 1000 samples, UCT constant 1.0,
-10 initial MCDAGS rounds, backward edges 3 steps deep and at most 1000 ancestors, SA 1000
-iterations with linear cooling). Every field can be set in the scenario's ``learning`` block
+Defaults follow the authors' configuration (50 rounds of 1000 samples, 10 initial MCDAGS
+rounds, backward edges 3 steps deep and at most 1000 ancestors, SA 1000 iterations with
+linear cooling), except the UCT constant (0.5 instead of 1.0) and the bounded, resettable
+set of retained shortcuts (``max_shortcuts``, ``shortcut_reset``), both chosen by
+measurement on the multiplication task (see ``bt_search.learner`` and ``bt_search.mcdags``).
+Every field can be set in the scenario's ``learning`` block
 and most on the command line.
 """
 
@@ -42,7 +45,7 @@ class LearningConfig:
     rounds: int = 50
     samples_per_round: int = 1000
     episodes_per_evaluation: int = 4
-    uct_c: float = 1.0
+    uct_c: float = 0.5
     initial_mcdags_rounds: int = 10
     backward_depth: int = 3
     backward_max: int = 1000
@@ -53,6 +56,8 @@ class LearningConfig:
     max_length: int = 160
     shortcut_weight: float = 0.5
     length_bias: float = 0.0
+    max_shortcuts: int = 8
+    shortcut_reset: int = 3
     max_evaluations: int | None = None
     max_seconds: float | None = None
     batch_size: int = 1
@@ -122,6 +127,10 @@ def learning_from_mapping(value: object, where: str = "learning") -> LearningCon
                                      f"{where}.shortcut_weight", minimum=0.0, maximum=1.0),
         length_bias=check_number(get("length_bias", d.length_bias), f"{where}.length_bias",
                                  minimum=0.0, maximum=10.0),
+        max_shortcuts=check_int(get("max_shortcuts", d.max_shortcuts), f"{where}.max_shortcuts",
+                                minimum=0, maximum=100_000),
+        shortcut_reset=check_int(get("shortcut_reset", d.shortcut_reset),
+                                 f"{where}.shortcut_reset", minimum=0, maximum=100_000),
         max_evaluations=None if max_eval is None else check_int(
             max_eval, f"{where}.max_evaluations", minimum=1, maximum=10**9),
         max_seconds=None if max_sec is None else check_number(

@@ -1,11 +1,34 @@
 """The behavior-tree learner (the paper's Alg. 1) and its comparison methods.
 
 Rounds: in round i (from 1), MCDAGS runs when i is odd or i < ``initial_mcdags_rounds``,
-otherwise simulated annealing starts from the best tree so far; shortcut subtrees from every
-MCDAGS round accumulate and extend the grammar (``s -> z``); the global best is kept. The
+otherwise simulated annealing starts from the best tree so far; shortcut subtrees from the
+MCDAGS rounds are retained and extend the grammar (``s -> z``); the global best is kept.
+Every MCDAGS round starts a new, empty DAG (Alg. 2, line 2) over the updated grammar. The
 learner owns the budget (distinct evaluations, wall time), the rounds and the event stream;
 the searches only decide. It is anytime: a budget or a stop request ends it cleanly at an
 evaluation boundary with the best tree so far.
+
+The retained set (the paper's "shortcuts ∪ new_shortcuts", where it leaves how many
+open), and why:
+
+- candidates are the round's shortcuts (:meth:`DagSearch.shortcuts`) and the level-1
+  subtrees of the best tree found since the last reset (by definition among the most
+  promising; an SA round contributes through them when it improves the best tree);
+- subtrees without an action are dropped: b' pruning turns a subtree whose action was
+  never reached into a bare guard such as ``-> ( (0) )``, which Table I cannot derive
+  (every subtree holds an action) and which, in a fallback, stops the tree without acting;
+- at most ``max_shortcuts`` are kept, ranked by the reward of the tree they came from (then
+  by recency). An unbounded set grows by a few subtrees per round, each ``<s>`` then has
+  one child per shortcut and rollouts draw them uniformly, so after a few rounds the good
+  subtrees drown among the poor ones (measured: the best reward stalls);
+- after ``shortcut_reset`` MCDAGS/SA rounds without a better tree than the best since the
+  last reset, the set is cleared, and that best is forgotten (not the global best, which is
+  kept and returned). A small set ranked by reward concentrates the search around the
+  incumbent, which is what makes it improve, but also holds it in the incumbent's local
+  optimum; clearing it turns the next rounds into an independent restart from the grammar
+  alone. The authors' code has the same intent (a periodic reset of the shortcut words);
+  the paper's restarts are there to escape local optima, and a restart that is handed the
+  incumbent's subtrees right away falls back into the same one.
 
 The comparison methods are configurations of this one learner (``METHODS``).
 """
@@ -28,7 +51,7 @@ from bt_search.evaluation import Evaluation, Evaluator, training_seeds
 from bt_search.grammar import Grammar, RolloutPolicy, make_grammar
 from bt_search.mcdags import DagSearch, random_search
 from bt_search.scenario import Scenario
-from bt_search.tree import Tree, action, parse, sequence, split_subtrees
+from bt_search.tree import Kind, Tree, action, parse, sequence, split_subtrees
 
 log = logging.getLogger(__name__)
 
@@ -92,6 +115,9 @@ class Learner:
         self._stopped = ""
         self.base_grammar = self._grammar()
         self.rollout = RolloutPolicy(self.config.shortcut_weight, self.config.length_bias)
+        self._source: dict[Tree, tuple[float, int]] = {}  # shortcut -> (reward, round)
+        self._epoch_best: tuple[str | None, float] = (None, -math.inf)  # since the last reset
+        self._stale = 0
         default = self.base_grammar.default_action
         self.default_subtree: Tree | None = sequence(action(default)) if default else None
 
@@ -148,9 +174,11 @@ class Learner:
             self.round = i
             rng = np.random.default_rng(root_seq.spawn(1)[0])
             use_sa = st.annealing and not (i % 2 == 1 or i < cfg.initial_mcdags_rounds)
+            found: list[tuple[Tree, float]] = []
+            round_best: tuple[str | None, float] = (None, -math.inf)
             if use_sa and self.best_tree is not None and shortcuts:
                 self.phase = "sa"
-                self._anneal(shortcuts, rng)
+                round_best = self._anneal(shortcuts, rng)
             elif st.search == "random":
                 self.phase = "random"
                 random_search(grammar, rng, cfg.samples_per_round, self.evaluate,
@@ -160,11 +188,11 @@ class Learner:
                 if st.restarts or persistent is None:
                     persistent = self._search(grammar, rng)
                 result = persistent.run(cfg.samples_per_round, self.evaluate, cfg.batch_size)
-                if st.restarts:
-                    for z in result.shortcuts:
-                        if z not in shortcuts:
-                            shortcuts.append(z)
-                    grammar = self.base_grammar.with_shortcuts(shortcuts)
+                found = list(zip(result.shortcuts, result.shortcut_rewards, strict=True))
+                round_best = (result.best_tree, result.best_reward)
+            if st.restarts and st.search != "random":
+                self._retain(shortcuts, found, round_best, i)
+                grammar = self.base_grammar.with_shortcuts(shortcuts)
             if self.on_round is not None:
                 self.on_round({"round": i, "phase": self.phase, "evaluations": self.count,
                                "best_reward": self.best_reward, "best_tree": self.best_tree,
@@ -173,6 +201,44 @@ class Learner:
                 break
         return LearnResult(self.best_tree, self.best_reward, self.count, self.round,
                            self._stopped or "rounds", tuple(str(z) for z in shortcuts))
+
+    # --- the retained set of shortcut subtrees ------------------------------------------------
+    def _retain(self, shortcuts: list[Tree], found: list[tuple[Tree, float]],
+                round_best: tuple[str | None, float], round_: int) -> None:
+        """Update the retained subtrees in place after round ``round_`` (see the module
+        docstring): merge the round's shortcuts and the subtrees of the best tree since the
+        last reset, drop subtrees without an action, keep the ``max_shortcuts`` most
+        promising, and clear the set after ``shortcut_reset`` rounds without progress."""
+        cfg = self.config
+        tree, f = round_best
+        if tree is not None and f > self._epoch_best[1]:
+            self._epoch_best, self._stale = (tree, f), 0
+        else:
+            self._stale += 1
+        if cfg.shortcut_reset and self._stale >= cfg.shortcut_reset:
+            log.debug("round %d: %d rounds without progress, clearing %d shortcuts", round_,
+                      self._stale, len(shortcuts))
+            shortcuts.clear()
+            self._source.clear()
+            self._epoch_best, self._stale = (None, -math.inf), 0
+            return
+        candidates = list(found)
+        if self._epoch_best[0] is not None:
+            best = self.evaluator.cache[self._epoch_best[0]]
+            candidates += [(z, best.reward) for z in split_subtrees(parse(best.reconstructed))]
+        for z, f in candidates:
+            if z == self.default_subtree or not z.leaf_names(Kind.ACTION):
+                continue
+            if z not in self._source:
+                self._source[z] = (f, round_)
+            else:
+                self._source[z] = (max(f, self._source[z][0]), round_)
+            if z not in shortcuts:
+                shortcuts.append(z)
+        if cfg.max_shortcuts and len(shortcuts) > cfg.max_shortcuts:
+            ranked = sorted(shortcuts, key=lambda z: (-self._source[z][0], -self._source[z][1]))
+            keep = set(ranked[:cfg.max_shortcuts])
+            shortcuts[:] = [z for z in shortcuts if z in keep]
 
     def _search(self, grammar: Grammar, rng: np.random.Generator) -> DagSearch:
         cfg = self.config
@@ -183,15 +249,23 @@ class Learner:
                          default_subtree=str(self.default_subtree) if self.default_subtree
                          else None)
 
-    def _anneal(self, shortcuts: list[Tree], rng: np.random.Generator) -> None:
+    def _anneal(self, shortcuts: list[Tree],
+                rng: np.random.Generator) -> tuple[str | None, float]:
+        """SA from the best tree so far (its b'); returns its result if it improved on it."""
         cfg = self.config
         assert self.best_tree is not None
-        subs = list(split_subtrees(parse(self.best_tree)))
+        start = self.evaluator.cache[self.best_tree]
+        subs = list(split_subtrees(parse(start.reconstructed)))
         if self.default_subtree is not None and subs and subs[-1] == self.default_subtree:
             subs.pop()
         if not subs:
-            return
-        anneal(subs, self.best_reward, shortcuts, self.evaluate, rng,
-               iterations=cfg.sa_iterations, initial_temperature=cfg.sa_initial_temperature,
-               patience=cfg.sa_patience, default_subtree=self.default_subtree,
-               batch=cfg.batch_size)
+            return None, -math.inf
+        result = anneal(subs, start.reward, shortcuts, self.evaluate, rng,
+                        iterations=cfg.sa_iterations,
+                        initial_temperature=cfg.sa_initial_temperature,
+                        patience=cfg.sa_patience, default_subtree=self.default_subtree,
+                        batch=cfg.batch_size,
+                        min_subtrees=2 if self.base_grammar.structured_rules else 1)
+        if result.best_reward > start.reward:
+            return result.best_tree, result.best_reward
+        return None, -math.inf

@@ -1,0 +1,139 @@
+"""The learner (Alg. 1): methods, budget, anytime stopping, determinism, search quality."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import pytest
+
+from bt_search.benchmark import format_table, search_benchmark
+from bt_search.config import learning_from_mapping
+from bt_search.errors import ScenarioError
+from bt_search.learner import METHODS, Learner
+from bt_search.scenario import Scenario, load_scenario
+from bt_search.tree import parse
+
+SCENARIO = Path(__file__).resolve().parents[2] / "scenarios" / "multiplication.yaml"
+
+
+def scenario(seed: int = 0, **learning: Any) -> Scenario:
+    sc = load_scenario(SCENARIO).with_seed(seed)
+    return sc.with_learning(sc.learning.replace(**learning))
+
+
+def run(sc: Scenario) -> tuple[Any, list[dict[str, Any]]]:
+    records: list[dict[str, Any]] = []
+    result = Learner(sc, on_evaluation=records.append).run()
+    return result, records
+
+
+@pytest.mark.parametrize("method", list(METHODS))
+def test_every_method_runs_end_to_end(method: str) -> None:
+    result, records = run(scenario(method=method, max_evaluations=300, rounds=1000,
+                                   samples_per_round=100))
+    assert result.evaluations == len(records) == 300
+    assert result.stopped == "budget"
+    assert result.best_tree is not None
+    assert result.best_reward == max(r["reward"] for r in records) > 0
+    parse(result.best_tree)
+
+
+def test_the_budget_is_honoured_exactly() -> None:
+    for budget in (1, 137, 500):
+        result, records = run(scenario(max_evaluations=budget, rounds=1000))
+        assert result.evaluations == budget == len(records)
+        assert len({r["tree"] for r in records}) == budget, "only distinct trees count"
+
+
+def test_stopping_returns_the_best_so_far() -> None:
+    sc = scenario(max_evaluations=2000, rounds=1000)
+    records: list[dict[str, Any]] = []
+    learner: Learner
+
+    def on_evaluation(rec: dict[str, Any]) -> None:
+        records.append(rec)
+        if len(records) == 123:
+            learner.stop_requested = True
+
+    learner = Learner(sc, on_evaluation=on_evaluation)
+    result = learner.run()
+    assert result.stopped == "interrupted"
+    assert result.evaluations == 123
+    best = max(records, key=lambda r: r["reward"])
+    assert result.best_reward == best["reward"]
+    assert result.best_tree == best["tree"] or result.best_reward == best["reward"]
+
+
+@pytest.mark.parametrize("method", ["mcdags-sa", "mcts-sa", "no-structure"])
+def test_same_seed_same_result(method: str) -> None:
+    a, rec_a = run(scenario(seed=5, method=method, max_evaluations=700, rounds=1000,
+                            samples_per_round=200, initial_mcdags_rounds=2))
+    b, rec_b = run(scenario(seed=5, method=method, max_evaluations=700, rounds=1000,
+                            samples_per_round=200, initial_mcdags_rounds=2))
+    assert a.best_tree == b.best_tree
+    assert [(r["tree"], r["round"], r["phase"]) for r in rec_a] == \
+        [(r["tree"], r["round"], r["phase"]) for r in rec_b]
+    assert a.shortcuts == b.shortcuts
+
+
+def test_sa_rounds_run_and_keep_the_best() -> None:
+    _, records = run(scenario(max_evaluations=1200, rounds=1000, samples_per_round=200,
+                              initial_mcdags_rounds=2))
+    phases = {r["phase"] for r in records}
+    assert {"mcdags", "sa"} <= phases
+    best = [r["best_reward"] for r in records]
+    assert best == sorted(best), "the best reward never decreases"
+
+
+def test_mcdags_beats_random_on_a_small_budget() -> None:
+    """A search regression guard: MCDAGS gets well past what random derivations find."""
+    result, _ = run(scenario(seed=3, method="mcdags", max_evaluations=3000, rounds=1000))
+    assert result.best_reward >= 0.75  # random search: 0.625 (10 of 16 cases) at 3000
+
+
+def test_retained_shortcuts_have_actions_and_are_bounded() -> None:
+    sc = scenario(method="mcdags", max_evaluations=1500, rounds=1000, samples_per_round=300,
+                  max_shortcuts=5, shortcut_reset=0)
+    result, _ = run(sc)
+    assert 0 < len(result.shortcuts) <= 5
+    for text in result.shortcuts:
+        assert "[" in text, f"a shortcut without an action: {text}"
+
+
+def test_new_learning_settings_are_validated() -> None:
+    for key in ("max_shortcuts", "shortcut_reset"):
+        with pytest.raises(ScenarioError, match=key):
+            learning_from_mapping({key: -1})
+        assert getattr(learning_from_mapping({key: 0}), key) == 0
+
+
+def test_search_benchmark_rows_and_table() -> None:
+    sc = scenario()
+    rows = search_benchmark(sc, ["random", "mcdags"], [0, 1], 400, target=0.625)
+    assert [r["method"] for r in rows] == ["random", "mcdags"]
+    for r in rows:
+        assert r["seeds"] == 2
+        assert 0 <= r["reached"] <= 2
+        med = r["median_evaluations_to_target"]
+        assert (med is None) == (r["reached"] == 0)
+        assert med is None or 1 <= med <= 400
+        assert r["mean_seconds"] >= 0
+    table = format_table(rows)
+    assert table.splitlines()[0].startswith("| method |")
+    assert len(table.splitlines()) == 4
+
+
+def test_search_benchmark_is_deterministic_across_workers() -> None:
+    sc = scenario()
+    serial = search_benchmark(sc, ["mcdags"], [0, 1], 500, target=0.625)
+    parallel = search_benchmark(sc, ["mcdags"], [0, 1], 500, workers=2, target=0.625)
+    for a, b in zip(serial, parallel, strict=True):
+        assert {k: v for k, v in a.items() if k != "mean_seconds"} == \
+            {k: v for k, v in b.items() if k != "mean_seconds"}
+
+
+@pytest.mark.slow
+def test_mcdags_reaches_the_optimum() -> None:
+    rows = search_benchmark(scenario(), ["mcdags"], range(4), 50_000, workers=2)
+    assert rows[0]["reached"] == 4

@@ -1,0 +1,199 @@
+"""MCDAGS and MCTS over the grammar: DAG invariants, statistics, transpositions, backward
+edges, exhaustion and resolved prefixes."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from bt_search.evaluation import Evaluator
+from bt_search.grammar import Grammar, make_grammar
+from bt_search.mcdags import DagSearch, Node, leading_items, root_children
+from bt_search.multiplication import MultiplicationTask
+from bt_search.tree import parse
+
+MULT = MultiplicationTask()
+
+
+def grammar(shortcuts: tuple[str, ...] = ()) -> Grammar:
+    g = make_grammar("structured", MULT.groups, None)
+    return g.with_shortcuts([parse(s) for s in shortcuts]) if shortcuts else g
+
+
+def evaluator() -> Evaluator:
+    return Evaluator("multiplication", {}, [0])
+
+
+def search(seed: int = 0, samples: int = 300, **kw: object) -> DagSearch:
+    s = DagSearch(grammar(("-> ( (0) [0] )", "-> ( [1] )")), np.random.default_rng(seed),
+                  **kw)  # type: ignore[arg-type]
+    s.run(samples, evaluator().evaluate_many)
+    return s
+
+
+def descendants(node: Node) -> list[Node]:
+    seen = {id(node)}
+    out = [node]
+    k = 0
+    while k < len(out):
+        for c in out[k].children:
+            if id(c) not in seen:
+                seen.add(id(c))
+                out.append(c)
+        k += 1
+    return out
+
+
+def is_acyclic(nodes: list[Node]) -> bool:
+    state: dict[int, int] = {}
+
+    def visit(n: Node) -> bool:
+        stack = [(n, iter(n.children))]
+        state[id(n)] = 1
+        while stack:
+            node, it = stack[-1]
+            child = next(it, None)
+            if child is None:
+                state[id(node)] = 2
+                stack.pop()
+            elif state.get(id(child)) == 1:
+                return False
+            elif id(child) not in state:
+                state[id(child)] = 1
+                stack.append((child, iter(child.children)))
+        return True
+
+    return all(visit(n) for n in nodes if id(n) not in state)
+
+
+@pytest.mark.parametrize("backprop", ["selection-path", "all-ancestors"])
+def test_dag_invariants(backprop: str) -> None:
+    s = search(backprop=backprop)
+    g = s.grammar
+    words = [n.word for n in s.all_nodes]
+    assert len(words) == len(set(words)), "MCDAGS keeps one node per word"
+    assert is_acyclic(s.all_nodes)
+    for parent in s.all_nodes:
+        for child in parent.children:
+            assert parent in child.parents
+            assert any(g.apply(parent.word, i, p) == child.word
+                       for i, p in g.applications(parent.word)), "an edge is one production"
+    assert s.root.visits == s.samples == len(s.rewards)
+    for n in s.all_nodes:
+        below = {rid for d in descendants(n) for rid in d.made}
+        assert n.rollouts == below, "a node counts exactly the rollouts in its sub-DAG"
+        assert n.value_n == len(below)
+        assert n.value_sum == pytest.approx(sum(s.rewards[k] for k in below))
+        if backprop == "all-ancestors":
+            assert n.visits == n.value_n
+        else:
+            assert n.visits <= n.value_n
+
+
+def test_visits_follow_the_selection_path_only() -> None:
+    s = search(backprop="selection-path", samples=400)
+    # with transpositions some node has rollouts below it that were selected through
+    # another parent: its value counts them, its visits do not
+    assert any(n.visits < n.value_n for n in s.all_nodes)
+
+
+def test_a_transposition_merges_two_derivation_orders() -> None:
+    s = search(samples=400)
+    merged = [n for n in s.all_nodes if len(n.parents) >= 2]
+    assert merged
+    g = s.grammar
+    orders = 0
+    for n in merged:
+        positions = set()
+        for p in n.parents:
+            for i, prod in g.applications(p.word):
+                if g.apply(p.word, i, prod) == n.word:
+                    positions.add((p.word, i, prod.index))
+        if len({w for w, _, _ in positions}) >= 2:
+            orders += 1
+    assert orders > 0, "some node is reached by applying productions in different orders"
+
+
+def test_mcts_mode_never_merges() -> None:
+    s = search(transpositions=False, samples=400)
+    assert all(len(n.parents) <= 1 for n in s.all_nodes)
+    words = [n.word for n in s.all_nodes]
+    assert len(words) > len(set(words)), "identical words reached by different paths stay apart"
+    assert s.connections == 0
+
+
+def test_backward_edges_connect_a_new_node_to_known_ancestors() -> None:
+    g = grammar()
+    s = DagSearch(g, np.random.default_rng(0))
+    top = s._new_node(("?", "(", "<s>", "<s+>", ")"), 1)
+    s._link(s.root, top)
+    target = s._new_node(("?", "(", "->", "(", "<A|0>", ")", "<s+>", ")"), 5)
+    s._add_backward_edges(target)
+    middle = ("?", "(", "<sg|0>", "<s+>", ")")
+    assert [p.word for p in target.parents] == [middle]
+    assert top in target.parents[0].parents
+    # edges found backwards are ordinary production applications
+    for parent in (target.parents[0], top):
+        for child in parent.children:
+            assert any(g.apply(parent.word, i, p) == child.word
+                       for i, p in g.applications(parent.word))
+
+
+def test_backward_edges_carry_the_statistics_of_what_they_connect() -> None:
+    s = search(samples=300)
+    for n in s.all_nodes:
+        for p in n.parents:
+            assert n.rollouts <= p.rollouts
+
+
+def test_same_seed_same_search() -> None:
+    texts_a: list[str] = []
+    texts_b: list[str] = []
+    for out in (texts_a, texts_b):
+        ev = evaluator()
+
+        def evaluate(texts: list[str], ev: Evaluator = ev, out: list[str] = out) -> list:
+            out.extend(texts)
+            return ev.evaluate_many(texts)
+
+        s = DagSearch(grammar(("-> ( (0) [0] )",)), np.random.default_rng(7))
+        s.run(200, evaluate)  # type: ignore[arg-type]
+    assert texts_a == texts_b
+
+
+def test_an_exhausted_dag_stops_early() -> None:
+    from bt_search.base import Group
+
+    tiny = Grammar.structured((Group("g", ("a", "b")),), None, max_length=12)
+    s = DagSearch(tiny, np.random.default_rng(0))
+    ev = Evaluator("multiplication", {"actions": [0, 1], "conditions": [0]}, [0])
+
+    def evaluate(texts: list[str]) -> list:
+        return ev.evaluate_many([t.replace("[a]", "[0]").replace("[b]", "[1]") for t in texts])
+
+    s.run(100_000, evaluate)  # type: ignore[arg-type]
+    assert s.root.exhausted
+    assert s.samples < 100_000
+
+
+def test_leading_items_and_root_children() -> None:
+    z = "{-> ( [1] )}"
+    word = ("?", "(", "->", "(", "(0)", "[0]", ")", z, "<s>", "<s+>", ")")
+    assert leading_items(word) == ["-> ( (0) [0] )", z]
+    partial = ("?", "(", "->", "(", "<l1|0>", "[0]", ")", z, "<s+>", ")")
+    assert leading_items(partial) == []
+    assert leading_items(("<S>",)) == []
+    assert root_children("? ( -> ( (0) [0] ) -> ( ? ( [1] [2] ) ) -> ( [3] ) )") == 3
+
+
+def test_a_decided_prefix_is_resolved_and_never_sampled_again() -> None:
+    # a first subtree that always runs an action decides every tick: whatever follows it
+    # is never ticked, so one rollout settles the node and everything that extends it
+    s = DagSearch(grammar(("-> ( [1] )", "-> ( (0) [0] )")), np.random.default_rng(1))
+    s.run(400, evaluator().evaluate_many)
+    catch_all = ("?", "(", "{-> ( [1] )}")
+    below = [n for n in s.all_nodes if n.word[:3] == catch_all]
+    assert below
+    assert all(n.exhausted for n in below)
+    assert sum(len(n.made) for n in below) <= 2
+    assert (("{-> ( [1] )}",)) in s.resolved

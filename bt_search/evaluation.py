@@ -107,7 +107,10 @@ def run_episodes(spec: str, tree_text: str, seeds: Sequence[int],
                 info[k] = info.get(k, 0.0) + float(v) / len(seeds)
     except Exception as e:  # an episode that raises is a failed evaluation, not a crash
         return {"failed": True, "error": _summary(e), "rewards": rewards}
-    return {"failed": False, "rewards": rewards, "activated": sorted(activated), "info": info}
+    # b' is made here, where the tree is parsed already (the parent process then parses
+    # nothing: with many workers it is the bottleneck)
+    reconstructed = str(tree.prune(activated)) if activated else tree_text
+    return {"failed": False, "rewards": rewards, "reconstructed": reconstructed, "info": info}
 
 
 def _worker_died(e: BaseException) -> bool:
@@ -217,9 +220,7 @@ class Evaluator:
             return Evaluation(text, FAILED_REWARD, tuple(raw.get("rewards", ())), text, True,
                               str(raw.get("error")))
         rewards = tuple(float(r) for r in raw["rewards"])
-        activated = [tuple(p) for p in raw["activated"]]
-        tree = parse(text)
-        reconstructed = str(tree.prune(activated)) if activated else text
+        reconstructed = str(raw["reconstructed"])
         return Evaluation(text, float(np.mean(rewards)), rewards, reconstructed, False, None,
                           dict(raw.get("info", {})))
 

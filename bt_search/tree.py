@@ -200,6 +200,12 @@ def _tokens(text: str) -> list[tuple[str, str, int]]:
     return out
 
 
+_LEAVES: dict[str, Tree] = {}
+"""Leaf nodes by token: trees are immutable, so parsing shares them (a learning run parses
+tens of thousands of trees over a few dozen leaves)."""
+_MAX_LEAVES = 100_000
+
+
 def parse(text: str, source: str | None = None) -> Tree:
     """Parse tree text (the paper's notation). Errors name the position and the token.
 
@@ -221,10 +227,13 @@ def parse(text: str, source: str | None = None) -> Tree:
             raise fail("unexpected end of text: expected a node")
         kind, tok, at = tokens[pos]
         pos += 1
-        if kind == "action":
-            return action(tok[1:-1])
-        if kind == "condition":
-            return condition(tok[1:-1])
+        if kind == "action" or kind == "condition":
+            leaf = _LEAVES.get(tok)
+            if leaf is None:
+                leaf = action(tok[1:-1]) if kind == "action" else condition(tok[1:-1])
+                if len(_LEAVES) < _MAX_LEAVES:
+                    _LEAVES[tok] = leaf
+            return leaf
         if kind == "bad":
             raise fail(f"unexpected token {tok!r}: expected '?', '->', '!', '[action]', "
                        "'(condition)', '(' or ')'", at)

@@ -80,6 +80,24 @@ def is_nonterminal(symbol: str) -> bool:
     return symbol[0] == "<"
 
 
+def item_end(word: Word, pos: int) -> int:
+    """The end (exclusive) of the item starting at ``word[pos]``: past the matching ``)`` for a
+    composite or decorator (``?``, ``->``, ``!``), else ``pos + 1`` (a leaf, a shortcut or a
+    non-terminal). Brackets are always balanced in a word: productions add them in pairs."""
+    if word[pos] not in ("->", "?", "!"):
+        return pos + 1
+    depth = 0
+    for k in range(pos + 1, len(word)):
+        s = word[k]
+        if s == "(":
+            depth += 1
+        elif s == ")":
+            depth -= 1
+            if depth == 0:
+                return k + 1
+    return len(word)
+
+
 def shortcut_symbol(tree: Tree) -> str:
     return "{" + str(tree) + "}"
 
@@ -302,18 +320,7 @@ class Grammar:
         pos = 2
         n = len(word) - 1
         while pos < n:
-            end = pos + 1
-            if word[pos] in ("->", "?", "!"):
-                depth = 0
-                for k in range(pos + 1, n):
-                    s = word[k]
-                    if s == "(":
-                        depth += 1
-                    elif s == ")":
-                        depth -= 1
-                        if depth == 0:
-                            end = k + 1
-                            break
+            end = item_end(word, pos)
             if pos <= i < end:
                 return pos, end
             pos = end

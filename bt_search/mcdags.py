@@ -73,7 +73,14 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from bt_search.evaluation import Evaluation
-from bt_search.grammar import DEFAULT_ROLLOUT, Application, Grammar, RolloutPolicy, Word
+from bt_search.grammar import (
+    DEFAULT_ROLLOUT,
+    Application,
+    Grammar,
+    RolloutPolicy,
+    Word,
+    item_end,
+)
 from bt_search.tree import Tree, parse, split_subtrees
 
 EvaluateBatch = Callable[[Sequence[str]], list[Evaluation]]
@@ -387,16 +394,7 @@ class DagSearch:
             n.visits += 1
 
     def _ancestors(self, node: Node) -> list[Node]:
-        seen = {id(node)}
-        out = [node]
-        k = 0
-        while k < len(out):
-            for p in out[k].parents:
-                if id(p) not in seen:
-                    seen.add(id(p))
-                    out.append(p)
-            k += 1
-        return out
+        return reachable(node, "parents")
 
     def _merge(self, parent: Node, child: Node) -> None:
         """After the edge parent -> child: every ancestor of ``child`` through ``parent``
@@ -463,6 +461,21 @@ class DagSearch:
             self._merge(parent, child)
 
 
+def reachable(node: Node, edges: str) -> list[Node]:
+    """``node`` and every node reachable from it along ``edges`` ("parents" for the
+    ancestors, "children" for the descendants), each once, nearest first."""
+    seen = {id(node)}
+    out = [node]
+    k = 0
+    while k < len(out):
+        for p in getattr(out[k], edges):
+            if id(p) not in seen:
+                seen.add(id(p))
+                out.append(p)
+        k += 1
+    return out
+
+
 def leading_items(word: Word) -> list[str]:
     """The complete (non-terminal free) level-1 items at the start of ``word``'s root list,
     each as its symbols joined by spaces; empty before the root is derived."""
@@ -475,28 +488,11 @@ def leading_items(word: Word) -> list[str]:
         s = word[k]
         if s == ")" or s[0] == "<":
             break
-        if s in ("?", "->", "!"):
-            depth = 0
-            j = k + 1
-            complete = True
-            while j < n:
-                t = word[j]
-                if t == "(":
-                    depth += 1
-                elif t == ")":
-                    depth -= 1
-                    if depth == 0:
-                        break
-                elif t[0] == "<":
-                    complete = False
-                j += 1
-            if not complete:
-                break
-            out.append(" ".join(word[k:j + 1]))
-            k = j + 1
-        else:  # an action, a condition or a shortcut
-            out.append(s)
-            k += 1
+        end = item_end(word, k)
+        if any(t[0] == "<" for t in word[k:end]):
+            break
+        out.append(" ".join(word[k:end]))
+        k = end
     return out
 
 

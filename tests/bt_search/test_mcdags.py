@@ -8,7 +8,7 @@ import pytest
 
 from bt_search.evaluation import Evaluator
 from bt_search.grammar import Grammar, make_grammar
-from bt_search.mcdags import DagSearch, Node, leading_items, root_children
+from bt_search.mcdags import DagSearch, Node, leading_items, reachable, root_children
 from bt_search.multiplication import MultiplicationTask
 from bt_search.tree import parse
 
@@ -32,16 +32,7 @@ def search(seed: int = 0, samples: int = 300, **kw: object) -> DagSearch:
 
 
 def descendants(node: Node) -> list[Node]:
-    seen = {id(node)}
-    out = [node]
-    k = 0
-    while k < len(out):
-        for c in out[k].children:
-            if id(c) not in seen:
-                seen.add(id(c))
-                out.append(c)
-        k += 1
-    return out
+    return reachable(node, "children")
 
 
 def is_acyclic(nodes: list[Node]) -> bool:

@@ -8,6 +8,7 @@ by SIGINT/SIGTERM (after writing the best tree and a checkpoint).
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import logging
 import os
@@ -21,7 +22,7 @@ from typing import Any
 from bt_search import __version__
 from bt_search.config import METHODS
 from bt_search.errors import BtSearchError, UserInputError
-from bt_search.executors import EXECUTORS, make_executor
+from bt_search.executors import EXECUTORS, default_workers, make_executor
 from bt_search.runtime import RUNTIMES
 from bt_search.scenario import Scenario, load_scenario, scenario_from_mapping
 from bt_search.tree import Tree, parse
@@ -362,6 +363,8 @@ def _write_run_outputs(folder: Any, sc: Scenario, best: dict[str, Any]) -> None:
 
 
 def cmd_bench(args: argparse.Namespace) -> int:
+    if args.search:
+        return _search_bench(args)
     from bt_search.bench import run_bench
 
     figures = run_bench(args)
@@ -399,6 +402,28 @@ def cmd_experiment(args: argparse.Namespace) -> int:
                              max_evaluations=args.max_evaluations, workers=args.workers,
                              plot_only=args.plot_only, heldout_episodes=args.heldout_episodes)
     print(json.dumps(summary, indent=2, sort_keys=True, default=str))
+    return 0
+
+
+def _search_bench(args: argparse.Namespace) -> int:
+    """``bench --search``: each method on seeds 0..N-1 of the scenario, to a target reward."""
+    from bt_search.experiment import check_methods
+    from bt_search.search_bench import format_table, run_trials, summarise
+
+    sc = load_scenario(args.scenario)
+    methods = check_methods(args.methods)
+    trials = run_trials(sc, methods, range(args.seeds), args.max_evaluations,
+                        args.workers or default_workers(), args.target)
+    rows = summarise(trials, methods)
+    if args.json:
+        print(json.dumps({"scenario": sc.name, "target": args.target,
+                          "max_evaluations": args.max_evaluations, "rows": rows,
+                          "trials": [dataclasses.asdict(t) for t in trials]},
+                         indent=2, sort_keys=True))
+    else:
+        print(f"{sc.name}: fraction of {args.seeds} seeds reaching {args.target:g} within "
+              f"{args.max_evaluations} distinct evaluations")
+        print(format_table(rows))
     return 0
 
 
@@ -486,6 +511,17 @@ def build_parser() -> argparse.ArgumentParser:
     b.add_argument("--json", action="store_true", help="print the figures as JSON")
     b.add_argument("--quick", action="store_true", help="fewer repetitions")
     b.add_argument("--workers", type=_positive_int("--workers"))
+    b.add_argument("--search", action="store_true",
+                   help="search quality instead of speed: how often and how fast each method "
+                   "reaches --target")
+    b.add_argument("--methods", default=",".join(METHODS),
+                   help="with --search: comma-separated methods")
+    b.add_argument("--seeds", type=_positive_int("--seeds"), default=10,
+                   help="with --search: trials per method (seeds 0..N-1)")
+    b.add_argument("--max-evaluations", type=_positive_int("--max-evaluations"),
+                   default=50_000, help="with --search: budget of distinct evaluations")
+    b.add_argument("--target", type=float, default=1.0,
+                   help="with --search: the reward that counts as reached")
     b.set_defaults(func=cmd_bench)
     return p
 

@@ -181,7 +181,7 @@ def run_trial(job: TrialJob) -> dict[str, Any]:
 
 
 # --- validation -----------------------------------------------------------------------------
-def _check_methods(methods: Sequence[str] | str) -> list[str]:
+def check_methods(methods: Sequence[str] | str) -> list[str]:
     if isinstance(methods, str):
         methods = [m.strip() for m in methods.split(",") if m.strip()]
     if not isinstance(methods, Sequence) or not methods:
@@ -219,7 +219,7 @@ def run_experiment(scenario_path: str, methods: Sequence[str], trials: int, out:
     ``methods`` may also be one comma-separated string. ``workers`` defaults to the CPU
     count; ``heldout_episodes`` to the scenario's ``evaluation.episodes``.
     """
-    methods = _check_methods(methods)
+    methods = check_methods(methods)
     _check_count(trials, "trials", optional=False)
     _check_count(max_evaluations, "max_evaluations")
     _check_count(workers, "workers")

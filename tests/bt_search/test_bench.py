@@ -23,3 +23,38 @@ def test_bench_quick_json_on_multiplication() -> None:
                 "peak_rss_mb"):
         assert isinstance(figures[key], float), key
     assert figures["runtime_speedup"] > 1.0  # compiled closures beat py_trees by far
+
+
+def _bench(*args: str) -> subprocess.CompletedProcess[str]:
+    return subprocess.run([sys.executable, "-m", "bt_search", "bench",
+                           str(ROOT / "scenarios" / "multiplication.yaml"), *args],
+                          capture_output=True, text=True, timeout=600, check=False,
+                          env=dict(os.environ, PYTHONPATH=str(ROOT)))
+
+
+def test_bench_search_reports_every_trial_and_a_row_per_method() -> None:
+    res = _bench("--search", "--methods", "mcdags,random", "--seeds", "2",
+                 "--max-evaluations", "300", "--target", "0.6", "--workers", "1", "--json")
+    assert res.returncode == 0, res.stderr
+    out = json.loads(res.stdout)
+    assert [r["method"] for r in out["rows"]] == ["mcdags", "random"]
+    trials = out["trials"]
+    assert [(t["method"], t["seed"]) for t in trials] == [
+        ("mcdags", 0), ("mcdags", 1), ("random", 0), ("random", 1)]
+    for t in trials:
+        # a trial stops at its first evaluation reaching the target, or at the budget
+        assert t["evaluations"] <= 300
+        assert t["reached"] == (t["final_reward"] >= 0.6)
+        if t["reached"]:
+            assert t["evaluations"] == t["evaluations_to_target"]
+    text = _bench("--search", "--methods", "random", "--seeds", "1", "--max-evaluations",
+                  "50", "--workers", "1")
+    assert text.returncode == 0, text.stderr
+    assert "| random | 0/1 |" in text.stdout  # 50 random trees never reach 1.0
+
+
+def test_bench_search_rejects_an_unknown_method() -> None:
+    res = _bench("--search", "--methods", "mcdgs")
+    assert res.returncode == 2
+    assert "unknown method 'mcdgs'" in res.stderr and "mcdags" in res.stderr
+    assert "Traceback" not in res.stderr

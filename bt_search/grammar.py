@@ -34,24 +34,13 @@ import numpy as np
 
 from bt_search.base import Group
 from bt_search.errors import GrammarError
+from bt_search.rollout import DEFAULT_ROLLOUT, LEVEL1, Completer, RolloutPolicy, feasible
 from bt_search.tree import Tree, parse
 
 Word = tuple[str, ...]
 
 START = "<S>"
 VARIANTS = ("structured", "no_groups", "no_default", "no_structure")
-_LEVEL1 = frozenset({"<S>", "<s>", "<s+>"})  # their right-hand sides start separate subtrees
-
-
-@dataclass(frozen=True)
-class RolloutPolicy:
-    """How a rollout draws productions (see :meth:`Grammar.choose`)."""
-
-    shortcut_weight: float = 0.5
-    length_bias: float = 0.0
-
-
-DEFAULT_ROLLOUT = RolloutPolicy()
 
 
 @dataclass(frozen=True, slots=True)
@@ -265,7 +254,7 @@ class Grammar:
     def productions_at(self, word: Word, i: int) -> list[Production]:
         """The productions applicable at position ``i`` of ``word`` (a non-terminal)."""
         options = self._by_lhs.get(word[i], ())
-        if self.structured_rules and word[i] not in _LEVEL1 and word[i] != "<A*>":
+        if self.structured_rules and word[i] not in LEVEL1 and word[i] != "<A*>":
             start, end = self._span(word, i)
             counts = self._span_counts(word, start, end)
             span = word[start:end]
@@ -340,7 +329,7 @@ class Grammar:
     def _feasible(self, counts: tuple[int, int, int, int], p: Production) -> bool:
         da, dc, df, dl = self._delta[p.index]
         n_a, n_c = self._capacity[p.group]
-        return _feasible(counts[0] + da, counts[1] + dc, counts[2] + df, counts[3] + dl, n_a, n_c)
+        return feasible(counts[0] + da, counts[1] + dc, counts[2] + df, counts[3] + dl, n_a, n_c)
 
     def _symbol_counts(self, s: str) -> tuple[int, int, int, int]:
         if s[0] == "[":
@@ -421,7 +410,7 @@ class Grammar:
         """Derive a terminal word from ``word``: repeatedly expand the left-most non-terminal
         with a production drawn by :meth:`choose` (the rollout). Fast path of
         :meth:`complete_slow`, which it matches draw for draw."""
-        return _Completer(self, rng, policy).run(word)
+        return Completer(self, rng, policy).run(word)
 
     def complete_slow(self, word: Word, rng: np.random.Generator,
                       policy: RolloutPolicy = DEFAULT_ROLLOUT) -> Word:
@@ -502,103 +491,6 @@ class Grammar:
 def word_tokens(text: str) -> Word:
     """The terminal word of a canonical tree text."""
     return tuple(text.split(" "))
-
-
-def _feasible(a: int, c: int, f: int, ell: int, n_a: int, n_c: int) -> bool:
-    """Can a subtree needing ``a`` actions, ``c`` conditions, ``f`` fallbacks (each: 2 actions,
-    or 1 action and 1 condition) and ``ell`` l1 symbols (each: 1 condition, or 2 actions) be
-    finished with ``n_a`` distinct actions and ``n_c`` distinct conditions?"""
-    spare = n_c - c
-    if spare < 0:
-        return False
-    y = ell if ell < spare else spare
-    x = min(f, spare - y)
-    return a + 2 * f - x + 2 * (ell - y) <= n_a
-
-
-class _Completer:
-    """Left-most completion with per-subtree state kept incrementally (no word rescans)."""
-
-    def __init__(self, grammar: Grammar, rng: np.random.Generator, policy: RolloutPolicy):
-        self.g = grammar
-        self.rng = rng
-        self.policy = policy
-
-    def run(self, word: Word) -> Word:
-        g = self.g
-        if g.is_terminal(word):
-            return word
-        total = g.min_length(word)
-        out: list[str] = []
-        # stack of (symbol, span state); a span state is [a, c, f, l1, used names]
-        stack: list[tuple[str, list[object] | None]] = []
-        spans = self._initial_spans(word)
-        for k in range(len(word) - 1, -1, -1):
-            stack.append((word[k], spans[k]))
-        by_lhs, delta, len_delta = g._by_lhs, g._delta, g._len_delta
-        capacity, limit = g._capacity, g.max_length
-        while stack:
-            sym, span = stack.pop()
-            if sym[0] != "<":
-                out.append(sym)
-                continue
-            options = by_lhs[sym]
-            if span is not None:
-                a, c, f, ell, used = span
-                ok = []
-                for p in options:
-                    if p.leaf is not None and p.leaf in used:  # type: ignore[operator]
-                        continue
-                    da, dc, df, dl = delta[p.index]
-                    n_a, n_c = capacity[p.group]
-                    if _feasible(a + da, c + dc, f + df, ell + dl, n_a, n_c):  # type: ignore[operator]
-                        ok.append(p)
-            else:
-                ok = list(options)
-            short = [p for p in ok if total + len_delta[p.index] <= limit]
-            if not short and ok:
-                best = min(len_delta[p.index] for p in ok)
-                short = [p for p in ok if len_delta[p.index] == best]
-            if not short:
-                raise GrammarError(f"dead end at {sym}")
-            p = g.choose(short, self.rng, self.policy)
-            total += len_delta[p.index]
-            if sym in _LEVEL1:
-                children = [(s, self._fresh(s)) for s in p.rhs]
-            else:
-                if span is not None:
-                    da, dc, df, dl = delta[p.index]
-                    span[0] += da  # type: ignore[operator]
-                    span[1] += dc  # type: ignore[operator]
-                    span[2] += df  # type: ignore[operator]
-                    span[3] += dl  # type: ignore[operator]
-                    if p.leaf is not None:
-                        span[4].add(p.leaf)  # type: ignore[attr-defined]
-                children = [(s, span) for s in p.rhs]
-            stack.extend(reversed(children))
-        return tuple(out)
-
-    def _fresh(self, symbol: str) -> list[object] | None:
-        if symbol[0] != "<" or symbol in _LEVEL1 or symbol == "<A*>" or not self.g.structured_rules:
-            return None
-        return [*self.g._symbol_counts(symbol), set()]
-
-    def _initial_spans(self, word: Word) -> list[list[object] | None]:
-        g = self.g
-        spans: list[list[object] | None] = [None] * len(word)
-        if not g.structured_rules:
-            return spans
-        cache: dict[tuple[int, int], list[object]] = {}
-        for k, s in enumerate(word):
-            if s[0] != "<" or s in _LEVEL1 or s == "<A*>":
-                continue
-            bounds = g._span(word, k)
-            if bounds not in cache:
-                start, end = bounds
-                used = {t for t in word[start:end] if t[0] in "[(" and len(t) > 1}
-                cache[bounds] = [*g._span_counts(word, start, end), used]
-            spans[k] = cache[bounds]
-        return spans
 
 
 def _check_groups(groups: tuple[Group, ...], default_action: str | None) -> None:

@@ -48,8 +48,9 @@ import numpy as np
 from bt_search.annealing import anneal
 from bt_search.config import LearningConfig
 from bt_search.evaluation import Evaluation, Evaluator, training_seeds
-from bt_search.grammar import Grammar, RolloutPolicy, make_grammar
+from bt_search.grammar import Grammar, make_grammar
 from bt_search.mcdags import DagSearch, random_search
+from bt_search.rollout import RolloutPolicy
 from bt_search.scenario import Scenario
 from bt_search.tree import Kind, Tree, action, parse, sequence, split_subtrees
 

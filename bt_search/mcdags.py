@@ -73,14 +73,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from bt_search.evaluation import Evaluation
-from bt_search.grammar import (
-    DEFAULT_ROLLOUT,
-    Application,
-    Grammar,
-    RolloutPolicy,
-    Word,
-    item_end,
-)
+from bt_search.grammar import Application, Grammar, Word, item_end
+from bt_search.rollout import DEFAULT_ROLLOUT, RolloutPolicy
 from bt_search.tree import Tree, parse, split_subtrees
 
 EvaluateBatch = Callable[[Sequence[str]], list[Evaluation]]

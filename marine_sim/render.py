@@ -1,13 +1,14 @@
-"""Pictures of one marine episode, drawn headless: a PNG summary and a GIF animation.
+"""Pictures of one marine episode, drawn headless: the PNG summary and the drawing shared
+with the GIF animation (:mod:`marine_sim.render_gif`).
 
-Rendering lives apart from the physics: nothing in the simulator imports this module. It runs
-the episode itself (:func:`record_episode`, the same loop as
-:meth:`marine_sim.task.MarineTask.episode`, so the reward is the same) while keeping a
-:class:`~marine_sim.trace.TraceRecorder` trace and counting, for every node path, on how many
-ticks the node was reached. Then::
+Rendering lives apart from the physics: nothing in the simulator imports this module. An
+episode is recorded by :func:`marine_sim.episode_record.record_episode` (the loop of
+:meth:`marine_sim.task.MarineTask.episode`, so the reward is the same: a
+:class:`~marine_sim.trace.TraceRecorder` trace plus, for every node path, on how many ticks
+the node was reached), then drawn::
 
     png = render_png(task, tree, seed=100000)                 # bytes of one picture
-    gif = render_gif(task, tree, seed=100000, max_frames=60)  # bytes of an animation
+    gif = render_gif(task, tree, seed=100000, max_frames=60)  # marine_sim.render_gif
     record = record_episode(task, tree, seed=100000)          # trace + result + tick counts
     render_png(task, tree, 100000, record=record)             # reuse a recorded episode
 
@@ -19,11 +20,10 @@ as a strip below, and the tree with each node's tick count
 (:func:`bt_search.tree_picture.draw_tree`). Its PNG text chunk ``Description`` carries seed,
 reward, runtime and tree as JSON.
 
-The GIF animates the same episode: vehicle (heading, depth state, sonar range, planned
-waypoints), its track, the belief (rings at the contacts: colour = most likely class, size
-and opacity = its probability), entity states, the running action and the score. Ticks are
-subsampled to at most ``max_frames`` frames. The background is drawn once and only the
-moving artists are redrawn per frame (Agg blitting); frames share one palette.
+This module also holds what both pictures draw: colours and markers, the figure at a design
+size, the map, the legends; :mod:`marine_sim.render_gif` builds on it (and this module never
+imports that one). :class:`~marine_sim.episode_record.EpisodeRecord` and
+:func:`~marine_sim.episode_record.record_episode` are re-exported for convenience.
 
 Everything is drawn on an Agg canvas (:class:`~matplotlib.figure.Figure` +
 ``FigureCanvasAgg``): no pyplot state, no display, no Graphviz. Both pictures are laid out
@@ -38,42 +38,33 @@ import json
 import logging
 import math
 import time
-import uuid
-from collections.abc import Iterator, Mapping, Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
-import py_trees
 from matplotlib.artist import Artist
 from matplotlib.axes import Axes
 from matplotlib.backends.backend_agg import FigureCanvasAgg
-from matplotlib.collections import LineCollection, PathCollection
+from matplotlib.collections import LineCollection
 from matplotlib.colors import to_rgba
 from matplotlib.figure import Figure
 from matplotlib.legend import Legend
 from matplotlib.lines import Line2D
 from matplotlib.patches import Circle, Patch, Polygon
 from matplotlib.quiver import Quiver
-from matplotlib.text import Text
-from matplotlib.transforms import Bbox
-from PIL import Image
 
-from bt_search.base import EpisodeResult, Leaf, LeafFactory, Status
-from bt_search.pytrees_conversion import PyTreesRunner
-from bt_search.runtime import TreeRunner, build_runner
-from bt_search.tree import Kind, Path, Tree
+from bt_search.tree import Tree
 from bt_search.tree_picture import draw_tree
-from marine_sim.behaviours import leaf_factory
+from marine_sim.episode_record import EpisodeRecord, record_episode
 from marine_sim.params import KINDS, MarineParams
-from marine_sim.trace import Frame, TraceRecorder, make_frame
+from marine_sim.trace import Frame
 
 if TYPE_CHECKING:
     from marine_sim.current import CurrentField
     from marine_sim.task import MarineTask
 
-__all__ = ["ACTION_COLORS", "EpisodeRecord", "action_color", "record_episode", "render_gif",
-           "render_png"]
+__all__ = ["ACTION_COLORS", "EpisodeRecord", "action_color", "record_episode", "render_png"]
 
 _log = logging.getLogger(__name__)
 
@@ -107,9 +98,6 @@ _STATE_LABEL = {"unseen": "not detected", "detected": "detected, pending",
                 "delivered": "delivered"}
 _DONE_STATES = {"reported": "done", "disarmed": "done", "carried": "carried",
                 "delivered": "delivered"}
-_CLASS_COLOR = ("#7f7f7f", "#e7298a", "#e41a1c", "#1b9e77")
-"""Belief rings, in :data:`~marine_sim.params.CLASSES` order (nothing, target, mine, object)."""
-_CLASS_LABEL = ("nothing (clutter / empty)", "target", "mine", "object")
 _DEPTH_COLOR = {"submerged": "#08306b", "diving": "#6baed6", "surfacing": "#6baed6",
                 "at_surface": "#fd8d3c"}
 _CURRENT_COLOR = "#9ecae1"
@@ -120,9 +108,7 @@ _FALSE_ALARM_COLOR = "#e41a1c"
 _EDGE = "0.15"
 
 _PNG_DESIGN = (1920, 1080)
-_GIF_DESIGN = (960, 720)
 _MIN_SIZE = (240, 180)
-_GIF_COLORS = 255  # one index stays free for transparency
 
 
 def action_color(name: str | None) -> str:
@@ -133,158 +119,6 @@ def action_color(name: str | None) -> str:
     if c is not None:
         return c
     return _EXTRA_COLORS[sum(name.encode()) % len(_EXTRA_COLORS)]
-
-
-# --- recording ----------------------------------------------------------------------------
-@dataclass(frozen=True)
-class EpisodeRecord:
-    """One episode as rendered: its trace, its result and how often each node was ticked."""
-
-    tree: Tree
-    seed: int
-    runtime: str
-    params: MarineParams
-    trace: TraceRecorder
-    result: EpisodeResult
-    counts: Mapping[Path, int]
-    """Node path -> number of ticks on which the node was reached."""
-
-    @property
-    def frames(self) -> list[Frame]:
-        return self.trace.frames
-
-    @property
-    def current(self) -> CurrentField:
-        if self.trace.current is None:  # pragma: no cover - record_episode always starts it
-            raise RuntimeError("the trace was never started")
-        return self.trace.current
-
-
-class _TickCounts:
-    """Per-tick sets of reached node paths, summed over the episode."""
-
-    def __init__(self, tree: Tree):
-        nodes = list(tree.nodes())
-        self.counts: dict[Path, int] = {p: 0 for p, _ in nodes}
-        self.leaves = [(p, n.kind, n.name) for p, n in nodes if n.kind.is_leaf]
-        leaf_index = {p: i for i, (p, _, _) in enumerate(self.leaves)}
-        # under reactive semantics a node is reached exactly when its leftmost leaf is
-        self._leftmost: list[tuple[Path, int]] = []
-        for p, n in nodes:
-            q, m = p, n
-            while m.children:
-                q, m = (*q, 0), m.children[0]
-            self._leftmost.append((p, leaf_index[q]))
-        self.now: set[Path] = set()
-        self.leaf_hits: set[int] = set()
-
-    def end_tick(self) -> None:
-        if self.leaf_hits:
-            hits = self.leaf_hits
-            for p, i in self._leftmost:
-                if i in hits:
-                    self.counts[p] += 1
-            hits.clear()
-        for p in self.now:
-            self.counts[p] += 1
-        self.now.clear()
-
-
-class _CountingLeaf:
-    """Delegates to a leaf and notes that it was ticked."""
-
-    __slots__ = ("_hits", "_index", "_leaf")
-
-    def __init__(self, leaf: Leaf, index: int, hits: set[int]):
-        self._leaf, self._index, self._hits = leaf, index, hits
-
-    def tick(self) -> Status:
-        self._hits.add(self._index)
-        return self._leaf.tick()
-
-    def halt(self) -> None:
-        self._leaf.halt()
-
-
-def _counting_factory(factory: LeafFactory, counts: _TickCounts, runtime: str) -> LeafFactory:
-    made: list[int] = []
-
-    def make(kind: Kind, name: str) -> Leaf:
-        k = len(made)
-        if k >= len(counts.leaves) or counts.leaves[k][1:] != (kind, name):
-            raise RuntimeError(f"runtime {runtime!r} does not build its leaves in pre-order; "
-                               "render with runtime='py_trees'")
-        made.append(k)
-        return _CountingLeaf(factory(kind, name), k, counts.leaf_hits)
-
-    return make
-
-
-class _TickVisitor(py_trees.visitors.VisitorBase):
-    """Collects the paths of the behaviours reached in one tick."""
-
-    def __init__(self, paths: Mapping[uuid.UUID, Path], now: set[Path]):
-        super().__init__(full=False)
-        self.paths = paths
-        self.now = now
-
-    def run(self, behaviour: py_trees.behaviour.Behaviour) -> None:
-        path = self.paths.get(behaviour.id)
-        if path is not None:
-            self.now.add(path)
-
-
-def _preorder(b: py_trees.behaviour.Behaviour) -> Iterator[py_trees.behaviour.Behaviour]:
-    yield b
-    for c in b.children:
-        yield from _preorder(c)
-
-
-def _attach_visitor(runner: PyTreesRunner, tree: Tree, counts: _TickCounts) -> None:
-    paths: dict[uuid.UUID, Path] = {}
-    behaviours = list(_preorder(runner.root))
-    nodes = list(tree.nodes())
-    if len(behaviours) != len(nodes):  # pragma: no cover - the conversion is one to one
-        raise RuntimeError("py_trees conversion changed the tree's shape")
-    for b, (path, node) in zip(behaviours, nodes, strict=True):
-        if node.kind.is_leaf and b.name != node.name:  # pragma: no cover
-            raise RuntimeError(f"py_trees behaviour {b.name!r} at {path} is not {node.name!r}")
-        paths[b.id] = path
-    runner.tree.visitors.append(_TickVisitor(paths, counts.now))
-
-
-def record_episode(task: MarineTask, tree: Tree, seed: int,
-                   runtime: str = "py_trees") -> EpisodeRecord:
-    """Run ``tree`` in world ``seed`` exactly like :meth:`MarineTask.episode`, keeping the
-    trace and each node's tick count (py_trees: a visitor; other runtimes: counting leaves,
-    a node being reached exactly when its leftmost leaf is)."""
-    world = task.world(seed)
-    counts = _TickCounts(tree)
-    runner: TreeRunner
-    if runtime == "py_trees":
-        runner = build_runner(tree, leaf_factory(world), runtime)
-        if not isinstance(runner, PyTreesRunner):  # pragma: no cover
-            raise RuntimeError("build_runner(..., 'py_trees') gave no PyTreesRunner")
-        _attach_visitor(runner, tree, counts)
-    else:
-        runner = build_runner(tree, _counting_factory(leaf_factory(world), counts, runtime),
-                              runtime)
-    trace = TraceRecorder()
-    trace.start(world)
-    spt = task.params.steps_per_tick
-    for _ in range(task.params.n_ticks):
-        world.sense()
-        world.running_action = None
-        runner.tick()
-        counts.end_tick()
-        trace.frame(make_frame(world))
-        if world.finished:
-            break
-        world.step_physics(spt)
-    runner.halt()
-    result = EpisodeResult(world.reward, runner.activated(), world.info())
-    trace.end(world, result)
-    return EpisodeRecord(tree, seed, runtime, task.params, trace, result, dict(counts.counts))
 
 
 # --- shared pieces ------------------------------------------------------------------------
@@ -332,14 +166,6 @@ def _entity_colors(frame: Frame, r2: float) -> dict[str, list[str]]:
     return out
 
 
-def _tally(frame: Frame) -> dict[str, int]:
-    """Reports, disarms, pick-ups and deliveries so far, from the entities' states."""
-    states = [s for _, _, _, s in frame.entities]
-    return {"reports": states.count("reported"), "disarms": states.count("disarmed"),
-            "pickups": states.count("carried") + states.count("delivered"),
-            "deliveries": states.count("delivered")}
-
-
 def _actions_seen(frames: Sequence[Frame]) -> list[str | None]:
     seen = {f.action for f in frames}
     order: list[str | None] = [a for a in ACTION_COLORS if a in seen]
@@ -354,6 +180,13 @@ def _track(frames: Sequence[Frame]) -> tuple[np.ndarray, list[str]]:
     xy = np.array([(f.x, f.y) for f in frames], dtype=float).reshape(-1, 2)
     segs = np.stack([xy[:-1], xy[1:]], axis=1) if len(xy) > 1 else np.zeros((0, 2, 2))
     return segs, [action_color(f.action) for f in frames[:-1]]
+
+
+def _triangle(x: float, y: float, heading: float, length: float) -> np.ndarray:
+    pts = np.array([(0.6, 0.0), (-0.4, 0.32), (-0.25, 0.0), (-0.4, -0.32)]) * length
+    c, s = math.cos(heading), math.sin(heading)
+    rot = np.array([[c, -s], [s, c]])
+    return np.asarray(pts @ rot.T + np.array([x, y]))
 
 
 def _marker(marker: str, face: str, label: str, size: float = 9.0, edge: str = _EDGE,
@@ -678,13 +511,6 @@ def _png_figure(rec: EpisodeRecord, size: tuple[int, int], scenario: str | None)
     return fig
 
 
-def _triangle(x: float, y: float, heading: float, length: float) -> np.ndarray:
-    pts = np.array([(0.6, 0.0), (-0.4, 0.32), (-0.25, 0.0), (-0.4, -0.32)]) * length
-    c, s = math.cos(heading), math.sin(heading)
-    rot = np.array([[c, -s], [s, c]])
-    return np.asarray(pts @ rot.T + np.array([x, y]))
-
-
 def render_png(task: MarineTask, tree: Tree, seed: int, *, runtime: str = "py_trees",
                size: tuple[int, int] = _PNG_DESIGN, scenario: str | None = None,
                record: EpisodeRecord | None = None) -> bytes:
@@ -707,269 +533,4 @@ def render_png(task: MarineTask, tree: Tree, seed: int, *, runtime: str = "py_tr
     fig.savefig(buf, format="png", dpi=fig.dpi, metadata=meta)
     _log.debug("render_png seed %d: episode %.2f s, drawing %.2f s", seed, t1 - t0,
                time.perf_counter() - t1)
-    return buf.getvalue()
-
-
-# --- the GIF -------------------------------------------------------------------------------
-def _subsample(n: int, max_frames: int) -> list[int]:
-    """At most ``max_frames`` tick indices spread over ``n``, first and last included."""
-    k = min(n, max_frames)
-    if k <= 1:
-        return [n - 1] if n else []
-    return [int(i) for i in np.round(np.linspace(0, n - 1, k)).astype(int)]
-
-
-def _track_lines(frames: Sequence[Frame]) -> dict[str | None, tuple[np.ndarray, np.ndarray]]:
-    """Per action: the track's runs under that action as one polyline (NaN between runs),
-    and each vertex's tick index (a prefix of it draws the track up to a tick)."""
-    runs: dict[str | None, tuple[list[float], list[float], list[float]]] = {}
-    start = 0
-    n = len(frames)
-    for j in range(1, n):  # segment j-1 runs from tick j-1 to tick j under frames[j-1].action
-        if j == n - 1 or frames[j].action != frames[start].action:
-            xs, ys, ix = runs.setdefault(frames[start].action, ([], [], []))
-            if xs:
-                xs.append(math.nan)
-                ys.append(math.nan)
-                ix.append(float(start))
-            for k in range(start, j + 1):
-                xs.append(frames[k].x)
-                ys.append(frames[k].y)
-                ix.append(float(k))
-            start = j
-    return {a: (np.array([xs, ys], dtype=float), np.array(ix, dtype=float))
-            for a, (xs, ys, ix) in runs.items()}
-
-
-class _GifScene:
-    """The animated artists of the GIF and how to set them for one frame.
-
-    Per frame only the map is restored and redrawn, plus the time line of the status; the
-    other status lines only when their text changes (text is the costly part).
-    """
-
-    def __init__(self, fig: Figure, rec: EpisodeRecord, scenario: str | None):
-        self.fig = fig
-        self.rec = rec
-        p = rec.params
-        frames = rec.frames
-        fw, fh = fig.get_size_inches()
-        dpi = fig.dpi
-        top_band, bottom, left = 0.5, 0.55, 0.62
-        side = fh - top_band - bottom
-        aspect = p.width / p.height
-        mw, mh = (side, side / aspect) if aspect >= 1 else (side * aspect, side)
-        ax = _axes(fig, left, bottom + (side - mh), mw, mh)
-        self.ax = ax
-        name = f"{scenario} · " if scenario else ""
-        fig.text(left / fw, 1 - 0.12 / fh,
-                 f"{name}seed {rec.seed} · {p.width:g} × {p.height:g} m · tree of "
-                 f"{rec.tree.size()} nodes · {rec.runtime}", ha="left", va="top", fontsize=10.5,
-                 weight="bold")
-        m = _draw_map(ax, rec, arrows=11, t=0.0, animated_current=not rec.current.steady,
-                      key_fontsize=7.5)
-        self.map = m
-        self.r2 = p.work.match_radius ** 2
-        self.tracks: list[tuple[Line2D, np.ndarray, np.ndarray]] = []
-        for a, (xy, ix) in _track_lines(frames).items():
-            line = Line2D([], [], color=action_color(a), lw=1.8, zorder=3, animated=True,
-                          solid_capstyle="round", solid_joinstyle="round")
-            ax.add_line(line)
-            self.tracks.append((line, xy, ix))
-        self.true = ax.scatter([], [], s=6, color="black", alpha=0.6, lw=0, zorder=4,
-                               animated=True)
-        self.false = ax.scatter([], [], s=18, marker="x", color=_FALSE_ALARM_COLOR, lw=0.9,
-                                zorder=4, animated=True)
-        self.rings = ax.scatter([], [], s=[], facecolors="none", edgecolors=[], linewidths=1.6,
-                                zorder=4.5, animated=True)
-        self.entities: dict[str, PathCollection] = {}
-        for kind in KINDS:
-            xy = np.array([(x, y) for k, x, y, _ in frames[0].entities if k == kind],
-                          dtype=float).reshape(-1, 2)
-            marker, area = _KIND_MARKER[kind]
-            self.entities[kind] = ax.scatter(xy[:, 0], xy[:, 1], marker=marker, s=area * 0.8,
-                                             c=["white"] * len(xy) or None, edgecolors=_EDGE,
-                                             linewidths=0.7, zorder=5, animated=True)
-        self.plan = Line2D([], [], color="0.2", lw=0.9, ls=":", zorder=6, animated=True)
-        ax.add_line(self.plan)
-        self.sonar = Circle((0, 0), p.sensor.max_range, facecolor="none", edgecolor="#08306b",
-                            lw=0.8, ls="--", alpha=0.6, zorder=6, animated=True)
-        ax.add_patch(self.sonar)
-        self.L = 0.035 * max(p.width, p.height)
-        self.vehicle = Polygon(np.zeros((4, 2)), closed=True, edgecolor="white", lw=0.8,
-                               zorder=7, animated=True)
-        ax.add_patch(self.vehicle)
-        # side panel: status text (line 0 redrawn every frame, lines 1-4 on change), legends
-        px = left + mw + 0.3
-        pw = fw - px - 0.1
-        y0 = fh - top_band
-        pitch = 0.21
-        self.status: list[Text] = []
-        for k, fs in enumerate((10.5, 10.5, 9.0, 9.0, 9.0)):
-            self.status.append(fig.text(px / fw, (y0 - 0.02 - pitch * k) / fh, "", ha="left",
-                                        va="top", fontsize=fs, animated=True,
-                                        weight="bold" if k < 3 else "normal"))
-        x0, x1 = (px - 0.05) * dpi, fw * dpi
-        self.time_box = (x0, (y0 - pitch) * dpi, x1, (y0 + 0.05) * dpi)
-        self.rest_box = (x0, (y0 - 0.02 - pitch * 5) * dpi, x1, (y0 - pitch) * dpi)
-        self.map_box = tuple(float(v) for v in ax.bbox.padded(2).extents)
-        leg_ax = _axes(fig, px, bottom, pw, side - 1.2)
-        leg_ax.set_axis_off()
-        kinds, states = _entity_handles()
-        rings: list[Artist] = [
-            _marker("o", "none", _CLASS_LABEL[i], size=8, edge=_CLASS_COLOR[i], mew=1.6)
-            for i in range(4)]
-        rings.append(Patch(facecolor="none", edgecolor="none",
-                           label="size, opacity: its probability"))
-        vehicle: list[Artist] = [
-            Patch(facecolor=_DEPTH_COLOR["submerged"], label="vehicle, submerged"),
-            Patch(facecolor=_DEPTH_COLOR["diving"], label="diving / surfacing"),
-            Patch(facecolor=_DEPTH_COLOR["at_surface"], label="at the surface"),
-            _line("#08306b", f"sonar range ({p.sensor.max_range:g} m)", lw=0.9, ls="--"),
-            _line("0.2", "planned waypoints", lw=0.9, ls=":"),
-            _marker("o", "black", "detection", size=3, edge="black"),
-            _marker("x", _FALSE_ALARM_COLOR, "false alarm", size=5, edge=_FALSE_ALARM_COLOR)]
-        _stack_legends(leg_ax, [[("Entities", kinds), ("State (fill)", states),
-                                 ("Belief (ring: likeliest)", rings), ("Vehicle", vehicle),
-                                 ("Track: running action",
-                                  _action_handles(_actions_seen(frames)))]],
-                       fontsize=7.0, gap_px=5.0)
-        self.map_artists: list[Artist] = [
-            *(t[0] for t in self.tracks), self.true, self.false, self.rings,
-            *self.entities.values(), self.plan, self.sonar, self.vehicle]
-        if m.quiver is not None and not rec.current.steady:
-            self.map_artists.insert(0, m.quiver)
-        self._shown: tuple[object, ...] | None = None
-        self._regions: dict[str, Any] = {}
-
-    def snapshot(self, canvas: FigureCanvasAgg) -> None:
-        """Keep the static background of the regions redrawn per frame (after a full draw)."""
-        for key in ("map_box", "time_box", "rest_box"):
-            box = Bbox.from_extents(*getattr(self, key))
-            self._regions[key] = canvas.copy_from_bbox(box)
-        self._shown = None
-
-    def draw(self, canvas: FigureCanvasAgg, i: int, since: int) -> None:
-        """Show tick ``i`` (detections of ticks ``since+1 .. i``) on the canvas."""
-        self.update(i, since)
-        fig = self.fig
-        canvas.restore_region(self._regions["map_box"])
-        for a in self.map_artists:
-            fig.draw_artist(a)
-        canvas.restore_region(self._regions["time_box"])
-        fig.draw_artist(self.status[0])
-        shown = tuple((t.get_text(), t.get_color()) for t in self.status[1:])
-        if shown != self._shown:
-            canvas.restore_region(self._regions["rest_box"])
-            for t in self.status[1:]:
-                fig.draw_artist(t)
-            self._shown = shown
-
-    def update(self, i: int, since: int) -> None:
-        """Set the artists for tick ``i``."""
-        rec = self.rec
-        frames = rec.frames
-        f = frames[i]
-        for line, xy, ix in self.tracks:
-            k = int(np.searchsorted(ix, i, side="right"))
-            line.set_data(xy[0, :k], xy[1, :k])
-        det = [(x, y, k) for g in frames[since + 1:i + 1] for x, y, _, k in g.detections]
-        self.true.set_offsets(np.array([(x, y) for x, y, k in det if k != "false_alarm"],
-                                       dtype=float).reshape(-1, 2))
-        self.false.set_offsets(np.array([(x, y) for x, y, k in det if k == "false_alarm"],
-                                        dtype=float).reshape(-1, 2))
-        where: list[tuple[float, float]] = []
-        sizes: list[float] = []
-        edges: list[tuple[float, float, float, float]] = []
-        for c in f.contacts:
-            probs = c[2:6]
-            j = int(np.argmax(probs))
-            pj = float(probs[j])
-            where.append((c[0], c[1]))
-            if c[6]:  # handled
-                sizes.append(30.0)
-                edges.append(to_rgba(_CLASS_COLOR[j], 0.3))
-            else:
-                sizes.append(30.0 + 190.0 * pj)
-                edges.append(to_rgba(_CLASS_COLOR[j], 0.2 + 0.8 * pj))
-        self.rings.set_offsets(np.array(where, dtype=float).reshape(-1, 2))
-        self.rings.set_sizes(np.array(sizes, dtype=float))
-        self.rings.set_edgecolor(edges if edges else "none")
-        cols = _entity_colors(f, self.r2)
-        for kind, sc in self.entities.items():
-            if cols[kind]:
-                sc.set_facecolor(cols[kind])
-        self.plan.set_data([f.x] + [w[0] for w in f.waypoints],
-                           [f.y] + [w[1] for w in f.waypoints])
-        self.sonar.set_center((f.x, f.y))
-        self.sonar.set_visible(f.depth_state == "submerged" and rec.params.sensor.max_range > 0)
-        self.vehicle.set_xy(_triangle(f.x, f.y, f.heading, self.L))
-        self.vehicle.set_facecolor(_DEPTH_COLOR.get(f.depth_state, "#08306b"))
-        q = self.map.quiver
-        if q is not None and not rec.current.steady:
-            u, v = _current_uv(rec.current, *self.map.grid, f.time)
-            q.set_UVC(u, v)
-        n = _tally(f)
-        action = f.action if f.action is not None else _NO_ACTION_LABEL
-        texts = (f"t = {f.time:.0f} s / {rec.params.duration_s:g} s",
-                 f"reward {f.reward:g}",
-                 f"action: {action}",
-                 f"reports {n['reports']} · disarms {n['disarms']}",
-                 f"pick-ups {n['pickups']} · deliveries {n['deliveries']}")
-        for t, s in zip(self.status, texts, strict=True):
-            t.set_text(s)
-        self.status[2].set_color(action_color(f.action))
-
-
-def render_gif(task: MarineTask, tree: Tree, seed: int, *, runtime: str = "py_trees",
-               fps: float = 10, max_frames: int = 120, size: tuple[int, int] = _GIF_DESIGN,
-               scenario: str | None = None, record: EpisodeRecord | None = None) -> bytes:
-    """GIF bytes animating one episode of ``tree`` in world ``seed`` (see the module text).
-
-    At most ``max_frames`` frames (ticks evenly subsampled, first and last included), shown
-    at ``fps`` frames per second; the last frame is held for 1.5 s.
-    """
-    size = _check_size(size)
-    if isinstance(max_frames, bool) or not isinstance(max_frames, int) or max_frames < 1:
-        raise ValueError(f"max_frames: expected a positive integer, got {max_frames!r}")
-    if isinstance(fps, bool) or not isinstance(fps, int | float) or not 0 < fps <= 100:
-        raise ValueError(f"fps: expected a number in (0, 100], got {fps!r}")
-    t0 = time.perf_counter()
-    rec = record if record is not None else record_episode(task, tree, seed, runtime)
-    t1 = time.perf_counter()
-    fig, canvas = _figure(size, _GIF_DESIGN)
-    scene = _GifScene(fig, rec, scenario)
-    canvas.draw()  # the static background; animated artists are left out
-    scene.snapshot(canvas)
-    w, h = canvas.get_width_height()
-
-    def render(i: int, since: int) -> Image.Image:
-        scene.draw(canvas, i, since)
-        rgba = Image.frombuffer("RGBA", (w, h), canvas.buffer_rgba(), "raw", "RGBA", 0, 1)
-        return rgba.convert("RGB")
-
-    indices = _subsample(len(rec.frames), max_frames)
-    # one palette for every frame, from the last and the first (every legend colour is there)
-    probe = [render(indices[-1], max(indices[-1] - 1, -1)), render(indices[0], -1)]
-    montage = Image.new("RGB", (w, 2 * h))
-    montage.paste(probe[0], (0, 0))
-    montage.paste(probe[1], (0, h))
-    palette = montage.quantize(colors=_GIF_COLORS, method=Image.Quantize.FASTOCTREE,
-                               dither=Image.Dither.NONE)
-    images = []
-    since = -1
-    for i in indices:
-        images.append(render(i, since).quantize(palette=palette, dither=Image.Dither.NONE))
-        since = i
-    t2 = time.perf_counter()
-    ms = max(20, round(1000 / fps))
-    durations = [ms] * len(images)
-    durations[-1] = max(ms, 1500)
-    buf = io.BytesIO()
-    # optimize: unchanged pixels of a frame become the (free) transparent index
-    images[0].save(buf, format="GIF", save_all=True, append_images=images[1:],
-                   duration=durations, loop=0, optimize=True, disposal=1)
-    _log.debug("render_gif seed %d: episode %.2f s, %d frames drawn in %.2f s, encoded in "
-               "%.2f s, %d bytes", seed, t1 - t0, len(images), t2 - t1,
-               time.perf_counter() - t2, buf.tell())
     return buf.getvalue()

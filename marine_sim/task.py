@@ -24,7 +24,7 @@ from collections import OrderedDict
 from collections.abc import Mapping
 
 from bt_search.base import EpisodeResult, Group
-from bt_search.runtime import build_runner
+from bt_search.runtime import TreeRunner, build_runner
 from bt_search.tree import Tree, parse
 from marine_sim.behaviours import leaf_factory
 from marine_sim.params import MarineParams, parse_params
@@ -82,7 +82,19 @@ class MarineTask:
                 recorder: Recorder | None = None) -> EpisodeResult:
         """Run ``tree`` in world ``seed``; optionally feed a :class:`~marine_sim.trace.Recorder`."""
         world = self.world(seed)
-        runner = build_runner(tree, leaf_factory(world), runtime)
+        result = self._play(world, build_runner(tree, leaf_factory(world), runtime), recorder)
+        if _log.isEnabledFor(logging.DEBUG):
+            _log.debug("marine episode seed %d: reward %g, %s", seed, world.reward,
+                       {k: v for k, v in result.info.items() if v})
+        return result
+
+    def _play(self, world: World, runner: TreeRunner,
+              recorder: Recorder | None = None) -> EpisodeResult:
+        """The episode loop: ``runner`` (bound to ``world``'s leaves) in a fresh ``world``.
+
+        Shared by :meth:`episode` and :func:`marine_sim.episode_record.record_episode`
+        (which binds tick-counting leaves or a py_trees visitor and counts per frame).
+        """
         if recorder is not None:
             recorder.start(world)
         spt = self.params.steps_per_tick
@@ -99,20 +111,20 @@ class MarineTask:
         result = EpisodeResult(world.reward, runner.activated(), world.info())
         if recorder is not None:
             recorder.end(world, result)
-        if _log.isEnabledFor(logging.DEBUG):
-            _log.debug("marine episode seed %d: reward %g, %s", seed, world.reward,
-                       {k: v for k, v in result.info.items() if v})
         return result
 
     def render_episode(self, tree: Tree, seed: int, fmt: str = "png", fps: int = 10,
                        runtime: str = "py_trees") -> bytes:
-        """PNG or GIF bytes of one episode (:mod:`marine_sim.render`, imported only here)."""
-        from marine_sim import render
-
+        """PNG or GIF bytes of one episode (:mod:`marine_sim.render` and
+        :mod:`marine_sim.render_gif`, imported only here)."""
         if fmt == "png":
-            return render.render_png(self, tree, seed, runtime=runtime)
+            from marine_sim.render import render_png
+
+            return render_png(self, tree, seed, runtime=runtime)
         if fmt == "gif":
-            return render.render_gif(self, tree, seed, runtime=runtime, fps=fps)
+            from marine_sim.render_gif import render_gif
+
+            return render_gif(self, tree, seed, runtime=runtime, fps=fps)
         raise ValueError(f"fmt: expected 'png' or 'gif', got {fmt!r}")
 
     # --- worlds --------------------------------------------------------------------------------

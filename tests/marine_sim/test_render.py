@@ -14,7 +14,8 @@ from PIL import Image, ImageSequence
 
 from bt_search.tree import parse
 from marine_sim import render
-from marine_sim.render import EpisodeRecord, record_episode, render_gif, render_png
+from marine_sim.render import EpisodeRecord, record_episode, render_png
+from marine_sim.render_gif import _GIF_DESIGN, _GifScene, render_gif
 from marine_sim.task import MarineTask, make_task
 
 SEED, OTHER = 100000, 100001
@@ -171,8 +172,8 @@ def test_a_frame_redrawn_after_another_matches_a_fresh_one(
     last = len(rec.frames) - 1
 
     def draw(order: list[int]) -> np.ndarray:
-        fig, canvas = render._figure(GIF_SIZE, render._GIF_DESIGN)
-        scene = render._GifScene(fig, rec, None)
+        fig, canvas = render._figure(GIF_SIZE, _GIF_DESIGN)
+        scene = _GifScene(fig, rec, None)
         canvas.draw()
         scene.snapshot(canvas)
         for i in order:

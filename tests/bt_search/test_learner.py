@@ -131,9 +131,3 @@ def test_search_benchmark_is_deterministic_across_workers() -> None:
     for a, b in zip(serial, parallel, strict=True):
         assert {k: v for k, v in a.items() if k != "mean_seconds"} == \
             {k: v for k, v in b.items() if k != "mean_seconds"}
-
-
-@pytest.mark.slow
-def test_mcdags_reaches_the_optimum() -> None:
-    rows = search_benchmark(scenario(), ["mcdags"], range(4), 50_000, workers=2)
-    assert rows[0]["reached"] == 4

@@ -531,6 +531,7 @@ def convergence_comparison_png(curves: Mapping[str, Sequence[tuple[np.ndarray, n
     ends = [xs[-1] for trials in curves.values() for xs, _ in trials if len(xs)]
     top = int(max(ends, default=1))
     grid = np.unique(np.round(np.linspace(1, top, min(top, points)))).astype(float)
+    drawn: list[tuple[str, np.ndarray]] = []  # methods' mean curves so far
     for method, trials in curves.items():
         rows = [resample(xs, ys, grid) for xs, ys in trials if len(xs)]
         if not rows:
@@ -543,7 +544,13 @@ def convergence_comparison_png(curves: Mapping[str, Sequence[tuple[np.ndarray, n
                            0.0) if data.shape[0] > 1 else np.zeros_like(mean)
         color = _COLORS.get(method, None)
         label = f"{DISPLAY_NAMES.get(method, method)} ({_plural(len(rows), 'trial')})"
-        ax.step(grid, mean, where="post", color=color, lw=1.8, label=label)
+        # a curve identical to one drawn already would hide it: say so, and dash it
+        same = next((m for m, c in drawn if np.array_equal(c, mean, equal_nan=True)), None)
+        if same is not None:
+            label += f", same as {DISPLAY_NAMES.get(same, same)}"
+        drawn.append((method, mean))
+        ax.step(grid, mean, where="post", color=color, lw=1.8, label=label,
+                ls=(0, (4, 3)) if same is not None else "-")
         ax.fill_between(grid, mean - sem, mean + sem, step="post", color=color, alpha=0.2,
                         lw=0)
     if manual:

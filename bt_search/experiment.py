@@ -521,6 +521,12 @@ def resample(xs: np.ndarray, ys: np.ndarray, grid: np.ndarray) -> np.ndarray:
     return np.asarray(out, dtype=float)
 
 
+def identical_curve(drawn: Sequence[tuple[str, np.ndarray]], curve: np.ndarray) -> str | None:
+    """The first method in ``drawn`` whose curve equals ``curve`` point for point (NaN where
+    both have no trial), else None: a curve drawn over an identical one would hide it."""
+    return next((m for m, c in drawn if np.array_equal(c, curve, equal_nan=True)), None)
+
+
 def convergence_comparison_png(curves: Mapping[str, Sequence[tuple[np.ndarray, np.ndarray]]],
                                *, title: str, ylabel: str, manual: bool = False,
                                optimum: float | None = None, points: int = 600) -> bytes:
@@ -545,7 +551,7 @@ def convergence_comparison_png(curves: Mapping[str, Sequence[tuple[np.ndarray, n
         color = _COLORS.get(method, None)
         label = f"{DISPLAY_NAMES.get(method, method)} ({_plural(len(rows), 'trial')})"
         # a curve identical to one drawn already would hide it: say so, and dash it
-        same = next((m for m, c in drawn if np.array_equal(c, mean, equal_nan=True)), None)
+        same = identical_curve(drawn, mean)
         if same is not None:
             label += f", same as {DISPLAY_NAMES.get(same, same)}"
         drawn.append((method, mean))

@@ -18,7 +18,7 @@ from matplotlib.image import imread
 
 from bt_search import registry
 from bt_search.errors import UserInputError
-from bt_search.experiment import TrialJob, resample, run_experiment, run_trial
+from bt_search.experiment import TrialJob, identical_curve, resample, run_experiment, run_trial
 from bt_search.files import read_jsonl
 from bt_search.multiplication import MultiplicationTask
 from bt_search.tree import Tree, parse
@@ -122,6 +122,15 @@ def test_convergence_png(experiment: tuple[pathlib.Path, dict[str, Any]]) -> Non
     rgb = img[..., :3]
     assert np.mean(rgb.min(axis=2) < 0.9) > 0.02  # not blank
     assert np.mean(rgb.max(axis=2) - rgb.min(axis=2) > 0.2) > 0.002  # coloured curves
+
+
+def test_identical_curves_are_recognised() -> None:
+    a = np.array([0.5, 0.75, np.nan])
+    drawn = [("mcdags-sa", a), ("mcts-sa", np.array([0.5, 0.6, np.nan]))]
+    assert identical_curve(drawn, a.copy()) == "mcdags-sa"
+    assert identical_curve(drawn, np.array([0.5, 0.6, np.nan])) == "mcts-sa"
+    assert identical_curve(drawn, np.array([0.5, 0.75, 0.8])) is None
+    assert identical_curve([], a) is None
 
 
 def test_rerun_skips_finished_trials(experiment: tuple[pathlib.Path, dict[str, Any]]) -> None:

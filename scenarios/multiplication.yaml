@@ -12,8 +12,8 @@ learning:
   samples_per_round: 1000
   episodes_per_evaluation: 1
   # Rollouts favour small subtrees: the useful rules here are one or two conditions and an
-  # action, and uniform rollouts make subtrees of ~7 nodes on average (measured: median final
-  # reward 0.875 with 2.0 on 8 seeds against 0.78 with 0.0 on 6, at 5,000 evaluations).
+  # action, and uniform rollouts mostly make larger subtrees (measured: median final reward
+  # 0.875 with 2.0 on 8 seeds against 0.78 with 0.0 on 6, at 5,000 evaluations).
   length_bias: 2.0
 evaluation:
   episodes: 1

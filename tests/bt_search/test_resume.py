@@ -30,12 +30,22 @@ def finished(out: pathlib.Path) -> bool:
     return (out / "best.json").exists()
 
 
+def log_lines(out: pathlib.Path) -> int:
+    try:
+        return (out / "progress.jsonl").read_bytes().count(b"\n")
+    except FileNotFoundError:
+        return 0
+
+
 def test_sigkill_at_random_moments_then_resume_gives_identical_results(tmp_path: pathlib.Path) -> None:
     ref = tmp_path / "ref"
     subprocess.run(cmd("learn", MULT, "--out", str(ref), *ARGS), check=True, env=env(),
                    timeout=300)
     out = tmp_path / "killed"
     rng = np.random.default_rng(7)
+    # kill once the log has reached each of these lengths (a moment in the run, not a time,
+    # so that a fast or a loaded machine kills as often), plus a random delay after it
+    targets = sorted(int(t) for t in rng.choice(np.arange(50, 2400), size=6, replace=False))
     kills = 0
     first = True
     while not finished(out):
@@ -45,14 +55,18 @@ def test_sigkill_at_random_moments_then_resume_gives_identical_results(tmp_path:
         else:
             argv = cmd("learn", "--resume", str(out), "--executor", "serial", "--quiet")
         proc = subprocess.Popen(argv, env=env(), stderr=subprocess.PIPE, text=True)
-        if kills < 6:
-            time.sleep(float(rng.uniform(0.4, 3.0)))
+        if kills < len(targets):
+            deadline = time.monotonic() + 300
+            while (proc.poll() is None and log_lines(out) < targets[kills]
+                   and time.monotonic() < deadline):
+                time.sleep(0.005)
+            time.sleep(float(rng.uniform(0.0, 0.05)))
             if proc.poll() is None:
                 proc.send_signal(signal.SIGKILL)
                 kills += 1
         _, err = proc.communicate(timeout=300)
         assert proc.returncode in (0, -signal.SIGKILL), err
-    assert kills >= 5
+    assert kills == len(targets)
     assert (out / "progress.jsonl").read_bytes() == (ref / "progress.jsonl").read_bytes()
     assert json.loads((out / "best.json").read_text()) == json.loads((ref / "best.json").read_text())
 

@@ -89,7 +89,7 @@ class Node:
 
     ``value_sum``/``value_n`` are over the rollouts in the node's sub-DAG (``rollouts``
     holds their ids in DAG mode); ``visits`` follows the backprop rule; ``own_*`` is the
-    best rollout made from this node itself and ``best_*`` the best one in its sub-DAG.
+    best rollout made from this node itself (the shortcut extraction reads it).
     """
 
     word: Word
@@ -106,8 +106,6 @@ class Node:
     made: list[int] = field(default_factory=list)  # ids of the rollouts made from here
     own_reward: float = -math.inf
     own_tree: str | None = None
-    best_reward: float = -math.inf
-    best_rollout: int = -1
     exhausted: bool = False
     checked: int = 0  # how many resolved prefixes it was checked against
 
@@ -381,8 +379,6 @@ class DagSearch:
             n.value_n += 1
             if self.transpositions:
                 n.rollouts.add(rid)
-            if f > n.best_reward:
-                n.best_reward, n.best_rollout = f, rid
         counted = ancestors if self.backprop == "all-ancestors" else path
         for n in counted:
             n.visits += 1
@@ -408,9 +404,6 @@ class DagSearch:
             node.value_sum += sum(rewards[k] for k in new)
             if all_ancestors:
                 node.visits += len(new)
-            for k in new:
-                if rewards[k] > node.best_reward:
-                    node.best_reward, node.best_rollout = rewards[k], k
             stack.extend((p, new) for p in node.parents)
 
     # --- shortcuts ---------------------------------------------------------------------------

@@ -311,22 +311,19 @@ def _summarise(sc: Scenario, learner: Any, result: Any, executor: Any,
     pool = dict(learner.evaluator.cache)  # what the search evaluated
     manual_ref = learner.evaluator.evaluate(str(manual)) if manual is not None else None
     if cfg.validation_episodes and result.best_tree is not None:
-        from bt_search.selection import select, validation_seeds
+        from bt_search.selection import select
 
         sel = select(pool, sc.task_id, sc.task_params, sc.seed, learner.seeds,
-                     cfg.validation_episodes, cfg.validation_candidates, executor, runtime)
+                     cfg.validation_episodes, cfg.validation_candidates, executor, runtime,
+                     reference=None if manual is None else str(manual))
         if sel is not None:
             best.update(search_best_tree=result.best_tree,
                         search_best_reward=result.best_reward, tree=sel.tree,
                         reward=sel.training_reward, validation_reward=sel.validation_reward,
                         validation_episodes=cfg.validation_episodes,
                         validation_candidates=[list(c) for c in sel.candidates])
-            if manual is not None:
-                from bt_search.evaluation import Evaluator
-
-                seeds = validation_seeds(sc.seed, cfg.validation_episodes, learner.seeds)
-                ref = Evaluator(sc.task_id, sc.task_params, seeds, executor, runtime)
-                best["manual_validation_reward"] = ref.evaluate(str(manual)).reward
+            if sel.reference_reward is not None:
+                best["manual_validation_reward"] = sel.reference_reward
     ev = learner.evaluator.cache.get(best["tree"]) if best["tree"] else None
     best["reconstructed"] = ev.reconstructed if ev else None
     best["manual_reward"] = best["normalized_reward"] = None

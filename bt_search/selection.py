@@ -41,19 +41,25 @@ class Selection:
     training_reward: float
     validation_reward: float
     candidates: tuple[tuple[str, float, float], ...]  # (tree, training, validation)
+    reference_reward: float | None = None  # the reference tree's validation reward
 
 
 def select(cache: Mapping[str, Evaluation], task_id: str, task_params: Mapping[str, Any],
            run_seed: int, training: Iterable[int], episodes: int, candidates: int,
-           executor: Executor | None = None, runtime: str = "fast") -> Selection | None:
-    """Re-score the top ``candidates`` trees of ``cache`` on validation worlds."""
+           executor: Executor | None = None, runtime: str = "fast",
+           reference: str | None = None) -> Selection | None:
+    """Re-score the top ``candidates`` trees of ``cache`` on validation worlds, and the
+    ``reference`` tree (a manual design) on the same worlds if one is given."""
     ranked = sorted((ev for ev in cache.values() if not ev.failed),
                     key=lambda ev: (-ev.reward, ev.tree))[:candidates]
     if not ranked:
         return None
     seeds = validation_seeds(run_seed, episodes, training)
     scorer = Evaluator(task_id, task_params, seeds, executor, runtime)
-    scored = scorer.evaluate_many([ev.tree for ev in ranked])
-    rows = tuple((ev.tree, ev.reward, val.reward) for ev, val in zip(ranked, scored, strict=True))
+    texts = [ev.tree for ev in ranked]
+    scored = scorer.evaluate_many(texts if reference is None else [*texts, reference])
+    rows = tuple((ev.tree, ev.reward, val.reward)
+                 for ev, val in zip(ranked, scored[:len(ranked)], strict=True))
     best = max(rows, key=lambda r: (r[2], r[1]))
-    return Selection(best[0], best[1], best[2], rows)
+    return Selection(best[0], best[1], best[2], rows,
+                     None if reference is None else scored[-1].reward)

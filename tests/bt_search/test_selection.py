@@ -30,3 +30,13 @@ def test_select_rescores_the_top_candidates() -> None:
     assert sel.validation_reward == 10 / 16 and sel.training_reward == 0.6
     assert [c[0] for c in sel.candidates] == ["? ( -> ( [5] ) )",
                                               "? ( -> ( (0) [0] ) -> ( [1] ) )"]
+    assert sel.reference_reward is None
+
+
+def test_select_scores_a_reference_on_the_same_worlds() -> None:
+    cache = {"? ( -> ( [1] ) )": Evaluation("? ( -> ( [1] ) )", 0.3, (0.3,), "? ( -> ( [1] ) )")}
+    sel = select(cache, "multiplication", {}, 0, [1], 2, 2,
+                 reference="? ( -> ( (0) [0] ) -> ( [1] ) )")
+    assert sel is not None and sel.reference_reward == 10 / 16
+    assert sel.tree == "? ( -> ( [1] ) )"  # the reference is scored, never chosen
+    assert [c[0] for c in sel.candidates] == ["? ( -> ( [1] ) )"]

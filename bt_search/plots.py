@@ -1,4 +1,5 @@
-"""Figures, drawn headless (Agg canvas, no pyplot state, no display needed)."""
+"""Figures, drawn headless (Agg canvas, no pyplot state, no display needed): one learn run's
+convergence, and the comparison of methods over trials (the paper's Fig. 4/5)."""
 
 from __future__ import annotations
 
@@ -6,8 +7,24 @@ import io
 from collections.abc import Mapping, Sequence
 from typing import Any
 
+import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
+
+from bt_search.config import METHODS
+
+DISPLAY_NAMES: dict[str, str] = {
+    "mcdags-sa": "MCDAGS+SA",
+    "mcdags": "MCDAGS",
+    "mcts-sa": "MCTS+SA",
+    "no-groups": "No Groups",
+    "no-default": "No Default",
+    "no-structure": "No Structure",
+    "no-restarts": "No Restarts",
+    "random": "Random search",
+}
+_COLORS = {m: f"C{i}" for i, m in enumerate(METHODS)}  # a method keeps its colour in every plot
+
 
 
 def figure_png(fig: Figure, dpi: int = 100) -> bytes:
@@ -45,3 +62,64 @@ def convergence_png(records: Sequence[Mapping[str, Any]], title: str,
     ax.grid(alpha=0.3)
     ax.legend(loc="lower right", fontsize=8)
     return figure_png(fig)
+
+
+def resample(xs: np.ndarray, ys: np.ndarray, grid: np.ndarray) -> np.ndarray:
+    """A best-so-far step curve (``ys`` at evaluations ``xs``) read at ``grid``: the value of
+    the last point at or before each grid point (NaN before the first); a trial that ended
+    early keeps its final value."""
+    idx = np.searchsorted(xs, grid, side="right") - 1
+    out = np.where(idx >= 0, ys[np.clip(idx, 0, None)] if len(ys) else np.nan, np.nan)
+    return np.asarray(out, dtype=float)
+
+
+def identical_curve(drawn: Sequence[tuple[str, np.ndarray]], curve: np.ndarray) -> str | None:
+    """The first method in ``drawn`` whose curve equals ``curve`` point for point (NaN where
+    both have no trial), else None: a curve drawn over an identical one would hide it."""
+    return next((m for m, c in drawn if np.array_equal(c, curve, equal_nan=True)), None)
+
+
+def convergence_comparison_png(curves: Mapping[str, Sequence[tuple[np.ndarray, np.ndarray]]],
+                               *, title: str, ylabel: str, manual: bool = False,
+                               optimum: float | None = None, points: int = 600) -> bytes:
+    """Mean and standard-error band over trials of each method's best-so-far curve, the
+    curves resampled on a common grid of distinct evaluations (the paper's Fig. 4/5)."""
+    fig = Figure(figsize=(7.5, 4.6), layout="constrained")
+    ax = fig.add_subplot()
+    ends = [xs[-1] for trials in curves.values() for xs, _ in trials if len(xs)]
+    top = int(max(ends, default=1))
+    grid = np.unique(np.round(np.linspace(1, top, min(top, points)))).astype(float)
+    drawn: list[tuple[str, np.ndarray]] = []  # methods' mean curves so far
+    for method, trials in curves.items():
+        rows = [resample(xs, ys, grid) for xs, ys in trials if len(xs)]
+        if not rows:
+            continue
+        data = np.vstack(rows)
+        n = np.sum(~np.isnan(data), axis=0)
+        with np.errstate(invalid="ignore"):
+            mean = np.nanmean(np.where(n > 0, data, 0.0), axis=0)
+            sem = np.where(n > 1, np.nanstd(data, axis=0, ddof=1) / np.sqrt(np.maximum(n, 1)),
+                           0.0) if data.shape[0] > 1 else np.zeros_like(mean)
+        color = _COLORS.get(method, None)
+        count = f"{len(rows)} trial{'' if len(rows) == 1 else 's'}"
+        label = f"{DISPLAY_NAMES.get(method, method)} ({count})"
+        # a curve identical to one drawn already would hide it: say so, and dash it
+        same = identical_curve(drawn, mean)
+        if same is not None:
+            label += f", same as {DISPLAY_NAMES.get(same, same)}"
+        drawn.append((method, mean))
+        ax.step(grid, mean, where="post", color=color, lw=1.8, label=label,
+                ls=(0, (4, 3)) if same is not None else "-")
+        ax.fill_between(grid, mean - sem, mean + sem, step="post", color=color, alpha=0.2,
+                        lw=0)
+    if manual:
+        ax.axhline(1.0, color="black", ls="--", lw=1.3, label="Manual design")
+    if optimum is not None:
+        ax.axhline(optimum, color="0.35", ls=":", lw=1.3, label=f"Optimum ({optimum:#.3g})")
+    ax.set_xlim(0, top)
+    ax.set_xlabel("distinct evaluations of f(b) (trees simulated)")
+    ax.set_ylabel(ylabel)
+    ax.set_title(title)
+    ax.grid(alpha=0.3)
+    ax.legend(loc="lower right", fontsize=8, framealpha=0.9)
+    return figure_png(fig, dpi=120)

@@ -18,9 +18,10 @@ from matplotlib.image import imread
 
 from bt_search import registry
 from bt_search.errors import UserInputError
-from bt_search.experiment import TrialJob, identical_curve, resample, run_experiment, run_trial
+from bt_search.experiment import TrialJob, run_experiment, run_trial
 from bt_search.files import read_jsonl
 from bt_search.multiplication import MultiplicationTask
+from bt_search.plots import identical_curve, resample
 from bt_search.tree import Tree, parse
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]

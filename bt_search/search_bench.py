@@ -1,17 +1,9 @@
 """Search-quality benchmark: how often, and how fast, each method reaches a target reward.
 
 :func:`search_benchmark` runs one learner per (method, seed) under a budget of distinct
-evaluations and summarises each method in one row; :func:`format_table` prints the rows as
-a Markdown table. ``bt-search bench --search`` calls these. Example (the figures in the
-README's design notes)::
-
-    from bt_search.search_bench import format_table, search_benchmark
-    from bt_search.learner import METHODS
-    from bt_search.scenario import load_scenario
-
-    rows = search_benchmark(load_scenario("scenarios/multiplication.yaml"), list(METHODS),
-                            range(10), 50_000, workers=2)
-    print(format_table(rows))
+evaluations and summarises each method in one row; :func:`format_table` renders the rows
+as a Markdown table. ``bt-search bench SCENARIO --search`` calls these (the README's figures:
+``bt-search bench scenarios/multiplication.yaml --search --seeds 10 --max-evaluations 50000``).
 
 How a trial runs:
 

@@ -230,10 +230,8 @@ class Learner:
         for z, f in candidates:
             if z == self.default_subtree or not z.leaf_names(Kind.ACTION):
                 continue
-            if z not in self._source:
-                self._source[z] = (f, round_)
-            else:
-                self._source[z] = (max(f, self._source[z][0]), round_)
+            prev = self._source.get(z)
+            self._source[z] = (f if prev is None else max(f, prev[0]), round_)
             if z not in shortcuts:
                 shortcuts.append(z)
         if cfg.max_shortcuts and len(shortcuts) > cfg.max_shortcuts:

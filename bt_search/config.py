@@ -5,6 +5,8 @@ rounds, backward edges 3 steps deep and at most 1000 ancestors, SA 1000 iteratio
 linear cooling), except the UCT constant (0.5 instead of 1.0) and the bounded, resettable
 set of retained shortcuts (``max_shortcuts``, ``shortcut_reset``), both chosen by
 measurement on the multiplication task (see ``bt_search.learner`` and ``bt_search.mcdags``).
+The rollout settings ``length_bias``, ``guarded_weight`` and ``incumbent_weight`` default to
+the paper's uniform random rollouts; ``scenarios/multiplication.yaml`` sets all three.
 Every field can be set in the scenario's ``learning`` block
 and most on the command line.
 """
@@ -56,6 +58,8 @@ class LearningConfig:
     max_length: int = 160
     shortcut_weight: float = 0.5
     length_bias: float = 0.0
+    guarded_weight: float = 0.0
+    incumbent_weight: float = 0.0
     max_shortcuts: int = 8
     shortcut_reset: int = 3
     max_evaluations: int | None = None
@@ -127,6 +131,10 @@ def learning_from_mapping(value: object, where: str = "learning") -> LearningCon
                                      f"{where}.shortcut_weight", minimum=0.0, maximum=1.0),
         length_bias=check_number(get("length_bias", d.length_bias), f"{where}.length_bias",
                                  minimum=0.0, maximum=10.0),
+        guarded_weight=check_number(get("guarded_weight", d.guarded_weight),
+                                    f"{where}.guarded_weight", minimum=0.0, maximum=1.0),
+        incumbent_weight=check_number(get("incumbent_weight", d.incumbent_weight),
+                                      f"{where}.incumbent_weight", minimum=0.0, maximum=1.0),
         max_shortcuts=check_int(get("max_shortcuts", d.max_shortcuts), f"{where}.max_shortcuts",
                                 minimum=0, maximum=100_000),
         shortcut_reset=check_int(get("shortcut_reset", d.shortcut_reset),

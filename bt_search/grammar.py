@@ -380,7 +380,11 @@ class Grammar:
                policy: RolloutPolicy = DEFAULT_ROLLOUT) -> Production:
         """The rollout policy. When shortcuts compete with ordinary productions, a shortcut
         is taken with probability ``policy.shortcut_weight`` (uniform among shortcuts), so
-        that many retained shortcuts do not crowd out fresh subtrees. Otherwise production
+        that many retained shortcuts do not crowd out fresh subtrees. A fresh level-1 subtree
+        starts with conditions (a guarded rule, ``-> ( l1 ... )``) with probability
+        ``policy.guarded_weight`` when that is > 0 and the group offers both kinds; a
+        subtree that starts with an action always acts, so everything after it in the
+        root's list is dead code (and b' drops it). Otherwise production
         p is drawn with weight ``exp(-length_bias * d(p))``, d(p) being how much p lengthens
         the shortest completion of the word: ``length_bias = 0`` is uniform; larger values
         favour small trees (parsimony) by making recursion stop sooner."""
@@ -393,6 +397,15 @@ class Grammar:
             options = [p for p in options if not p.shortcut]
             if len(options) == 1:
                 return options[0]
+        if policy.guarded_weight > 0.0 and options[0].lhs.startswith("<sg|"):
+            guarded = [p for p in options if p.rhs[2].startswith("<l1|")]
+            if guarded and len(guarded) < len(options):
+                if rng.random() < policy.guarded_weight:
+                    options = guarded
+                else:
+                    options = [p for p in options if not p.rhs[2].startswith("<l1|")]
+                if len(options) == 1:
+                    return options[0]
         if policy.length_bias == 0.0:
             return options[int(rng.integers(len(options)))]
         delta = self._len_delta
@@ -406,11 +419,13 @@ class Grammar:
         return options[-1]
 
     def complete(self, word: Word, rng: np.random.Generator,
-                 policy: RolloutPolicy = DEFAULT_ROLLOUT) -> Word:
+                 policy: RolloutPolicy = DEFAULT_ROLLOUT, incumbent: Sequence[str] = ()) -> Word:
         """Derive a terminal word from ``word``: repeatedly expand the left-most non-terminal
-        with a production drawn by :meth:`choose` (the rollout). Fast path of
-        :meth:`complete_slow`, which it matches draw for draw."""
-        return Completer(self, rng, policy).run(word)
+        with a production drawn by :meth:`choose` (the rollout); ``incumbent`` (shortcut
+        symbols) may complete the root's list, see :class:`~bt_search.rollout.Completer`.
+        Without an incumbent this is the fast path of :meth:`complete_slow`, which it
+        matches draw for draw."""
+        return Completer(self, rng, policy, incumbent).run(word)
 
     def complete_slow(self, word: Word, rng: np.random.Generator,
                       policy: RolloutPolicy = DEFAULT_ROLLOUT) -> Word:

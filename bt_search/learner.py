@@ -115,7 +115,9 @@ class Learner:
         self._started = 0.0
         self._stopped = ""
         self.base_grammar = self._grammar()
-        self.rollout = RolloutPolicy(self.config.shortcut_weight, self.config.length_bias)
+        cfg = self.config
+        self.rollout = RolloutPolicy(cfg.shortcut_weight, cfg.length_bias, cfg.guarded_weight,
+                                     cfg.incumbent_weight)
         self._source: dict[Tree, tuple[float, int]] = {}  # shortcut -> (reward, round)
         self._epoch_best: tuple[str | None, float] = (None, -math.inf)  # since the last reset
         self._stale = 0
@@ -188,6 +190,9 @@ class Learner:
                 self.phase = st.search
                 if st.restarts or persistent is None:
                     persistent = self._search(grammar, rng)
+                    if self._epoch_best[0] is not None:
+                        ev = self.evaluator.cache[self._epoch_best[0]]
+                        persistent.set_incumbent(ev.reconstructed, ev.reward)
                 result = persistent.run(cfg.samples_per_round, self.evaluate, cfg.batch_size)
                 found = list(zip(result.shortcuts, result.shortcut_rewards, strict=True))
                 round_best = (result.best_tree, result.best_reward)

@@ -10,7 +10,10 @@ applications. One sample:
    descent *continues* from it; the sample ends at the first new node (or at a terminal
    word). A connection is not a sample: only a new node gets a rollout of its own.
 2. *Rollout*: complete the word with random productions (:meth:`Grammar.complete`) and
-   evaluate the tree: f(b) and the reconstructed tree b'.
+   evaluate the tree: f(b) and the reconstructed tree b'. With ``rollout.incumbent_weight``
+   > 0, the root's remaining list may instead be completed with the incumbent's subtrees
+   (the best tree of the learner's current epoch, then of this search; see
+   :class:`bt_search.rollout.Completer`).
 3. *Backward edges* (if f > 0, Alg. 2 line 8): search backwards from the new node by inverse
    production application, up to ``backward_depth`` steps and ``backward_max`` words;
    wherever a word found is in the DAG, connect it to the new node along that chain of
@@ -73,7 +76,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from bt_search.evaluation import Evaluation
-from bt_search.grammar import Application, Grammar, Word, item_end
+from bt_search.grammar import Application, Grammar, Word, item_end, shortcut_symbol
 from bt_search.rollout import DEFAULT_ROLLOUT, RolloutPolicy
 from bt_search.tree import Tree, parse, split_subtrees
 
@@ -156,6 +159,8 @@ class DagSearch:
         self.connections = 0  # edges added to existing nodes (transpositions, backward)
         self.resolved: set[tuple[str, ...]] = set()
         self._resolved_lengths: list[int] = []
+        self.incumbent: tuple[str, ...] = ()  # shortcut symbols (see set_incumbent)
+        self.incumbent_reward = -math.inf
 
     # --- the loop ------------------------------------------------------------------------
     def run(self, samples: int, evaluate: EvaluateBatch, batch: int = 1) -> SearchResult:
@@ -192,7 +197,7 @@ class DagSearch:
         for n in path:
             n.virtual += 1
         word = leaf.word if leaf.terminal else self.grammar.complete(
-            leaf.word, self.rng, self.rollout)
+            leaf.word, self.rng, self.rollout, self.incumbent)
         return path, leaf, self.grammar.to_text(word)
 
     def _update(self, path: list[Node], leaf: Node, ev: Evaluation) -> None:
@@ -211,6 +216,8 @@ class DagSearch:
             leaf.own_reward, leaf.own_tree = f, ev.reconstructed
         if f > self.best_reward:
             self.best_reward, self.best_tree = f, ev.tree
+        if f > self.incumbent_reward:
+            self.set_incumbent(ev.reconstructed, f)
         if leaf.terminal:
             self._exhaust(leaf)
         else:
@@ -244,6 +251,18 @@ class DagSearch:
                 if not p.exhausted and p.untried is not None and not p.untried and all(
                         c.exhausted for c in p.children):
                     stack.append(p)
+
+    def set_incumbent(self, tree: str, reward: float) -> None:
+        """The tree rollouts may complete the root's list from (``rollout.incumbent_weight``):
+        its level-1 subtrees that are shortcuts of the grammar, in order (others cannot be
+        derived in one step, and the default subtree is derived by ``<A*>``). The search
+        replaces it whenever one of its rollouts scores better."""
+        self.incumbent_reward = reward
+        if self.rollout.incumbent_weight <= 0.0:
+            return
+        known = {shortcut_symbol(t) for t in self.grammar.shortcuts}
+        self.incumbent = tuple(z for z in (shortcut_symbol(t) for t in
+                                           split_subtrees(parse(tree))) if z in known)
 
     # --- selection and expansion -----------------------------------------------------------
     def _select_and_expand(self) -> list[Node] | None:

@@ -10,6 +10,7 @@ with its group's distinct actions and conditions, so that no rollout dead-ends.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
@@ -26,10 +27,14 @@ LEVEL1 = frozenset({"<S>", "<s>", "<s+>"})
 
 @dataclass(frozen=True)
 class RolloutPolicy:
-    """How a rollout draws productions (see :meth:`Grammar.choose`)."""
+    """How a rollout draws productions (see :meth:`Grammar.choose`) and, with
+    ``incumbent_weight``, how often it ends the root's list with the incumbent's remaining
+    subtrees (see :class:`Completer`)."""
 
     shortcut_weight: float = 0.5
     length_bias: float = 0.0
+    guarded_weight: float = 0.0
+    incumbent_weight: float = 0.0
 
 
 DEFAULT_ROLLOUT = RolloutPolicy()
@@ -48,12 +53,22 @@ def feasible(a: int, c: int, f: int, ell: int, n_a: int, n_c: int) -> bool:
 
 
 class Completer:
-    """Left-most completion with per-subtree state kept incrementally (no word rescans)."""
+    """Left-most completion with per-subtree state kept incrementally (no word rescans).
 
-    def __init__(self, grammar: Grammar, rng: np.random.Generator, policy: RolloutPolicy):
+    ``incumbent`` (shortcut symbols of the grammar, in order) makes the rollout valued in
+    context: when the root's remaining list ``<s+>`` comes up, with probability
+    ``policy.incumbent_weight`` it derives the incumbent's subtrees that the root's list
+    does not hold yet (through their ``s -> z`` productions, so the rollout is still a
+    derivation of the word) instead of random subtrees. A fresh subtree left of ``<s+>`` is
+    then scored as an insertion into the best tree known rather than next to random ones.
+    """
+
+    def __init__(self, grammar: Grammar, rng: np.random.Generator, policy: RolloutPolicy,
+                 incumbent: Sequence[str] = ()):
         self.g = grammar
         self.rng = rng
         self.policy = policy
+        self.incumbent = incumbent
 
     def run(self, word: Word) -> Word:
         g = self.g
@@ -73,6 +88,13 @@ class Completer:
             if sym[0] != "<":
                 out.append(sym)
                 continue
+            if (sym == "<s+>" and self.incumbent and self.policy.incumbent_weight > 0.0
+                    and self.rng.random() < self.policy.incumbent_weight):
+                present = set(root_items(out))
+                rest = [z for z in self.incumbent if z not in present]
+                if rest:
+                    out.extend(rest)
+                    continue
             options = by_lhs[sym]
             if span is not None:
                 a, c, f, ell, used = span
@@ -130,3 +152,24 @@ class Completer:
                 cache[bounds] = [*g._span_counts(word, start, end), used]
             spans[k] = cache[bounds]
         return spans
+
+
+def root_items(out: Sequence[str]) -> list[str]:
+    """The complete level-1 items of a left-most partial word ``? ( item item ...`` as
+    shortcut symbols (a derived item is written as the shortcut of its text)."""
+    items: list[str] = []
+    depth = 0
+    cur: list[str] = []
+    for t in out[2:]:
+        if t[0] == "{" and depth == 0:
+            items.append(t)
+            continue
+        cur.append(t)
+        if t == "(":
+            depth += 1
+        elif t == ")":
+            depth -= 1
+        if depth == 0 and t not in ("->", "?", "!"):
+            items.append("{" + " ".join(cur) + "}")
+            cur = []
+    return items

@@ -48,6 +48,8 @@ SCENARIO_CASES = [
     (BASE + "learning: {method: mcdag}\n", "did you mean 'mcdags'"),
     (BASE + "learning: {sampels_per_round: 5}\n", "did you mean 'samples_per_round'"),
     (BASE + "learning: {shortcut_weight: 1.5}\n", "learning.shortcut_weight: expected a number in [0, 1]"),
+    (BASE + "learning: {guarded_weight: -0.1}\n", "learning.guarded_weight: expected a number in [0, 1]"),
+    (BASE + "learning: {incumbent_weight: 2}\n", "learning.incumbent_weight: expected a number in [0, 1]"),
     (BASE + "learning: {max_seconds: 0}\n", "learning.max_seconds: expected a number > 0"),
     (BASE + "learning: {episodes_per_evaluation: 100000000}\n", "learning.episodes_per_evaluation"),
     (BASE + "learning: [1, 2]\n", "learning: expected a mapping"),

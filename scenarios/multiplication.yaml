@@ -15,6 +15,16 @@ learning:
   # action, and uniform rollouts mostly make larger subtrees (measured: median final reward
   # 0.875 with 2.0 on 8 seeds against 0.78 with 0.0 on 6, at 5,000 evaluations).
   length_bias: 2.0
+  # Fresh subtrees start with conditions 80% of the time (a subtree that starts with an
+  # action always acts and hides everything after it), and 80% of rollouts end the root's
+  # list with the best tree's remaining subtrees, so a fresh subtree is scored as an
+  # insertion into it (see the README's design notes for the measurements).
+  guarded_weight: 0.8
+  incumbent_weight: 0.8
+  # With the rollouts above, longer epochs pay: the retained set is cleared after 8 rounds
+  # without progress instead of 3 (50,000-evaluation mcdags runs on 10 seeds: 10/10 reach
+  # 1.0 with 8, 10/10 with 5, 9/10 with 3, 2 or 12).
+  shortcut_reset: 8
 evaluation:
   episodes: 1
   seed: 100000

@@ -69,7 +69,7 @@ def is_nonterminal(symbol: str) -> bool:
     return symbol[0] == "<"
 
 
-def item_end(word: Word, pos: int) -> int:
+def item_end(word: Sequence[str], pos: int) -> int:
     """The end (exclusive) of the item starting at ``word[pos]``: past the matching ``)`` for a
     composite or decorator (``?``, ``->``, ``!``), else ``pos + 1`` (a leaf, a shortcut or a
     non-terminal). Brackets are always balanced in a word: productions add them in pairs."""
@@ -85,6 +85,26 @@ def item_end(word: Word, pos: int) -> int:
             if depth == 0:
                 return k + 1
     return len(word)
+
+
+def leading_items(word: Sequence[str]) -> list[str]:
+    """The complete (non-terminal free) level-1 items at the start of ``word``'s root list,
+    each as its symbols joined by spaces; empty before the root is derived."""
+    n = len(word)
+    if n < 2 or word[0][0] == "<" or word[1] != "(":
+        return []
+    out: list[str] = []
+    k = 2
+    while k < n:
+        s = word[k]
+        if s == ")" or s[0] == "<":
+            break
+        end = item_end(word, k)
+        if any(t[0] == "<" for t in word[k:end]):
+            break
+        out.append(" ".join(word[k:end]))
+        k = end
+    return out
 
 
 def shortcut_symbol(tree: Tree) -> str:

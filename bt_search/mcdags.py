@@ -76,7 +76,13 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from bt_search.evaluation import Evaluation
-from bt_search.grammar import Application, Grammar, Word, item_end, shortcut_symbol
+from bt_search.grammar import (
+    Application,
+    Grammar,
+    Word,
+    leading_items,
+    shortcut_symbol,
+)
 from bt_search.rollout import DEFAULT_ROLLOUT, RolloutPolicy
 from bt_search.tree import Tree, parse, split_subtrees
 
@@ -479,26 +485,6 @@ def reachable(node: Node, edges: str) -> list[Node]:
                 seen.add(id(p))
                 out.append(p)
         k += 1
-    return out
-
-
-def leading_items(word: Word) -> list[str]:
-    """The complete (non-terminal free) level-1 items at the start of ``word``'s root list,
-    each as its symbols joined by spaces; empty before the root is derived."""
-    n = len(word)
-    if n < 2 or word[0][0] == "<" or word[1] != "(":
-        return []
-    out: list[str] = []
-    k = 2
-    while k < n:
-        s = word[k]
-        if s == ")" or s[0] == "<":
-            break
-        end = item_end(word, k)
-        if any(t[0] == "<" for t in word[k:end]):
-            break
-        out.append(" ".join(word[k:end]))
-        k = end
     return out
 
 

@@ -157,19 +157,6 @@ class Completer:
 def root_items(out: Sequence[str]) -> list[str]:
     """The complete level-1 items of a left-most partial word ``? ( item item ...`` as
     shortcut symbols (a derived item is written as the shortcut of its text)."""
-    items: list[str] = []
-    depth = 0
-    cur: list[str] = []
-    for t in out[2:]:
-        if t[0] == "{" and depth == 0:
-            items.append(t)
-            continue
-        cur.append(t)
-        if t == "(":
-            depth += 1
-        elif t == ")":
-            depth -= 1
-        if depth == 0 and t not in ("->", "?", "!"):
-            items.append("{" + " ".join(cur) + "}")
-            cur = []
-    return items
+    from bt_search.grammar import leading_items  # grammar imports this module
+
+    return [z if z[0] == "{" else "{" + z + "}" for z in leading_items(out)]

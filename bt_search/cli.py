@@ -20,7 +20,7 @@ from types import FrameType
 from typing import Any
 
 from bt_search import __version__
-from bt_search.config import METHODS
+from bt_search.config import METHODS, PAPER_METHODS
 from bt_search.errors import BtSearchError, UserInputError
 from bt_search.executors import EXECUTORS, default_workers, make_executor
 from bt_search.runtime import RUNTIMES
@@ -493,7 +493,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     x = sub.add_parser("experiment", help="compare methods over trials (the paper's Fig. 4/5)")
     x.add_argument("scenario", metavar="SCENARIO")
-    x.add_argument("--methods", default=",".join(METHODS), help="comma-separated methods")
+    x.add_argument("--methods", default=",".join(PAPER_METHODS), help="comma-separated methods")
     x.add_argument("--trials", type=_positive_int("--trials"), default=3)
     x.add_argument("--max-evaluations", type=_positive_int("--max-evaluations"))
     x.add_argument("--heldout-episodes", type=_positive_int("--heldout-episodes"))
@@ -511,7 +511,7 @@ def build_parser() -> argparse.ArgumentParser:
     b.add_argument("--search", action="store_true",
                    help="search quality instead of speed: how often and how fast each method "
                    "reaches --target")
-    b.add_argument("--methods", default=",".join(METHODS),
+    b.add_argument("--methods", default=",".join(PAPER_METHODS),
                    help="with --search: comma-separated methods")
     b.add_argument("--seeds", type=_positive_int("--seeds"), default=10,
                    help="with --search: trials per method (seeds 0..N-1)")

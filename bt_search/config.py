@@ -6,7 +6,8 @@ linear cooling), except the UCT constant (0.5 instead of 1.0) and the bounded, r
 set of retained shortcuts (``max_shortcuts``, ``shortcut_reset``), both chosen by
 measurement on the multiplication task (see ``bt_search.learner`` and ``bt_search.mcdags``).
 The rollout settings ``length_bias``, ``guarded_weight`` and ``incumbent_weight`` default to
-the paper's uniform random rollouts; ``scenarios/multiplication.yaml`` sets all three.
+the paper's uniform random rollouts, and ``climb_literals`` to 0 (no hill climbing between
+rounds); ``scenarios/multiplication.yaml`` sets all four.
 Every field can be set in the scenario's ``learning`` block
 and most on the command line.
 """
@@ -35,7 +36,10 @@ METHODS = (
     "no-structure",
     "no-restarts",
     "random",
+    "random-climb",
 )
+PAPER_METHODS = METHODS[:8]
+"""The paper's methods (Sec. V-A and the floor), the default of ``experiment`` and ``bench``."""
 BACKPROP_RULES = ("selection-path", "all-ancestors")
 
 
@@ -60,6 +64,8 @@ class LearningConfig:
     length_bias: float = 0.0
     guarded_weight: float = 0.0
     incumbent_weight: float = 0.0
+    climb_literals: int = 0
+    climb_evaluations: int = 1000
     max_shortcuts: int = 8
     shortcut_reset: int = 3
     max_evaluations: int | None = None
@@ -135,6 +141,9 @@ def learning_from_mapping(value: object, where: str = "learning") -> LearningCon
                                     f"{where}.guarded_weight", minimum=0.0, maximum=1.0),
         incumbent_weight=check_number(get("incumbent_weight", d.incumbent_weight),
                                       f"{where}.incumbent_weight", minimum=0.0, maximum=1.0),
+        climb_literals=check_int(get("climb_literals", d.climb_literals),
+                                 f"{where}.climb_literals", minimum=0, maximum=4),
+        climb_evaluations=pos_int("climb_evaluations", d.climb_evaluations),
         max_shortcuts=check_int(get("max_shortcuts", d.max_shortcuts), f"{where}.max_shortcuts",
                                 minimum=0, maximum=100_000),
         shortcut_reset=check_int(get("shortcut_reset", d.shortcut_reset),

@@ -30,7 +30,15 @@ open), and why:
   the paper's restarts are there to escape local optima, and a restart that is handed the
   incumbent's subtrees right away falls back into the same one.
 
-The comparison methods are configurations of this one learner (``METHODS``).
+With ``climb_literals > 0``, every round ends with hill climbing (``bt_search.climb``) from
+the incumbent: the better of the round's best and the best since the last reset (the global
+best without restarts; each round's own best for ``random-climb``). Its best takes part in
+the retained set like the round's. A tree a climb ended at as a local optimum is not
+climbed from again. Off by default (the paper's Alg. 1); see ``bt_search.climb`` for why.
+
+The comparison methods are configurations of this one learner (``METHODS``): the paper's
+seven and random search, plus ``random-climb`` (random search whose every round's best is
+climbed from), which measures what the search adds to the climbing.
 """
 
 from __future__ import annotations
@@ -46,6 +54,7 @@ from typing import Any
 import numpy as np
 
 from bt_search.annealing import anneal
+from bt_search.climb import climb, small_rules
 from bt_search.config import LearningConfig
 from bt_search.evaluation import Evaluation, Evaluator, training_seeds
 from bt_search.grammar import Grammar, make_grammar
@@ -63,6 +72,7 @@ class MethodSettings:
     search: str  # "mcdags", "mcts", "random"
     annealing: bool
     restarts: bool = True
+    climbing: bool = True  # hill climbing between rounds when ``climb_literals > 0``
 
 
 METHODS: dict[str, MethodSettings] = {
@@ -73,7 +83,8 @@ METHODS: dict[str, MethodSettings] = {
     "no-default": MethodSettings("no_default", "mcdags", True),
     "no-structure": MethodSettings("no_structure", "mcdags", True),
     "no-restarts": MethodSettings("structured", "mcdags", False, restarts=False),
-    "random": MethodSettings("structured", "random", False),
+    "random": MethodSettings("structured", "random", False, climbing=False),
+    "random-climb": MethodSettings("structured", "random", False),
 }
 
 Record = dict[str, Any]
@@ -123,6 +134,8 @@ class Learner:
         self._stale = 0
         default = self.base_grammar.default_action
         self.default_subtree: Tree | None = sequence(action(default)) if default else None
+        self._rules: list[Tree] | None = None  # small rules for climbing, built on first use
+        self._optima: set[str] = set()  # trees a climb ended at a local optimum of
 
     def _grammar(self) -> Grammar:
         sc = self.scenario
@@ -184,8 +197,9 @@ class Learner:
                 round_best = self._anneal(shortcuts, rng)
             elif st.search == "random":
                 self.phase = "random"
-                random_search(grammar, rng, cfg.samples_per_round, self.evaluate,
-                              cfg.batch_size, self.rollout)
+                result = random_search(grammar, rng, cfg.samples_per_round, self.evaluate,
+                                       cfg.batch_size, self.rollout)
+                round_best = (result.best_tree, result.best_reward)
             else:
                 self.phase = st.search
                 if st.restarts or persistent is None:
@@ -196,6 +210,8 @@ class Learner:
                 result = persistent.run(cfg.samples_per_round, self.evaluate, cfg.batch_size)
                 found = list(zip(result.shortcuts, result.shortcut_rewards, strict=True))
                 round_best = (result.best_tree, result.best_reward)
+            if cfg.climb_literals and st.climbing and not self._exhausted():
+                round_best = self._climb(round_best, i)
             if st.restarts and st.search != "random":
                 self._retain(shortcuts, found, round_best, i)
                 grammar = self.base_grammar.with_shortcuts(shortcuts)
@@ -243,6 +259,36 @@ class Learner:
             ranked = sorted(shortcuts, key=lambda z: (-self._source[z][0], -self._source[z][1]))
             keep = set(ranked[:cfg.max_shortcuts])
             shortcuts[:] = [z for z in shortcuts if z in keep]
+
+    def _climb(self, round_best: tuple[str | None, float],
+               round_: int) -> tuple[str | None, float]:
+        """Hill climbing (``bt_search.climb``) from the incumbent: the better of the round's
+        best and the best since the last reset (the global best without restarts), unless
+        a climb already ended at a local optimum there. Returns the round's best, updated."""
+        cfg = self.config
+        st = self.settings
+        if st.search == "random":  # random restarts: climb from each round's best
+            start = round_best[0]
+        elif st.restarts:
+            start = max(round_best, self._epoch_best, key=lambda tf: tf[1])[0]
+        else:
+            start = self.best_tree
+        if start is None or start in self._optima:
+            return round_best
+        if self._rules is None:
+            self._rules = small_rules(self.base_grammar, cfg.climb_literals)
+        self.phase = "climb"
+        result = climb(self.evaluator.cache[start], self._rules, self.evaluate,
+                       np.random.default_rng([self.scenario.seed, 0xC11B, round_]),
+                       budget=cfg.climb_evaluations, spent=lambda: self.count,
+                       default_subtree=self.default_subtree,
+                       min_subtrees=2 if self.base_grammar.structured_rules else 1,
+                       batch=cfg.batch_size)
+        if result.local_optimum:
+            self._optima.add(result.best_tree)
+        if result.best_reward > round_best[1]:
+            return result.best_tree, result.best_reward
+        return round_best
 
     def _search(self, grammar: Grammar, rng: np.random.Generator) -> DagSearch:
         cfg = self.config

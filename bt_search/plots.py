@@ -22,6 +22,7 @@ DISPLAY_NAMES: dict[str, str] = {
     "no-structure": "No Structure",
     "no-restarts": "No Restarts",
     "random": "Random search",
+    "random-climb": "Random + climbing",
 }
 _COLORS = {m: f"C{i}" for i, m in enumerate(METHODS)}  # a method keeps its colour in every plot
 

@@ -50,6 +50,8 @@ SCENARIO_CASES = [
     (BASE + "learning: {shortcut_weight: 1.5}\n", "learning.shortcut_weight: expected a number in [0, 1]"),
     (BASE + "learning: {guarded_weight: -0.1}\n", "learning.guarded_weight: expected a number in [0, 1]"),
     (BASE + "learning: {incumbent_weight: 2}\n", "learning.incumbent_weight: expected a number in [0, 1]"),
+    (BASE + "learning: {climb_literals: 5}\n", "learning.climb_literals: expected an integer in [0, 4]"),
+    (BASE + "learning: {climb_evaluations: 0}\n", "learning.climb_evaluations: expected a positive integer"),
     (BASE + "learning: {max_seconds: 0}\n", "learning.max_seconds: expected a number > 0"),
     (BASE + "learning: {episodes_per_evaluation: 100000000}\n", "learning.episodes_per_evaluation"),
     (BASE + "learning: [1, 2]\n", "learning: expected a mapping"),

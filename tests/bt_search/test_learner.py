@@ -79,7 +79,7 @@ def test_same_seed_same_result(method: str) -> None:
 
 def test_sa_rounds_run_and_keep_the_best() -> None:
     _, records = run(scenario(max_evaluations=1200, rounds=1000, samples_per_round=200,
-                              initial_mcdags_rounds=2))
+                              initial_mcdags_rounds=2, climb_literals=0))
     phases = {r["phase"] for r in records}
     assert {"mcdags", "sa"} <= phases
     best = [r["best_reward"] for r in records]

@@ -25,6 +25,13 @@ learning:
   # without progress instead of 3 (50,000-evaluation mcdags runs on 10 seeds: 10/10 reach
   # 1.0 with 8, 10/10 with 5, 9/10 with 3, 2 or 12).
   shortcut_reset: 8
+  # After every round, hill-climb from the incumbent by inserting rules of at most two
+  # conditions and an action anywhere, or removing a subtree, until no neighbour is better
+  # (at most 1,000 evaluations). The runs' 0.875 basins are left only by one exact such
+  # insertion, which MCDAGS samples with probability ~2e-3 (20,000-evaluation mcdags runs,
+  # seeds 0-19: median 1,775 evaluations to 1.0 with 2 literals, 1,745 with 3, 12,505 and
+  # 9/20 reached with 1; see the README's design notes).
+  climb_literals: 2
 evaluation:
   episodes: 1
   seed: 100000

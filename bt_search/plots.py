@@ -37,7 +37,8 @@ def figure_png(fig: Figure, dpi: int = 100) -> bytes:
 
 def convergence_png(records: Sequence[Mapping[str, Any]], title: str,
                     manual_reward: float | None = None) -> bytes:
-    """Best reward against distinct evaluations, one learn run; SA rounds shaded."""
+    """Best reward against distinct evaluations, one learn run; SA rounds and climbs
+    shaded."""
     fig = Figure(figsize=(7, 4), layout="constrained")
     ax = fig.add_subplot()
     xs = [int(r["evaluation"]) for r in records]
@@ -46,15 +47,10 @@ def convergence_png(records: Sequence[Mapping[str, Any]], title: str,
     if xs:
         ax.scatter(xs, each, s=3, alpha=0.25, color="0.5", label="each evaluation", lw=0)
         ax.step(xs, best, where="post", color="C0", lw=2, label="best so far")
-        start = None
-        for r in records:
-            if r.get("phase") == "sa" and start is None:
-                start = r["evaluation"]
-            elif r.get("phase") != "sa" and start is not None:
-                ax.axvspan(start, r["evaluation"], color="C2", alpha=0.08, lw=0)
-                start = None
-        if start is not None:
-            ax.axvspan(start, xs[-1], color="C2", alpha=0.08, lw=0, label="SA rounds")
+        for phase, (start, end) in phase_spans(records, ("sa", "climb")):
+            color, label = _SHADES[phase]
+            first = label not in ax.get_legend_handles_labels()[1]
+            ax.axvspan(start, end, color=color, alpha=0.08, lw=0, label=label if first else None)
     if manual_reward is not None:
         ax.axhline(manual_reward, color="C3", ls="--", lw=1.5, label="manual design")
     ax.set_xlabel("distinct evaluations of f(b)")
@@ -63,6 +59,27 @@ def convergence_png(records: Sequence[Mapping[str, Any]], title: str,
     ax.grid(alpha=0.3)
     ax.legend(loc="lower right", fontsize=8)
     return figure_png(fig)
+
+
+_SHADES = {"sa": ("C2", "SA rounds"), "climb": ("C1", "hill climbing")}
+
+
+def phase_spans(records: Sequence[Mapping[str, Any]],
+                phases: Sequence[str]) -> list[tuple[str, tuple[int, int]]]:
+    """The maximal runs of consecutive records in one of ``phases``, as (phase, (first
+    evaluation, evaluation after the run or the last one)), in order."""
+    out: list[tuple[str, tuple[int, int]]] = []
+    current = ""
+    start = 0
+    for r in records:
+        phase = str(r.get("phase", ""))
+        if phase != current:
+            if current in phases:
+                out.append((current, (start, int(r["evaluation"]))))
+            current, start = phase, int(r["evaluation"])
+    if current in phases and records:
+        out.append((current, (start, int(records[-1]["evaluation"]))))
+    return out
 
 
 def resample(xs: np.ndarray, ys: np.ndarray, grid: np.ndarray) -> np.ndarray:

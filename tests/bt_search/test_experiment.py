@@ -21,7 +21,7 @@ from bt_search.errors import UserInputError
 from bt_search.experiment import TrialJob, run_experiment, run_trial
 from bt_search.files import read_jsonl
 from bt_search.multiplication import MultiplicationTask
-from bt_search.plots import identical_curve, resample
+from bt_search.plots import identical_curve, phase_spans, resample
 from bt_search.tree import Tree, parse
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
@@ -317,3 +317,12 @@ def test_trial_folder_is_a_learn_run(experiment: tuple[pathlib.Path, dict[str, A
     checkpoint = json.loads((out / "random" / "trial-0" / "checkpoint.json").read_text())
     assert checkpoint["done"] is True and checkpoint["evaluations"] == BUDGET
     assert os.path.getsize(out / "random" / "trial-0" / "progress.jsonl") > 0
+
+
+def test_phase_spans_cover_each_run_of_a_phase() -> None:
+    phases = ["mcdags"] * 3 + ["climb"] * 2 + ["mcdags"] + ["sa"] * 2 + ["climb"]
+    records = [{"evaluation": k + 1, "phase": p} for k, p in enumerate(phases)]
+    assert phase_spans(records, ("sa", "climb")) == [
+        ("climb", (4, 6)), ("sa", (7, 9)), ("climb", (9, 9))]
+    assert phase_spans(records, ("random",)) == []
+    assert phase_spans([], ("sa",)) == []

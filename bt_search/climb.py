@@ -50,27 +50,15 @@ def small_rules(grammar: Grammar, max_literals: int) -> list[Tree]:
     """Every rule ``-> ( literals [a] )`` with at most ``max_literals`` guard literals that
     ``grammar`` derives as a level-1 subtree, per group, in a fixed order."""
     out: list[Tree] = []
-    seen: set[Tree] = set()
-    negation: bool | None = None
     for group in grammar.groups:
         for k in range(max_literals + 1):
             for conds in itertools.combinations(group.conditions, k):
                 for signs in itertools.product((False, True), repeat=k):
-                    if any(signs) and negation is False:
-                        continue
                     guard = [not_(condition(c)) if s else condition(c)
                              for c, s in zip(conds, signs, strict=True)]
-                    for a in group.actions:
-                        rule = sequence(*guard, action(a))
-                        if rule in seen:
-                            continue
-                        seen.add(rule)
-                        ok = _derivable(grammar, rule)
-                        if any(signs) and negation is None:
-                            negation = ok
-                        if ok:
-                            out.append(rule)
-    return out
+                    out += [rule for a in group.actions
+                            if _derivable(grammar, rule := sequence(*guard, action(a)))]
+    return list(dict.fromkeys(out))  # a leaf in two groups gives a rule twice
 
 
 def _derivable(grammar: Grammar, rule: Tree) -> bool:

@@ -88,25 +88,40 @@ class MarineTask:
                        {k: v for k, v in result.info.items() if v})
         return result
 
-    def _play(self, world: World, runner: TreeRunner,
-              recorder: Recorder | None = None) -> EpisodeResult:
+    def _play(self, world: World, runner: TreeRunner, recorder: Recorder | None = None,
+              clock: dict[str, float] | None = None) -> EpisodeResult:
         """The episode loop: ``runner`` (bound to ``world``'s leaves) in a fresh ``world``.
 
-        Shared by :meth:`episode` and :func:`marine_sim.episode_record.record_episode`
-        (which binds tick-counting leaves or a py_trees visitor and counts per frame).
+        Shared by :meth:`episode`, :meth:`profile_episode` (with ``clock``: seconds spent in
+        ``"sensing"``, ``"tree"`` and ``"physics"`` are added to it) and
+        :func:`marine_sim.episode_record.record_episode` (which binds tick-counting leaves or
+        a py_trees visitor and counts per frame).
         """
         if recorder is not None:
             recorder.start(world)
         spt = self.params.steps_per_tick
+        timed = clock is not None
+        perf = time.perf_counter
+        a = b = c = 0.0
         for _ in range(self.params.n_ticks):
+            if timed:
+                a = perf()
             world.sense()
+            if timed:
+                b = perf()
             world.running_action = None
             runner.tick()
+            if clock is not None:
+                c = perf()
+                clock["sensing"] += b - a
+                clock["tree"] += c - b
             if recorder is not None:
                 recorder.frame(make_frame(world))
             if world.finished:
                 break
             world.step_physics(spt)
+            if clock is not None:
+                clock["physics"] += perf() - c
         runner.halt()
         result = EpisodeResult(world.reward, runner.activated(), world.info())
         if recorder is not None:
@@ -164,33 +179,20 @@ class MarineTask:
         world = self.world(seed)
         runner = build_runner(tree, leaf_factory(world), runtime)
         t_setup = perf() - t0
-        spt = self.params.steps_per_tick
-        t_phys = t_sense = t_tree = 0.0
-        for _ in range(self.params.n_ticks):
-            a = perf()
-            world.sense()
-            b = perf()
-            world.running_action = None
-            runner.tick()
-            c = perf()
-            t_sense += b - a
-            t_tree += c - b
-            if world.finished:
-                break
-            world.step_physics(spt)
-            t_phys += perf() - c
-        runner.halt()
+        clock = {"sensing": 0.0, "tree": 0.0, "physics": 0.0}
+        self._play(world, runner, clock=clock)
         total = perf() - t0
         ticks, steps = world.ticks, world.steps
         a = perf()
         base = self.world(seed)
         for _ in range(ticks):
             base.sense()
-            base.step_physics(spt)
+            base.step_physics(self.params.steps_per_tick)
         t_base = perf() - a
         return {"steps": float(steps), "ticks": float(ticks), "seconds": total,
-                "physics_seconds": t_phys + t_sense, "step_seconds": t_phys,
-                "sensing_seconds": t_sense, "tree_seconds": t_tree, "setup_seconds": t_setup,
+                "physics_seconds": clock["physics"] + clock["sensing"],
+                "step_seconds": clock["physics"], "sensing_seconds": clock["sensing"],
+                "tree_seconds": clock["tree"], "setup_seconds": t_setup,
                 "baseline_seconds": t_base, "reward": world.reward}
 
 

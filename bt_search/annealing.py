@@ -33,13 +33,27 @@ from dataclasses import dataclass
 import numpy as np
 
 from bt_search.evaluation import Evaluation
-from bt_search.tree import Tree, join_subtrees
+from bt_search.tree import Tree, join_subtrees, parse, split_subtrees
 
 EvaluateBatch = Callable[[Sequence[str]], list[Evaluation]]
 Schedule = Callable[[int, int, float], float]
 """``schedule(iteration, iterations, initial_temperature) -> temperature``."""
 Move = Callable[[list[Tree], Sequence[Tree], np.random.Generator], list[Tree] | None]
 """``move(state, pool, rng)`` -> a neighbour state, or None when the move does not apply."""
+
+
+def state_of(tree_text: str, default_subtree: Tree | None) -> list[Tree]:
+    """The state of a tree: its level-1 subtrees without the default subtree at the end."""
+    subs = list(split_subtrees(parse(tree_text)))
+    if default_subtree is not None and subs and subs[-1] == default_subtree:
+        subs.pop()
+    return subs
+
+
+def state_text(state: Sequence[Tree], default_subtree: Tree | None) -> str:
+    """The tree text of a state (inverse of :func:`state_of`)."""
+    subs = list(state) + ([default_subtree] if default_subtree is not None else [])
+    return str(join_subtrees(subs))
 
 
 def linear_cooling(k: int, iterations: int, t0: float) -> float:
@@ -112,8 +126,7 @@ def anneal(
     """
 
     def tree_of(state: Sequence[Tree]) -> str:
-        subs = list(state) + ([default_subtree] if default_subtree is not None else [])
-        return str(join_subtrees(subs))
+        return state_text(state, default_subtree)
 
     current = list(initial)
     current_f = initial_reward

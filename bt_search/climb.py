@@ -30,18 +30,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from bt_search.annealing import state_of, state_text
 from bt_search.evaluation import Evaluation
 from bt_search.grammar import Grammar
-from bt_search.tree import (
-    Tree,
-    action,
-    condition,
-    join_subtrees,
-    not_,
-    parse,
-    sequence,
-    split_subtrees,
-)
+from bt_search.tree import Tree, action, condition, join_subtrees, not_, sequence
 
 EvaluateBatch = Callable[[Sequence[str]], list[Evaluation]]
 
@@ -99,7 +91,7 @@ def climb(
     first = spent()
     best = start
     while True:
-        state = _state(best, default_subtree)
+        state = state_of(best.reconstructed, default_subtree)
         neighbours = _neighbours(state, rules, min_subtrees)
         order = rng.permutation(len(neighbours))
         better: Evaluation | None = None
@@ -107,7 +99,7 @@ def climb(
         while k < len(order) and better is None:
             if spent() - first >= budget:
                 return ClimbResult(best.tree, best.reward, spent() - first, False)
-            chunk = [_text(neighbours[int(j)], default_subtree) for j in order[k:k + batch]]
+            chunk = [state_text(neighbours[int(j)], default_subtree) for j in order[k:k + batch]]
             results = evaluate(chunk)
             for ev in results:
                 if ev.reward > best.reward:
@@ -121,13 +113,6 @@ def climb(
         best = better
 
 
-def _state(ev: Evaluation, default_subtree: Tree | None) -> list[Tree]:
-    subs = list(split_subtrees(parse(ev.reconstructed)))
-    if default_subtree is not None and subs and subs[-1] == default_subtree:
-        subs.pop()
-    return subs
-
-
 def _neighbours(state: list[Tree], rules: Sequence[Tree], min_subtrees: int) -> list[list[Tree]]:
     present = set(state)
     out: list[list[Tree]] = []
@@ -138,8 +123,3 @@ def _neighbours(state: list[Tree], rules: Sequence[Tree], min_subtrees: int) -> 
     if len(state) > min_subtrees:
         out += [state[:k] + state[k + 1:] for k in range(len(state))]
     return out
-
-
-def _text(state: list[Tree], default_subtree: Tree | None) -> str:
-    subs = state + ([default_subtree] if default_subtree is not None else [])
-    return str(join_subtrees(subs))

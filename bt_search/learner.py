@@ -53,7 +53,7 @@ from typing import Any
 
 import numpy as np
 
-from bt_search.annealing import anneal
+from bt_search.annealing import anneal, state_of
 from bt_search.climb import climb, small_rules
 from bt_search.config import LearningConfig
 from bt_search.evaluation import Evaluation, Evaluator, training_seeds
@@ -305,9 +305,7 @@ class Learner:
         cfg = self.config
         assert self.best_tree is not None
         start = self.evaluator.cache[self.best_tree]
-        subs = list(split_subtrees(parse(start.reconstructed)))
-        if self.default_subtree is not None and subs and subs[-1] == self.default_subtree:
-            subs.pop()
+        subs = state_of(start.reconstructed, self.default_subtree)
         if not subs:
             return None, -math.inf
         result = anneal(subs, start.reward, shortcuts, self.evaluate, rng,

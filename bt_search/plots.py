@@ -47,10 +47,12 @@ def convergence_png(records: Sequence[Mapping[str, Any]], title: str,
     if xs:
         ax.scatter(xs, each, s=3, alpha=0.25, color="0.5", label="each evaluation", lw=0)
         ax.step(xs, best, where="post", color="C0", lw=2, label="best so far")
+        labelled: set[str] = set()
         for phase, (start, end) in phase_spans(records, ("sa", "climb")):
             color, label = _SHADES[phase]
-            first = label not in ax.get_legend_handles_labels()[1]
-            ax.axvspan(start, end, color=color, alpha=0.08, lw=0, label=label if first else None)
+            ax.axvspan(start, end, color=color, alpha=0.08, lw=0,
+                       label=None if phase in labelled else label)
+            labelled.add(phase)
     if manual_reward is not None:
         ax.axhline(manual_reward, color="C3", ls="--", lw=1.5, label="manual design")
     ax.set_xlabel("distinct evaluations of f(b)")

@@ -16,3 +16,9 @@ MANUAL_TREE_TEXT = MANUAL_TREE
 @pytest.fixture
 def marine_groups() -> tuple[Group, ...]:
     return MARINE_GROUPS
+
+
+def pytest_addoption(parser: pytest.Parser) -> None:
+    parser.addoption("--record-golden", action="store_true", default=False,
+                     help="re-record tests/golden/ from the current code (after an intended "
+                          "change of behaviour)")

@@ -5,12 +5,14 @@ grammar, searched by Monte Carlo DAG search alternating with simulated annealing
 learned subtrees. Domain-agnostic: a task (simulator) plugs in through :mod:`bt_search.registry`.
 """
 
-from bt_search.base import EpisodeResult, Group, Leaf, LeafFactory, Status, Task
 from bt_search.errors import BtSearchError, ScenarioError, TreeSyntaxError, UserInputError
-from bt_search.grammar import Grammar, make_grammar
-from bt_search.runtime import build_runner
-from bt_search.scenario import Scenario, load_scenario
-from bt_search.tree import Kind, Path, Tree, parse
+from bt_search.grammar.core import Grammar, make_grammar
+from bt_search.grammar.groups import Group
+from bt_search.runtime.leaf import Leaf, LeafFactory, Status
+from bt_search.runtime.runner import build_runner
+from bt_search.scenario.loader import Scenario, load_scenario
+from bt_search.tasks.base import EpisodeResult, Task
+from bt_search.tree.model import Kind, Path, Tree, parse
 
 __version__ = "0.1.0"
 

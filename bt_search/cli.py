@@ -20,12 +20,12 @@ from types import FrameType
 from typing import Any
 
 from bt_search import __version__
-from bt_search.config import METHODS, PAPER_METHODS
 from bt_search.errors import BtSearchError, UserInputError
-from bt_search.executors import EXECUTORS, default_workers, make_executor
-from bt_search.runtime import RUNTIMES
-from bt_search.scenario import Scenario, load_scenario, scenario_from_mapping
-from bt_search.tree import Tree, parse
+from bt_search.evaluation.executors import EXECUTORS, default_workers, make_executor
+from bt_search.runtime.runner import RUNTIMES
+from bt_search.scenario.loader import Scenario, load_scenario, scenario_from_mapping
+from bt_search.search.settings import METHODS, PAPER_METHODS
+from bt_search.tree.model import Tree, parse
 
 log = logging.getLogger("bt_search")
 
@@ -91,7 +91,7 @@ def load_tree(arg: str) -> tuple[Tree, str]:
         raise UserInputError(f"{arg}: file too large for a tree (over 2 MB)")
     stripped = text.lstrip()
     if arg.endswith(".xml") or stripped.startswith("<?xml") or stripped.startswith("<root"):
-        from bt_search.btcpp import from_btcpp_xml
+        from bt_search.tree.btcpp_xml import from_btcpp_xml
 
         return from_btcpp_xml(text, arg), arg
     if arg.endswith(".json") or stripped.startswith("{"):
@@ -126,26 +126,26 @@ def cmd_show(args: argparse.Namespace) -> int:
     if fmt == "png":
         if not args.out:
             raise UserInputError("show --format png: give --out FILE.png")
-        from bt_search.tree_picture import tree_png
+        from bt_search.tree.picture import tree_png
 
         _write_output(args.out, tree_png(tree))
         return 0
     if fmt == "canonical":
         text = str(tree) + "\n"
     elif fmt == "text":
-        from bt_search.drawing import text_drawing
+        from bt_search.tree.drawing import text_drawing
 
         text = text_drawing(tree)
     elif fmt == "py_trees":
-        from bt_search.drawing import py_trees_drawing
+        from bt_search.runtime.pytrees import py_trees_drawing
 
         text = py_trees_drawing(tree)
     elif fmt == "dot":
-        from bt_search.drawing import to_dot
+        from bt_search.tree.drawing import to_dot
 
         text = to_dot(tree)
     else:
-        from bt_search.btcpp import to_btcpp_xml
+        from bt_search.tree.btcpp_xml import to_btcpp_xml
 
         text = to_btcpp_xml(tree)
     if not text.endswith("\n"):
@@ -161,13 +161,13 @@ def _write_output(path: str, data: bytes) -> None:
     folder = os.path.dirname(os.path.abspath(path))
     if not os.path.isdir(folder):
         raise UserInputError(f"--out {path}: folder {folder} does not exist")
-    from bt_search.files import atomic_write_bytes
+    from bt_search.io.files import atomic_write_bytes
 
     atomic_write_bytes(path, data)
 
 
 def cmd_evaluate(args: argparse.Namespace) -> int:
-    from bt_search.evaluation import held_out
+    from bt_search.evaluation.evaluator import held_out
 
     sc = load_scenario(args.scenario)
     tree, source = load_tree(args.tree)
@@ -193,7 +193,7 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
 
 
 def _scenario_for_learn(args: argparse.Namespace) -> tuple[Scenario, dict[str, Any]]:
-    from bt_search.outputs import read_run
+    from bt_search.io.run_folder import read_run
 
     if args.resume:
         run = read_run(args.resume)
@@ -212,8 +212,8 @@ def _scenario_for_learn(args: argparse.Namespace) -> tuple[Scenario, dict[str, A
 
 
 def cmd_learn(args: argparse.Namespace) -> int:
-    from bt_search.learner import Learner
-    from bt_search.outputs import RunFolder, check_new_folder
+    from bt_search.io.run_folder import RunFolder, check_new_folder
+    from bt_search.search.learner import Learner
 
     if args.resume and args.scenario:
         raise UserInputError("learn: give either SCENARIO or --resume DIR, not both")
@@ -311,7 +311,7 @@ def _summarise(sc: Scenario, learner: Any, result: Any, executor: Any,
     pool = dict(learner.evaluator.cache)  # what the search evaluated
     manual_ref = learner.evaluator.evaluate(str(manual)) if manual is not None else None
     if cfg.validation_episodes and result.best_tree is not None:
-        from bt_search.selection import select
+        from bt_search.search.selection import select
 
         sel = select(pool, sc.task_id, sc.task_params, sc.seed, learner.seeds,
                      cfg.validation_episodes, cfg.validation_candidates, executor, runtime,
@@ -338,7 +338,7 @@ def _summarise(sc: Scenario, learner: Any, result: Any, executor: Any,
 
 
 def _write_run_outputs(folder: Any, sc: Scenario, best: dict[str, Any]) -> None:
-    from bt_search.plots import convergence_png
+    from bt_search.io.plots import convergence_png
 
     folder.write_best(best)
     records = folder.records()
@@ -347,12 +347,12 @@ def _write_run_outputs(folder: Any, sc: Scenario, best: dict[str, Any]) -> None:
     if best["tree"]:
         tree = parse(best["tree"])
         try:
-            from bt_search.btcpp import to_btcpp_xml
+            from bt_search.tree.btcpp_xml import to_btcpp_xml
 
             folder.write_file("best.xml", to_btcpp_xml(tree).encode("utf-8"))
         except ImportError:  # pragma: no cover - btcpp export has no extra dependency
             pass
-        from bt_search.tree_picture import tree_png
+        from bt_search.tree.picture import tree_png
 
         folder.write_file("best-tree.png", tree_png(
             tree, title=f"{sc.name}: best tree ({sc.learning.method}), reward "
@@ -362,7 +362,7 @@ def _write_run_outputs(folder: Any, sc: Scenario, best: dict[str, Any]) -> None:
 def cmd_bench(args: argparse.Namespace) -> int:
     if args.search:
         return _search_bench(args)
-    from bt_search.bench import run_bench
+    from bt_search.experiments.bench import run_bench
 
     figures = run_bench(args)
     if args.json:
@@ -393,7 +393,7 @@ def cmd_render(args: argparse.Namespace) -> int:
 
 
 def cmd_experiment(args: argparse.Namespace) -> int:
-    from bt_search.experiment import run_experiment
+    from bt_search.experiments.experiment import run_experiment
 
     summary = run_experiment(args.scenario, args.methods.split(","), args.trials, args.out,
                              max_evaluations=args.max_evaluations, workers=args.workers,
@@ -404,8 +404,8 @@ def cmd_experiment(args: argparse.Namespace) -> int:
 
 def _search_bench(args: argparse.Namespace) -> int:
     """``bench --search``: each method on seeds 0..N-1 of the scenario, to a target reward."""
-    from bt_search.experiment import check_methods
-    from bt_search.search_bench import format_table, run_trials, summarise
+    from bt_search.experiments.experiment import check_methods
+    from bt_search.experiments.search_bench import format_table, run_trials, summarise
 
     sc = load_scenario(args.scenario)
     methods = check_methods(args.methods)

@@ -1,6 +1,6 @@
 """The leaf logic of the marine task: 9 actions, 8 conditions, and the factory binding them.
 
-Every leaf implements :class:`bt_search.base.Leaf` and is shared by both runtimes. An action
+Every leaf implements :class:`bt_search.runtime.leaf.Leaf` and is shared by both runtimes. An action
 is *fresh* unless its previous tick returned RUNNING and no ``halt()`` came since; a fresh
 action (re)plans. While RUNNING an action owns the vehicle's pilot; on SUCCESS, FAILURE or
 ``halt()`` it drops its plan and releases the pilot (the vehicle stops thrusting and drifts)
@@ -52,10 +52,10 @@ passes within ``roadmap.visit_radius``); when every waypoint is visited it start
 
 from __future__ import annotations
 
-from bt_search.base import Leaf, LeafFactory, Status
+from bt_search.checks import did_you_mean
 from bt_search.errors import GrammarError
-from bt_search.tree import Kind
-from bt_search.validation import did_you_mean
+from bt_search.runtime.leaf import Leaf, LeafFactory, Status
+from bt_search.tree.model import Kind
 from marine_sim.sensors import FOUND_MINE, FOUND_OBJECT, Contact
 from marine_sim.world import World
 

@@ -23,10 +23,11 @@ from typing import TYPE_CHECKING
 
 import py_trees
 
-from bt_search.base import EpisodeResult, Leaf, LeafFactory, Status
-from bt_search.pytrees_conversion import PyTreesRunner
-from bt_search.runtime import TreeRunner, build_runner
-from bt_search.tree import Kind, Path, Tree
+from bt_search.runtime.leaf import Leaf, LeafFactory, Status
+from bt_search.runtime.pytrees import PyTreesRunner
+from bt_search.runtime.runner import TreeRunner, build_runner
+from bt_search.tasks.base import EpisodeResult
+from bt_search.tree.model import Kind, Path, Tree
 from marine_sim.behaviours import leaf_factory
 from marine_sim.params import MarineParams
 from marine_sim.trace import Frame, TraceRecorder

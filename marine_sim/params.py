@@ -96,8 +96,7 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
-from bt_search.errors import ScenarioError
-from bt_search.validation import (
+from bt_search.checks import (
     check_int,
     check_keys,
     check_mapping,
@@ -106,6 +105,7 @@ from bt_search.validation import (
     show,
     type_name,
 )
+from bt_search.errors import ScenarioError
 
 KINDS = ("target", "mine", "object", "clutter")
 """Physical entity kinds (index = kind code)."""

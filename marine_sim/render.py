@@ -54,8 +54,8 @@ from matplotlib.lines import Line2D
 from matplotlib.patches import Circle, Patch, Polygon
 from matplotlib.quiver import Quiver
 
-from bt_search.tree import Tree
-from bt_search.tree_picture import draw_tree
+from bt_search.tree.model import Tree
+from bt_search.tree.picture import draw_tree
 from marine_sim.episode_record import EpisodeRecord, record_episode
 from marine_sim.params import KINDS, MarineParams
 from marine_sim.trace import Frame

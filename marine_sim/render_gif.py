@@ -35,7 +35,7 @@ from matplotlib.text import Text
 from matplotlib.transforms import Bbox
 from PIL import Image
 
-from bt_search.tree import Tree
+from bt_search.tree.model import Tree
 from marine_sim.episode_record import EpisodeRecord, record_episode
 from marine_sim.params import KINDS
 from marine_sim.render import (

@@ -2,7 +2,7 @@
 
 ``make_task(task_params)`` validates the parameters (:mod:`marine_sim.params`) and returns a
 :class:`MarineTask`, cheap to build (workers rebuild it from the mapping) and satisfying
-:class:`bt_search.base.Task`::
+:class:`bt_search.tasks.base.Task`::
 
     task = make_task({"current": {"speed": 0.5}})
     result = task.episode(task.manual_tree, seed=100000)          # runtime "fast"
@@ -23,9 +23,10 @@ import time
 from collections import OrderedDict
 from collections.abc import Mapping
 
-from bt_search.base import EpisodeResult, Group
-from bt_search.runtime import TreeRunner, build_runner
-from bt_search.tree import Tree, parse
+from bt_search.grammar.groups import Group
+from bt_search.runtime.runner import TreeRunner, build_runner
+from bt_search.tasks.base import EpisodeResult
+from bt_search.tree.model import Tree, parse
 from marine_sim.behaviours import leaf_factory
 from marine_sim.params import MarineParams, parse_params
 from marine_sim.trace import Recorder, make_frame

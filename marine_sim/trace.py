@@ -18,7 +18,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Protocol
 
-from bt_search.base import EpisodeResult
+from bt_search.tasks.base import EpisodeResult
 from marine_sim.params import KINDS, LABELS
 
 if TYPE_CHECKING:

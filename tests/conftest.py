@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from bt_search.base import Group
+from bt_search.grammar.groups import Group
 from marine_sim.task import GROUPS
 from marine_sim.task import MANUAL_TREE_TEXT as MANUAL_TREE
 

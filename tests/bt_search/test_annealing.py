@@ -8,10 +8,10 @@ from collections.abc import Sequence
 import numpy as np
 import pytest
 
-from bt_search.annealing import MOVES, anneal, insert_one, remove_one, swap_two
-from bt_search.evaluation import Evaluation, Evaluator
-from bt_search.grammar import make_grammar
-from bt_search.tree import Tree, join_subtrees, parse, split_subtrees
+from bt_search.evaluation.evaluator import Evaluation, Evaluator
+from bt_search.grammar.core import make_grammar
+from bt_search.search.annealing import MOVES, anneal, insert_one, remove_one, swap_two
+from bt_search.tree.model import Tree, join_subtrees, parse, split_subtrees
 from tests.conftest import MANUAL_TREE_TEXT, MARINE_GROUPS
 
 MANUAL = parse(MANUAL_TREE_TEXT)

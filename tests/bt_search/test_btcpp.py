@@ -15,18 +15,13 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from bt_search.base import Group, Status
-from bt_search.btcpp import (
-    BtCppRunner,
-    BtCppUnavailableError,
-    BtCppXmlError,
-    from_btcpp_xml,
-    leaf_ids,
-    to_btcpp_xml,
-)
 from bt_search.errors import UserInputError
-from bt_search.runtime import RUNTIMES, TreeRunner, build_runner
-from bt_search.tree import Kind, Path, Tree, action, condition, fallback, not_, parse
+from bt_search.grammar.groups import Group
+from bt_search.runtime.btcpp import BtCppRunner, BtCppUnavailableError
+from bt_search.runtime.leaf import Status
+from bt_search.runtime.runner import RUNTIMES, TreeRunner, build_runner
+from bt_search.tree.btcpp_xml import BtCppXmlError, from_btcpp_xml, leaf_ids, to_btcpp_xml
+from bt_search.tree.model import Kind, Path, Tree, action, condition, fallback, not_, parse
 from tests.conftest import MANUAL_TREE_TEXT, MARINE_GROUPS
 
 try:
@@ -123,7 +118,7 @@ def random_scripts(tree: Tree, rng: np.random.Generator,
 
 
 def grammar_trees(rng: np.random.Generator, count: int) -> Iterator[Tree]:
-    from bt_search.grammar import VARIANTS, make_grammar
+    from bt_search.grammar.core import VARIANTS, make_grammar
 
     mult = (Group("all", tuple(map(str, range(7))), tuple(map(str, range(4)))),)
     grammars = [make_grammar(v, MARINE_GROUPS, "coverage") for v in VARIANTS]

@@ -8,13 +8,13 @@ from typing import Any
 import numpy as np
 import pytest
 
-from bt_search.climb import climb, small_rules
-from bt_search.evaluation import Evaluator
-from bt_search.grammar import make_grammar
-from bt_search.learner import Learner
-from bt_search.multiplication import MultiplicationTask
-from bt_search.scenario import load_scenario
-from bt_search.tree import Kind, parse, split_subtrees
+from bt_search.evaluation.evaluator import Evaluator
+from bt_search.grammar.core import make_grammar
+from bt_search.scenario.loader import load_scenario
+from bt_search.search.climb import climb, small_rules
+from bt_search.search.learner import Learner
+from bt_search.tasks.multiplication import MultiplicationTask
+from bt_search.tree.model import Kind, parse, split_subtrees
 
 MULT = MultiplicationTask()
 ROOT = Path(__file__).resolve().parents[2]

@@ -7,8 +7,9 @@ import re
 import numpy as np
 import pytest
 
-from bt_search.drawing import py_trees_drawing, text_drawing, to_dot
-from bt_search.tree import Kind, Tree, parse
+from bt_search.runtime.pytrees import py_trees_drawing
+from bt_search.tree.drawing import text_drawing, to_dot
+from bt_search.tree.model import Kind, Tree, parse
 from tests.conftest import MANUAL_TREE_TEXT, MARINE_GROUPS
 
 EXAMPLE = parse("? ( -> ( (mine_found) ? ( ! ( (is_armed) ) [disarm] ) ) -> ( [coverage] ) )")
@@ -17,7 +18,7 @@ EDGE_RE = re.compile(r"^  (n[_0-9]*) -> (n[_0-9]*);$")
 
 
 def trees() -> list[Tree]:
-    from bt_search.grammar import make_grammar
+    from bt_search.grammar.core import make_grammar
 
     rng = np.random.default_rng(3)
     grammar = make_grammar("structured", MARINE_GROUPS, "coverage")

@@ -8,9 +8,9 @@ from typing import Any
 
 import pytest
 
-from bt_search.executors import make_executor
-from bt_search.learner import Learner
-from bt_search.scenario import scenario_from_text
+from bt_search.evaluation.executors import make_executor
+from bt_search.scenario.loader import scenario_from_text
+from bt_search.search.learner import Learner
 
 SCENARIO = """
 name: exec

@@ -16,13 +16,13 @@ import numpy as np
 import pytest
 from matplotlib.image import imread
 
-from bt_search import registry
 from bt_search.errors import UserInputError
-from bt_search.experiment import TrialJob, run_experiment, run_trial
-from bt_search.files import read_jsonl
-from bt_search.multiplication import MultiplicationTask
-from bt_search.plots import identical_curve, phase_spans, resample
-from bt_search.tree import Tree, parse
+from bt_search.experiments.experiment import TrialJob, run_experiment, run_trial
+from bt_search.io.files import read_jsonl
+from bt_search.io.plots import identical_curve, phase_spans, resample
+from bt_search.tasks import registry
+from bt_search.tasks.multiplication import MultiplicationTask
+from bt_search.tree.model import Tree, parse
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 MULT = str(ROOT / "scenarios" / "multiplication.yaml")
@@ -208,7 +208,7 @@ def test_partial_trial_is_resumed_identically(
 
 
 def job(folder: pathlib.Path, method: str = "mcdags-sa", trial: int = 1) -> TrialJob:
-    from bt_search.scenario import load_scenario
+    from bt_search.scenario.loader import load_scenario
 
     sc = load_scenario(MULT)
     return TrialJob(json.dumps(dict(sc.raw)), MULT, method, trial, str(folder), BUDGET, 1,
@@ -310,7 +310,7 @@ def test_resample_step_curves() -> None:
 
 def test_trial_folder_is_a_learn_run(experiment: tuple[pathlib.Path, dict[str, Any]]) -> None:
     out, _ = experiment
-    from bt_search.outputs import read_run
+    from bt_search.io.run_folder import read_run
 
     run = read_run(str(out / "random" / "trial-0"))
     assert run["scenario"]["learning"]["max_evaluations"] == BUDGET

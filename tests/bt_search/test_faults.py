@@ -7,13 +7,13 @@ import os
 import time
 from collections.abc import Mapping
 
-from bt_search import registry
-from bt_search.base import EpisodeResult
-from bt_search.executors import make_executor
-from bt_search.learner import Learner
-from bt_search.multiplication import MultiplicationTask
-from bt_search.scenario import scenario_from_text
-from bt_search.tree import Kind, Tree
+from bt_search.evaluation.executors import make_executor
+from bt_search.scenario.loader import scenario_from_text
+from bt_search.search.learner import Learner
+from bt_search.tasks import registry
+from bt_search.tasks.base import EpisodeResult
+from bt_search.tasks.multiplication import MultiplicationTask
+from bt_search.tree.model import Kind, Tree
 
 PARENT = os.getpid()
 
@@ -71,7 +71,7 @@ def test_raising_episodes_are_recorded_and_the_run_goes_on() -> None:
 
 
 def test_hung_and_killed_workers_in_a_process_pool() -> None:
-    from bt_search.evaluation import Evaluator
+    from bt_search.evaluation.evaluator import Evaluator
 
     sc = scenario("{hang: true, kill: true}", "2.0")
     trees = ["? ( -> ( (0) [0] ) )", "? ( -> ( [3] ) )", "? ( -> ( [5] ) )",
@@ -97,7 +97,7 @@ def test_hung_and_killed_workers_in_a_process_pool() -> None:
 def test_a_worker_that_dies_once_is_replaced_and_the_evaluation_retried(tmp_path) -> None:  # type: ignore[no-untyped-def]
     marker = tmp_path / "died"
     sc = scenario(f"{{kill_once: '{marker}'}}", "30")
-    from bt_search.evaluation import Evaluator
+    from bt_search.evaluation.evaluator import Evaluator
 
     with make_executor("process", 2, timeout=30) as ex:
         ev = Evaluator("faulty", sc.task_params, [0], ex)  # type: ignore[attr-defined]

@@ -7,11 +7,11 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from bt_search.base import Group
 from bt_search.errors import GrammarError
-from bt_search.grammar import VARIANTS, Grammar, is_nonterminal, make_grammar
-from bt_search.multiplication import MultiplicationTask
-from bt_search.tree import Kind, Tree, parse
+from bt_search.grammar.core import VARIANTS, Grammar, is_nonterminal, make_grammar
+from bt_search.grammar.groups import Group
+from bt_search.tasks.multiplication import MultiplicationTask
+from bt_search.tree.model import Kind, Tree, parse
 from tests.conftest import MANUAL_TREE_TEXT, MARINE_GROUPS
 
 GRAMMARS = {v: make_grammar(v, MARINE_GROUPS, "coverage") for v in VARIANTS}

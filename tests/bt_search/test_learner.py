@@ -7,12 +7,12 @@ from typing import Any
 
 import pytest
 
-from bt_search.config import learning_from_mapping
 from bt_search.errors import ScenarioError
-from bt_search.learner import METHODS, Learner
-from bt_search.scenario import Scenario, load_scenario
-from bt_search.search_bench import format_table, search_benchmark
-from bt_search.tree import parse
+from bt_search.experiments.search_bench import format_table, search_benchmark
+from bt_search.scenario.loader import Scenario, load_scenario
+from bt_search.search.learner import METHODS, Learner
+from bt_search.search.settings import learning_from_mapping
+from bt_search.tree.model import parse
 
 SCENARIO = Path(__file__).resolve().parents[2] / "scenarios" / "multiplication.yaml"
 

@@ -6,11 +6,11 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from bt_search.evaluation import Evaluator
-from bt_search.grammar import Grammar, make_grammar
-from bt_search.mcdags import DagSearch, Node, leading_items, reachable, root_children
-from bt_search.multiplication import MultiplicationTask
-from bt_search.tree import parse
+from bt_search.evaluation.evaluator import Evaluator
+from bt_search.grammar.core import Grammar, make_grammar
+from bt_search.search.mcdags import DagSearch, Node, leading_items, reachable, root_children
+from bt_search.tasks.multiplication import MultiplicationTask
+from bt_search.tree.model import parse
 
 MULT = MultiplicationTask()
 
@@ -153,7 +153,7 @@ def test_same_seed_same_search() -> None:
 
 
 def test_an_exhausted_dag_stops_early() -> None:
-    from bt_search.base import Group
+    from bt_search.grammar.groups import Group
 
     tiny = Grammar.structured((Group("g", ("a", "b")),), None, max_length=12)
     s = DagSearch(tiny, np.random.default_rng(0))

@@ -5,8 +5,8 @@ from __future__ import annotations
 import pytest
 
 from bt_search.errors import ScenarioError
-from bt_search.multiplication import MultiplicationTask, make_task
-from bt_search.tree import parse
+from bt_search.tasks.multiplication import MultiplicationTask, make_task
+from bt_search.tree.model import parse
 
 TASK = MultiplicationTask()
 

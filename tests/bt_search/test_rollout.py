@@ -5,12 +5,12 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from bt_search.evaluation import Evaluation
-from bt_search.grammar import make_grammar, shortcut_symbol
-from bt_search.mcdags import DagSearch
-from bt_search.multiplication import MultiplicationTask
-from bt_search.rollout import RolloutPolicy, root_items
-from bt_search.tree import Kind, parse, split_subtrees
+from bt_search.evaluation.evaluator import Evaluation
+from bt_search.grammar.core import make_grammar, shortcut_symbol
+from bt_search.grammar.rollout import RolloutPolicy, root_items
+from bt_search.search.mcdags import DagSearch
+from bt_search.tasks.multiplication import MultiplicationTask
+from bt_search.tree.model import Kind, parse, split_subtrees
 
 MULT = MultiplicationTask()
 INCUMBENT = [parse(t) for t in ("-> ( (0) [0] )", "-> ( (2) [6] )", "-> ( (3) [3] )",

@@ -6,10 +6,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from bt_search.base import Status
-from bt_search.grammar import VARIANTS, make_grammar
-from bt_search.runtime import RUNTIMES, build_runner
-from bt_search.tree import Kind, Path, Tree, parse
+from bt_search.grammar.core import VARIANTS, make_grammar
+from bt_search.runtime.leaf import Status
+from bt_search.runtime.runner import RUNTIMES, build_runner
+from bt_search.tree.model import Kind, Path, Tree, parse
 from tests.conftest import MARINE_GROUPS
 
 S, F, R = Status.SUCCESS, Status.FAILURE, Status.RUNNING

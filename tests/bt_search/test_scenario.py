@@ -6,9 +6,9 @@ import pathlib
 
 import pytest
 
-from bt_search import registry
 from bt_search.errors import ScenarioError, UnknownTaskError
-from bt_search.scenario import load_scenario, scenario_from_text
+from bt_search.scenario.loader import load_scenario, scenario_from_text
+from bt_search.tasks import registry
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 SCENARIOS = sorted((ROOT / "scenarios").glob("*.yaml"))
@@ -77,5 +77,5 @@ def test_registry_did_you_mean_and_entry_points() -> None:
     assert registry.task_ids().get("marine") == "marine_sim.task:make_task"
     with pytest.raises(UnknownTaskError, match="did you mean 'marine'"):
         registry.factory("marin")
-    registry.register("mult2", "bt_search.multiplication:make_task")
+    registry.register("mult2", "bt_search.tasks.multiplication:make_task")
     assert registry.make("mult2", {}).groups[0].name == "all"

@@ -2,8 +2,8 @@
 
 from __future__ import annotations
 
-from bt_search.evaluation import Evaluation, training_seeds
-from bt_search.selection import select, validation_seeds
+from bt_search.evaluation.evaluator import Evaluation, training_seeds
+from bt_search.search.selection import select, validation_seeds
 
 
 def test_validation_seeds_are_disjoint_and_deterministic() -> None:

@@ -7,7 +7,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from bt_search.errors import TreeSyntaxError
-from bt_search.tree import (
+from bt_search.tree.model import (
     Kind,
     Tree,
     action,

@@ -13,8 +13,8 @@ from matplotlib.image import imread
 from matplotlib.patches import Ellipse, Polygon, Rectangle
 from matplotlib.transforms import Bbox
 
-from bt_search.tree import Kind, Tree, action, condition, fallback, not_, parse, sequence
-from bt_search.tree_picture import (
+from bt_search.tree.model import Kind, Tree, action, condition, fallback, not_, parse, sequence
+from bt_search.tree.picture import (
     NodeGlyph,
     draw_tree,
     format_count,

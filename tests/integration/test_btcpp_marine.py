@@ -8,7 +8,7 @@ import pathlib
 import pytest
 import yaml
 
-from bt_search.btcpp import from_btcpp_xml, to_btcpp_xml
+from bt_search.tree.btcpp_xml import from_btcpp_xml, to_btcpp_xml
 from marine_sim.task import make_task
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]

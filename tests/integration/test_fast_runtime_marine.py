@@ -8,7 +8,7 @@ import pathlib
 import numpy as np
 import yaml
 
-from bt_search.grammar import make_grammar
+from bt_search.grammar.core import make_grammar
 from marine_sim.task import GROUPS, make_task
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]

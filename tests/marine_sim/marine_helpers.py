@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
 
-from bt_search.base import Leaf, Status
+from bt_search.runtime.leaf import Leaf, Status
 from marine_sim.entities import Placement
 from marine_sim.params import KINDS, MarineParams, parse_params
 from marine_sim.roadmap import Roadmap

@@ -7,10 +7,10 @@ import math
 import pytest
 from marine_helpers import QUIET, believe, make_world, merge, place, run_leaf, tick_once
 
-from bt_search.base import Leaf, Status
 from bt_search.errors import GrammarError
-from bt_search.runtime import build_runner
-from bt_search.tree import Kind, parse
+from bt_search.runtime.leaf import Leaf, Status
+from bt_search.runtime.runner import build_runner
+from bt_search.tree.model import Kind, parse
 from marine_sim.behaviours import ACTIONS, CONDITIONS, leaf_factory
 from marine_sim.world import World
 

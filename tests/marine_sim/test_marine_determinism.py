@@ -9,7 +9,7 @@ import sys
 
 import pytest
 
-from bt_search.runtime import build_runner
+from bt_search.runtime.runner import build_runner
 from marine_sim.behaviours import leaf_factory
 from marine_sim.task import make_task
 from marine_sim.trace import Frame, TraceRecorder

@@ -8,8 +8,9 @@ from pathlib import Path
 import pytest
 import yaml
 
-from bt_search.base import Group, Task
-from bt_search.tree import parse
+from bt_search.grammar.groups import Group
+from bt_search.tasks.base import Task
+from bt_search.tree.model import parse
 from marine_sim.task import MANUAL_TREE_TEXT, make_task
 from marine_sim.trace import TraceRecorder
 

@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 from PIL import Image, ImageSequence
 
-from bt_search.tree import parse
+from bt_search.tree.model import parse
 from marine_sim import render
 from marine_sim.render import EpisodeRecord, record_episode, render_png
 from marine_sim.render_gif import _GIF_DESIGN, _GifScene, render_gif

@@ -9,7 +9,7 @@ import numpy as np
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from bt_search.grammar import make_grammar
+from bt_search.grammar.core import make_grammar
 from marine_sim.task import GROUPS, make_task
 from marine_sim.trace import TraceRecorder
 

@@ -1,0 +1,252 @@
+"""f(b): the evaluator the learner calls tens of thousands of times.
+
+f(b) is the mean episode return over a fixed list of training seeds (common random numbers:
+every candidate sees the same worlds, so f is deterministic and comparable). Results are
+cached by canonical tree text; the cache counts distinct evaluations apart from hits. The
+reconstructed tree b' keeps only the nodes activated in at least one of the episodes.
+
+Work runs on any ``concurrent.futures.Executor``; what travels to a worker is text only (the
+task id and parameters as JSON, the tree as canonical text), never pickled user objects.
+Results are consumed in submission order, so N workers give what one gives.
+"""
+
+from __future__ import annotations
+
+import json
+import logging
+import math
+import time
+import traceback
+from collections.abc import Callable, Iterable, Mapping, Sequence
+from concurrent.futures import Executor, Future
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from bt_search.tasks import registry
+from bt_search.tasks.base import Task
+from bt_search.tree.model import Path, parse
+
+log = logging.getLogger(__name__)
+
+FAILED_REWARD = 0.0
+"""The score of an evaluation whose episode raised, hung or killed its worker."""
+
+
+@dataclass(frozen=True)
+class Evaluation:
+    """The result of evaluating one tree on the training seeds."""
+
+    tree: str
+    reward: float
+    rewards: tuple[float, ...]
+    reconstructed: str
+    failed: bool = False
+    error: str | None = None
+    info: Mapping[str, float] = field(default_factory=dict)
+
+    def to_record(self) -> dict[str, Any]:
+        rec: dict[str, Any] = {"tree": self.tree, "reward": self.reward,
+                               "rewards": list(self.rewards),
+                               "reconstructed": self.reconstructed}
+        if self.failed:
+            rec["failed"] = True
+            rec["error"] = self.error
+        return rec
+
+    @classmethod
+    def from_record(cls, rec: Mapping[str, Any]) -> Evaluation:
+        return cls(str(rec["tree"]), float(rec["reward"]),
+                   tuple(float(x) for x in rec.get("rewards", ())),
+                   str(rec.get("reconstructed", rec["tree"])), bool(rec.get("failed", False)),
+                   rec.get("error"))
+
+
+def training_seeds(run_seed: int, count: int) -> tuple[int, ...]:
+    """The K world seeds f(b) averages over, derived from the run seed. They are drawn from
+    [10^9, 2*10^9) so that they never meet held-out seeds such as 100000..100099."""
+    rng = np.random.default_rng(np.random.SeedSequence([run_seed, 0xB7]))
+    return tuple(int(s) for s in rng.integers(10**9, 2 * 10**9, size=count))
+
+
+def task_spec(task_id: str, task_params: Mapping[str, Any]) -> str:
+    """The text a worker rebuilds the task from."""
+    return json.dumps({"task": task_id, "task_params": task_params}, sort_keys=True)
+
+
+_TASKS: dict[str, Task] = {}
+
+
+def _task_for(spec: str) -> Task:
+    task = _TASKS.get(spec)
+    if task is None:
+        data = json.loads(spec)
+        task = registry.make(data["task"], data["task_params"])
+        _TASKS[spec] = task
+    return task
+
+
+def run_episodes(spec: str, tree_text: str, seeds: Sequence[int],
+                 runtime: str = "fast") -> dict[str, Any]:
+    """Worker entry point: run ``tree_text`` on every seed and summarise (plain data only)."""
+    task = _task_for(spec)
+    tree = parse(tree_text)
+    rewards: list[float] = []
+    activated: set[Path] = set()
+    info: dict[str, float] = {}
+    try:
+        for seed in seeds:
+            result = task.episode(tree, int(seed), runtime)
+            reward = float(result.reward)
+            if not math.isfinite(reward):
+                raise ValueError(f"episode returned a non-finite reward {reward!r}")
+            rewards.append(reward)
+            activated |= result.activated
+            for k, v in result.info.items():
+                info[k] = info.get(k, 0.0) + float(v) / len(seeds)
+    except Exception as e:  # an episode that raises is a failed evaluation, not a crash
+        return {"failed": True, "error": _summary(e), "rewards": rewards}
+    # b' is made here, where the tree is parsed already (the parent process then parses
+    # nothing: with many workers it is the bottleneck)
+    reconstructed = str(tree.prune(activated)) if activated else tree_text
+    return {"failed": False, "rewards": rewards, "reconstructed": reconstructed, "info": info}
+
+
+def _worker_died(e: BaseException) -> bool:
+    """Did the worker process die (not a timeout, not an exception in the episode)?"""
+    name = type(e).__name__
+    return name in ("ProcessExpired", "BrokenProcessPool", "WorkerLostError",
+                    "RayActorError", "WorkerCrashedError", "KilledWorker")
+
+
+def _summary(e: BaseException) -> str:
+    frames = traceback.extract_tb(e.__traceback__)
+    where = f" at {frames[-1].filename.rsplit('/', 1)[-1]}:{frames[-1].lineno}" if frames else ""
+    return f"{type(e).__name__}: {e}{where}"[:500]
+
+
+class Evaluator:
+    """Cached f(b) over fixed training seeds, on an executor (serial when ``None``)."""
+
+    def __init__(self, task_id: str, task_params: Mapping[str, Any], seeds: Sequence[int],
+                 executor: Executor | None = None, runtime: str = "fast",
+                 timeout: float | None = None):
+        self.spec = task_spec(task_id, task_params)
+        self.seeds = tuple(int(s) for s in seeds)
+        self.executor = executor
+        self.runtime = runtime
+        self.timeout = timeout
+        self.cache: dict[str, Evaluation] = {}
+        self._replay: dict[str, Evaluation] = {}
+        self.distinct = 0
+        self.hits = 0
+        self.failures = 0
+        self.seconds = 0.0
+
+    def preload(self, evaluations: Iterable[Evaluation]) -> None:
+        """Results from an interrupted run's log (resume): when the replayed search asks for
+        one of these trees it counts as a distinct evaluation, exactly as the first time, but
+        is not recomputed."""
+        for ev in evaluations:
+            self._replay[ev.tree] = ev
+
+    def evaluate_many(self, texts: Sequence[str],
+                      on_new: Callable[[Evaluation], None] | None = None) -> list[Evaluation]:
+        """f(b) of each tree text, in order. New (uncached) trees are computed, on the
+        executor if there is one, and reported to ``on_new`` in submission order."""
+        out: list[Evaluation | None] = [None] * len(texts)
+        pending: dict[str, list[int]] = {}
+        for k, text in enumerate(texts):
+            hit = self.cache.get(text)
+            if hit is not None:
+                self.hits += 1
+                out[k] = hit
+            elif text in pending:
+                self.hits += 1
+                pending[text].append(k)
+            else:
+                pending[text] = [k]
+        if pending:
+            t0 = time.perf_counter()
+            todo = [t for t in pending if t not in self._replay]
+            computed = dict(zip(todo, self._compute(todo), strict=True))
+            results = [self._replay.pop(t) if t in self._replay else computed[t]
+                       for t in pending]
+            self.seconds += time.perf_counter() - t0
+            for (text, slots), ev in zip(pending.items(), results, strict=True):
+                self.cache[text] = ev
+                self.distinct += 1
+                self.failures += ev.failed
+                if on_new is not None:
+                    on_new(ev)
+                for k in slots:
+                    out[k] = ev
+        return [ev for ev in out if ev is not None]
+
+    def evaluate(self, text: str) -> Evaluation:
+        return self.evaluate_many([text])[0]
+
+    def _compute(self, texts: list[str]) -> list[Evaluation]:
+        if self.executor is None:
+            return [self._finish(t, run_episodes(self.spec, t, self.seeds, self.runtime))
+                    for t in texts]
+        executor = self.executor
+        futures: list[Future[dict[str, Any]]] = [
+            executor.submit(run_episodes, self.spec, t, self.seeds, self.runtime) for t in texts
+        ]
+        # a pool that kills hung tasks itself (PebbleExecutor) needs no wait limit here
+        wait = None if getattr(executor, "enforces_timeout", False) else self.timeout
+        out = []
+        for t, fut in zip(texts, futures, strict=True):
+            for attempt in (1, 2):
+                try:
+                    raw = fut.result(timeout=wait)
+                    break
+                except Exception as e:  # a timeout, a killed worker, a broken pool
+                    raw = {"failed": True, "error": _summary(e), "rewards": []}
+                    if attempt == 1 and _worker_died(e):
+                        log.warning("worker died evaluating %s; retrying once", t)
+                        fut = executor.submit(run_episodes, self.spec, t, self.seeds,
+                                              self.runtime)
+                        continue
+                    break
+            out.append(self._finish(t, raw))
+        return out
+
+    def _finish(self, text: str, raw: Mapping[str, Any]) -> Evaluation:
+        if raw.get("failed"):
+            log.warning("evaluation failed: %s: %s", raw.get("error"), text)
+            return Evaluation(text, FAILED_REWARD, tuple(raw.get("rewards", ())), text, True,
+                              str(raw.get("error")))
+        rewards = tuple(float(r) for r in raw["rewards"])
+        reconstructed = str(raw["reconstructed"])
+        return Evaluation(text, float(np.mean(rewards)), rewards, reconstructed, False, None,
+                          dict(raw.get("info", {})))
+
+
+def held_out(task_id: str, task_params: Mapping[str, Any], tree_text: str, episodes: int,
+             seed: int, runtime: str = "fast",
+             executor: Executor | None = None) -> dict[str, Any]:
+    """Mean and standard error of the return over ``episodes`` held-out worlds
+    ``seed, seed+1, ...`` (never the training seeds)."""
+    spec = task_spec(task_id, task_params)
+    seeds = [seed + k for k in range(episodes)]
+    chunks = [seeds[k:k + 10] for k in range(0, len(seeds), 10)]
+    if executor is None:
+        raws = [run_episodes(spec, tree_text, c, runtime) for c in chunks]
+    else:
+        futures = [executor.submit(run_episodes, spec, tree_text, c, runtime) for c in chunks]
+        raws = [f.result() for f in futures]
+    rewards: list[float] = []
+    info: dict[str, float] = {}
+    for raw, chunk in zip(raws, chunks, strict=True):
+        if raw.get("failed"):
+            raise RuntimeError(f"episode failed: {raw.get('error')}")
+        rewards += raw["rewards"]
+        for k, v in raw.get("info", {}).items():
+            info[k] = info.get(k, 0.0) + v * len(chunk) / len(seeds)
+    arr = np.asarray(rewards, dtype=float)
+    sem = float(arr.std(ddof=1) / math.sqrt(len(arr))) if len(arr) > 1 else 0.0
+    return {"mean": float(arr.mean()), "sem": sem, "episodes": len(arr), "seed": seed,
+            "rewards": [float(r) for r in arr], "info": info}

@@ -1,0 +1,203 @@
+"""``bt-search bench``: speed figures measured side by side in one run, as ratios where possible.
+
+- ``runtime_speedup``: ticks per second of the fast runtime over py_trees, same trees, same
+  scripted leaves (on the task's manual tree when it has one, and on random grammar trees);
+- ``episode_*`` (tasks with ``profile_episode``): simulated steps per second, the share of
+  time in physics stepping and spatial queries, episodes per second, and
+  ``episode_over_physics`` (a full episode with the fast runtime over the same steps of bare
+  physics, current and sensing);
+- ``parallel_speedup``: distinct evaluations per second with all cores over one worker;
+- ``executor_overhead_ms``: round-trip cost of a trivial task per executor in flight
+  (process pool, Dask, Ray when installed);
+- ``peak_rss_mb``: peak memory of a default ``learn`` run (bounded by a small budget).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import logging
+import os
+import resource
+import subprocess
+import sys
+import tempfile
+import time
+from collections.abc import Callable
+from concurrent.futures import Executor
+from typing import Any
+
+import numpy as np
+
+from bt_search.evaluation.evaluator import Evaluator, training_seeds
+from bt_search.evaluation.executors import default_workers, make_executor
+from bt_search.grammar.core import make_grammar
+from bt_search.runtime.leaf import Status
+from bt_search.runtime.runner import build_runner
+from bt_search.scenario.loader import Scenario, load_scenario
+from bt_search.tree.model import Kind, Tree
+
+log = logging.getLogger(__name__)
+
+
+class _Cheap:
+    """A leaf whose statuses follow a fixed cycle: the cost is all in the runtime."""
+
+    __slots__ = ("i", "statuses")
+
+    def __init__(self, statuses: list[Status]):
+        self.statuses = statuses
+        self.i = 0
+
+    def tick(self) -> Status:
+        self.i += 1
+        return self.statuses[self.i % len(self.statuses)]
+
+    def halt(self) -> None:
+        return None
+
+
+def _leaf_factory(rng: np.random.Generator) -> Callable[[Kind, str], _Cheap]:
+    def make(kind: Kind, name: str) -> _Cheap:
+        choices = [Status.SUCCESS, Status.FAILURE] + ([Status.RUNNING] if kind is Kind.ACTION
+                                                      else [])
+        return _Cheap([choices[int(k)] for k in rng.integers(len(choices), size=17)])
+    return make
+
+
+def ticks_per_second(tree: Tree, runtime: str, ticks: int) -> float:
+    runner = build_runner(tree, _leaf_factory(np.random.default_rng(0)), runtime)
+    t0 = time.perf_counter()
+    for _ in range(ticks):
+        runner.tick()
+    return ticks / (time.perf_counter() - t0)
+
+
+def runtime_figures(sc: Scenario, quick: bool) -> dict[str, Any]:
+    out: dict[str, Any] = {}
+    trees: dict[str, list[Tree]] = {}
+    manual = sc.task.manual_tree
+    if manual is not None:
+        trees["manual"] = [manual]
+    g = make_grammar("structured", sc.groups, sc.default_action)
+    rng = np.random.default_rng(1)
+    trees["random"] = [g.random_tree(rng) for _ in range(10 if quick else 40)]
+    for label, group in trees.items():
+        ticks = 300 if quick else 2000
+        fast = sum(ticks_per_second(t, "fast", ticks * 4) for t in group) / len(group)
+        ref = sum(ticks_per_second(t, "py_trees", ticks) for t in group) / len(group)
+        out[f"runtime_speedup_{label}"] = round(fast / ref, 1)
+        out[f"ticks_per_second_fast_{label}"] = round(fast)
+        out[f"ticks_per_second_py_trees_{label}"] = round(ref)
+    out["runtime_speedup"] = min(v for k, v in out.items() if k.startswith("runtime_speedup_"))
+    return out
+
+
+def episode_figures(sc: Scenario, quick: bool) -> dict[str, Any]:
+    task = sc.task
+    profile = getattr(task, "profile_episode", None)
+    manual = task.manual_tree
+    if profile is None or manual is None:
+        return {}
+    seeds = [sc.evaluation.seed + k for k in range(3 if quick else 10)]
+    for s in seeds[:2]:
+        profile(manual, s)  # warm the layout caches
+    total: dict[str, float] = {}
+    for s in seeds:
+        for k, v in profile(manual, s).items():
+            total[k] = total.get(k, 0.0) + float(v)
+    t0 = time.perf_counter()
+    for s in seeds:
+        task.episode(manual, s, "fast")
+    plain = (time.perf_counter() - t0) / len(seeds)
+    t0 = time.perf_counter()
+    for s in seeds[:3]:
+        task.episode(manual, s, "py_trees")
+    reference = (time.perf_counter() - t0) / len(seeds[:3])
+    secs = total["seconds"]
+    out = {
+        "episode_steps_per_second": round(total["steps"] / secs),
+        "episode_physics_share": round(total["physics_seconds"] / secs, 3),
+        "episode_tree_share": round(total.get("tree_seconds", 0.0) / secs, 3),
+        "episodes_per_second": round(1.0 / plain, 2),
+        "episodes_per_second_py_trees": round(1.0 / reference, 2),
+        "episode_ms": round(plain * 1000, 2),
+    }
+    if "baseline_seconds" in total and total["baseline_seconds"] > 0:
+        out["episode_over_physics"] = round(secs / total["baseline_seconds"], 2)
+    return out
+
+
+def _trivial(x: int) -> int:
+    return x + 1
+
+
+def executor_overhead_ms(ex: Executor, n: int) -> float:
+    list(ex.map(_trivial, range(20)))  # warm up
+    t0 = time.perf_counter()
+    futures = [ex.submit(_trivial, i) for i in range(n)]
+    for f in futures:
+        f.result()
+    return (time.perf_counter() - t0) / n * 1000
+
+
+def executor_figures(quick: bool, workers: int) -> dict[str, Any]:
+    out: dict[str, Any] = {}
+    n = 200 if quick else 1000
+    for kind in ("process", "dask", "ray"):
+        try:
+            with make_executor(kind, workers) as ex:
+                if ex is None:
+                    continue
+                out[f"executor_overhead_ms_{kind}"] = round(executor_overhead_ms(ex, n), 3)
+        except Exception as e:  # an extra that is not installed, or a cluster that fails
+            out[f"executor_overhead_ms_{kind}"] = f"unavailable: {type(e).__name__}: {e}"[:120]
+    return out
+
+
+def parallel_figures(sc: Scenario, quick: bool, workers: int) -> dict[str, Any]:
+    g = make_grammar("structured", sc.groups, sc.default_action)
+    rng = np.random.default_rng(2)
+    n = 40 if quick else 160
+    texts = list(dict.fromkeys(str(g.random_tree(rng)) for _ in range(n * 2)))[:n]
+    seeds = training_seeds(sc.seed, sc.learning.episodes_per_evaluation)
+    rates = {}
+    for w in (1, workers):
+        with make_executor("process" if w > 1 else "serial", w) as ex:
+            ev = Evaluator(sc.task_id, sc.task_params, seeds, ex)
+            if ex is not None:
+                ex.submit(_trivial, 0).result()
+            t0 = time.perf_counter()
+            ev.evaluate_many(texts)
+            rates[w] = len(texts) / (time.perf_counter() - t0)
+    return {"evaluations_per_second_1_worker": round(rates[1], 1),
+            f"evaluations_per_second_{workers}_workers": round(rates[workers], 1),
+            "parallel_speedup": round(rates[workers] / rates[1], 2), "workers": workers}
+
+
+def memory_figures(scenario_path: str, quick: bool) -> dict[str, Any]:
+    with tempfile.TemporaryDirectory() as tmp:
+        out = os.path.join(tmp, "run")
+        budget = "200" if quick else "1000"
+        before = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss
+        t0 = time.perf_counter()
+        subprocess.run([sys.executable, "-m", "bt_search", "learn", scenario_path, "--out", out,
+                        "--quiet", "--max-evaluations", budget, "--executor", "serial"],
+                       check=True, capture_output=True, timeout=3600)
+        seconds = time.perf_counter() - t0
+        peak = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss
+    return {"peak_rss_mb": round(max(peak, before) / 1024, 1),
+            "learn_evaluations_measured": int(budget), "learn_seconds_measured": round(seconds, 2)}
+
+
+def run_bench(args: argparse.Namespace) -> dict[str, Any]:
+    sc = load_scenario(args.scenario)
+    workers = args.workers or default_workers()
+    figures: dict[str, Any] = {"scenario": sc.name, "cores": default_workers()}
+    figures.update(runtime_figures(sc, args.quick))
+    figures.update(episode_figures(sc, args.quick))
+    figures.update(parallel_figures(sc, args.quick, workers))
+    figures.update(executor_figures(args.quick, workers))
+    figures.update(memory_figures(args.scenario, args.quick))
+    json.dumps(figures)  # figures are plain data
+    return figures

@@ -1,0 +1,153 @@
+"""Search-quality benchmark: how often, and how fast, each method reaches a target reward.
+
+:func:`search_benchmark` runs one learner per (method, seed) under a budget of distinct
+evaluations and summarises each method in one row; :func:`format_table` renders the rows
+as a Markdown table. ``bt-search bench SCENARIO --search`` calls these (the README's figures:
+``bt-search bench scenarios/multiplication.yaml --search --seeds 10 --max-evaluations 50000
+--methods ...`` with the paper's 8 methods and ``random-climb``).
+
+How a trial runs:
+
+- the scenario's ``learning`` block is kept, except ``method``, ``max_evaluations`` (the
+  budget) and ``rounds``, which is raised so that the budget, not the round count, ends the
+  trial (rounds count samples, and cache hits are samples that cost no evaluation);
+- the scenario's seed is replaced by the trial's seed, so every trial is deterministic: the
+  same seed gives the same evaluations to the target on one worker or many;
+- with ``stop_at_target`` (the default) a trial stops at the first evaluation that reaches
+  ``target``: for a target that is the optimum (1.0 on the multiplication task) there is
+  nothing left to find, and it keeps the benchmark short;
+- trials run in separate processes (``concurrent.futures.ProcessPoolExecutor``) when
+  ``workers > 1``; what travels to a worker is the scenario as JSON text.
+"""
+
+from __future__ import annotations
+
+import json
+import logging
+import math
+import statistics
+import time
+from collections.abc import Iterable, Sequence
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import dataclass
+from typing import Any
+
+from bt_search.scenario.loader import Scenario, scenario_from_mapping
+
+log = logging.getLogger(__name__)
+
+MAX_ROUNDS = 100_000
+"""The round limit of a benchmark trial (the largest the configuration accepts)."""
+
+
+@dataclass(frozen=True)
+class Trial:
+    """The outcome of one learner run."""
+
+    method: str
+    seed: int
+    reached: bool
+    evaluations_to_target: int | None
+    final_reward: float
+    evaluations: int
+    seconds: float
+    best_tree: str | None
+
+
+def run_trial(scenario_json: str, source: str, method: str, seed: int, max_evaluations: int,
+              target: float, stop_at_target: bool) -> Trial:
+    """One learner run (the worker entry point: plain arguments only)."""
+    from bt_search.search.learner import Learner
+
+    base = scenario_from_mapping(json.loads(scenario_json), source).with_seed(seed)
+    rounds = max(base.learning.rounds, MAX_ROUNDS)
+    scenario = base.with_learning(base.learning.replace(
+        method=method, max_evaluations=max_evaluations, rounds=rounds))
+    first: list[int] = []
+    learner: Learner | None = None
+
+    def on_evaluation(rec: dict[str, Any]) -> None:
+        if not first and rec["best_reward"] >= target:
+            first.append(int(rec["evaluation"]))
+            if stop_at_target and learner is not None:
+                learner.stop_requested = True
+
+    t0 = time.perf_counter()
+    learner = Learner(scenario, on_evaluation=on_evaluation)
+    result = learner.run()
+    seconds = time.perf_counter() - t0
+    log.info("%s seed %d: best %.4f after %d evaluations (%.1f s)", method, seed,
+             result.best_reward, result.evaluations, seconds)
+    return Trial(method, seed, bool(first), first[0] if first else None, result.best_reward,
+                 result.evaluations, seconds, result.best_tree)
+
+
+def run_trials(scenario: Scenario, methods: Sequence[str], seeds: Iterable[int],
+               max_evaluations: int, workers: int = 1, target: float = 1.0,
+               stop_at_target: bool = True) -> list[Trial]:
+    """Every (method, seed) trial, in that order (methods outer)."""
+    seed_list = [int(s) for s in seeds]
+    jobs = [(scenario.to_json(), scenario.source, m, s, max_evaluations, target,
+             stop_at_target) for m in methods for s in seed_list]
+    if workers <= 1:
+        return [run_trial(*job) for job in jobs]
+    with ProcessPoolExecutor(max_workers=workers) as pool:
+        futures = [pool.submit(run_trial, *job) for job in jobs]
+        return [f.result() for f in futures]
+
+
+def summarise(trials: Sequence[Trial], methods: Sequence[str]) -> list[dict[str, Any]]:
+    """One row per method, in the order given."""
+    rows = []
+    for m in methods:
+        mine = [t for t in trials if t.method == m]
+        if not mine:
+            continue
+        hits = [t.evaluations_to_target for t in mine if t.evaluations_to_target is not None]
+        rows.append({
+            "method": m,
+            "seeds": len(mine),
+            "reached": len(hits),
+            "median_evaluations_to_target": _median_int(hits),
+            "median_final_reward": statistics.median(t.final_reward for t in mine),
+            "mean_seconds": statistics.fmean(t.seconds for t in mine),
+        })
+    return rows
+
+
+def search_benchmark(scenario: Scenario, methods: Sequence[str], seeds: Iterable[int],
+                     max_evaluations: int, workers: int = 1, target: float = 1.0,
+                     stop_at_target: bool = True) -> list[dict[str, Any]]:
+    """Run every method on every seed within ``max_evaluations`` distinct evaluations and
+    summarise: per method, ``method``, ``seeds``, ``reached`` (trials whose best reward got
+    to ``target``), ``median_evaluations_to_target`` (over the trials that got there; None
+    if none did), ``median_final_reward`` and ``mean_seconds`` (per trial)."""
+    methods = list(methods)
+    trials = run_trials(scenario, methods, seeds, max_evaluations, workers, target,
+                        stop_at_target)
+    return summarise(trials, methods)
+
+
+def format_table(rows: Sequence[dict[str, Any]]) -> str:
+    """The rows of :func:`search_benchmark` as a Markdown table."""
+    header = ("| method | reached | median evaluations to target | median final reward "
+              "| mean seconds per trial |")
+    lines = [header, "| --- | ---: | ---: | ---: | ---: |"]
+    for r in rows:
+        med = r["median_evaluations_to_target"]
+        lines.append(f"| {r['method']} | {r['reached']}/{r['seeds']} | "
+                     f"{'-' if med is None else med} | {_fmt(r['median_final_reward'])} | "
+                     f"{r['mean_seconds']:.1f} |")
+    return "\n".join(lines)
+
+
+def _median_int(values: Sequence[int]) -> int | None:
+    if not values:
+        return None
+    return round(statistics.median(values))
+
+
+def _fmt(x: float) -> str:
+    if not math.isfinite(x):
+        return str(x)
+    return f"{x:.4g}"

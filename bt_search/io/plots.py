@@ -1,0 +1,137 @@
+"""Figures, drawn headless (Agg canvas, no pyplot state, no display needed): one learn run's
+convergence, and the comparison of methods over trials (the paper's Fig. 4/5)."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+import numpy as np
+from matplotlib.figure import Figure
+
+from bt_search.search.settings import METHODS
+from bt_search.tree.picture import figure_png
+
+DISPLAY_NAMES: dict[str, str] = {
+    "mcdags-sa": "MCDAGS+SA",
+    "mcdags": "MCDAGS",
+    "mcts-sa": "MCTS+SA",
+    "no-groups": "No Groups",
+    "no-default": "No Default",
+    "no-structure": "No Structure",
+    "no-restarts": "No Restarts",
+    "random": "Random search",
+    "random-climb": "Random + climbing",
+}
+_COLORS = {m: f"C{i}" for i, m in enumerate(METHODS)}  # a method keeps its colour in every plot
+
+
+
+def convergence_png(records: Sequence[Mapping[str, Any]], title: str,
+                    manual_reward: float | None = None) -> bytes:
+    """Best reward against distinct evaluations, one learn run; SA rounds and climbs
+    shaded."""
+    fig = Figure(figsize=(7, 4), layout="constrained")
+    ax = fig.add_subplot()
+    xs = [int(r["evaluation"]) for r in records]
+    best = [float(r["best_reward"]) for r in records]
+    each = [float(r["reward"]) for r in records]
+    if xs:
+        ax.scatter(xs, each, s=3, alpha=0.25, color="0.5", label="each evaluation", lw=0)
+        ax.step(xs, best, where="post", color="C0", lw=2, label="best so far")
+        labelled: set[str] = set()
+        for phase, (start, end) in phase_spans(records, ("sa", "climb")):
+            color, label = _SHADES[phase]
+            ax.axvspan(start, end, color=color, alpha=0.08, lw=0,
+                       label=None if phase in labelled else label)
+            labelled.add(phase)
+    if manual_reward is not None:
+        ax.axhline(manual_reward, color="C3", ls="--", lw=1.5, label="manual design")
+    ax.set_xlabel("distinct evaluations of f(b)")
+    ax.set_ylabel("reward f(b) (training seeds)")
+    ax.set_title(title)
+    ax.grid(alpha=0.3)
+    ax.legend(loc="lower right", fontsize=8)
+    return figure_png(fig)
+
+
+_SHADES = {"sa": ("C2", "SA rounds"), "climb": ("C1", "hill climbing")}
+
+
+def phase_spans(records: Sequence[Mapping[str, Any]],
+                phases: Sequence[str]) -> list[tuple[str, tuple[int, int]]]:
+    """The maximal runs of consecutive records in one of ``phases``, as (phase, (first
+    evaluation, evaluation after the run or the last one)), in order."""
+    out: list[tuple[str, tuple[int, int]]] = []
+    current = ""
+    start = 0
+    for r in records:
+        phase = str(r.get("phase", ""))
+        if phase != current:
+            if current in phases:
+                out.append((current, (start, int(r["evaluation"]))))
+            current, start = phase, int(r["evaluation"])
+    if current in phases and records:
+        out.append((current, (start, int(records[-1]["evaluation"]))))
+    return out
+
+
+def resample(xs: np.ndarray, ys: np.ndarray, grid: np.ndarray) -> np.ndarray:
+    """A best-so-far step curve (``ys`` at evaluations ``xs``) read at ``grid``: the value of
+    the last point at or before each grid point (NaN before the first); a trial that ended
+    early keeps its final value."""
+    idx = np.searchsorted(xs, grid, side="right") - 1
+    out = np.where(idx >= 0, ys[np.clip(idx, 0, None)] if len(ys) else np.nan, np.nan)
+    return np.asarray(out, dtype=float)
+
+
+def identical_curve(drawn: Sequence[tuple[str, np.ndarray]], curve: np.ndarray) -> str | None:
+    """The first method in ``drawn`` whose curve equals ``curve`` point for point (NaN where
+    both have no trial), else None: a curve drawn over an identical one would hide it."""
+    return next((m for m, c in drawn if np.array_equal(c, curve, equal_nan=True)), None)
+
+
+def convergence_comparison_png(curves: Mapping[str, Sequence[tuple[np.ndarray, np.ndarray]]],
+                               *, title: str, ylabel: str, manual: bool = False,
+                               optimum: float | None = None, points: int = 600) -> bytes:
+    """Mean and standard-error band over trials of each method's best-so-far curve, the
+    curves resampled on a common grid of distinct evaluations (the paper's Fig. 4/5)."""
+    fig = Figure(figsize=(7.5, 4.6), layout="constrained")
+    ax = fig.add_subplot()
+    ends = [xs[-1] for trials in curves.values() for xs, _ in trials if len(xs)]
+    top = int(max(ends, default=1))
+    grid = np.unique(np.round(np.linspace(1, top, min(top, points)))).astype(float)
+    drawn: list[tuple[str, np.ndarray]] = []  # methods' mean curves so far
+    for method, trials in curves.items():
+        rows = [resample(xs, ys, grid) for xs, ys in trials if len(xs)]
+        if not rows:
+            continue
+        data = np.vstack(rows)
+        n = np.sum(~np.isnan(data), axis=0)
+        with np.errstate(invalid="ignore"):
+            mean = np.nanmean(np.where(n > 0, data, 0.0), axis=0)
+            sem = np.where(n > 1, np.nanstd(data, axis=0, ddof=1) / np.sqrt(np.maximum(n, 1)),
+                           0.0) if data.shape[0] > 1 else np.zeros_like(mean)
+        color = _COLORS.get(method, None)
+        count = f"{len(rows)} trial{'' if len(rows) == 1 else 's'}"
+        label = f"{DISPLAY_NAMES.get(method, method)} ({count})"
+        # a curve identical to one drawn already would hide it: say so, and dash it
+        same = identical_curve(drawn, mean)
+        if same is not None:
+            label += f", same as {DISPLAY_NAMES.get(same, same)}"
+        drawn.append((method, mean))
+        ax.step(grid, mean, where="post", color=color, lw=1.8, label=label,
+                ls=(0, (4, 3)) if same is not None else "-")
+        ax.fill_between(grid, mean - sem, mean + sem, step="post", color=color, alpha=0.2,
+                        lw=0)
+    if manual:
+        ax.axhline(1.0, color="black", ls="--", lw=1.3, label="Manual design")
+    if optimum is not None:
+        ax.axhline(optimum, color="0.35", ls=":", lw=1.3, label=f"Optimum ({optimum:#.3g})")
+    ax.set_xlim(0, top)
+    ax.set_xlabel("distinct evaluations of f(b) (trees simulated)")
+    ax.set_ylabel(ylabel)
+    ax.set_title(title)
+    ax.grid(alpha=0.3)
+    ax.legend(loc="lower right", fontsize=8, framealpha=0.9)
+    return figure_png(fig, dpi=120)

@@ -1,0 +1,125 @@
+"""The output folder of a learn run.
+
+``run.json`` (what was asked: the scenario as given plus overrides; written first),
+``progress.jsonl`` (one JSON object per distinct evaluation, append-only; it is also the
+checkpoint's data: a resumed run replays the search with these results cached, which is
+what makes a resumed run identical to an uninterrupted one), ``checkpoint.json`` (where the
+run stands, atomically rewritten at every round end and every ``every`` evaluations),
+``best.json``, ``best.xml`` (BehaviorTree.CPP v4), ``best-tree.png`` and
+``convergence.png``. Every file but the log is replaced atomically.
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Mapping
+from typing import Any
+
+from bt_search.errors import UserInputError
+from bt_search.evaluation.evaluator import Evaluation
+from bt_search.io.files import (
+    JsonlWriter,
+    atomic_write_bytes,
+    atomic_write_json,
+    read_jsonl,
+    read_versioned_json,
+)
+
+RUN = "run.json"
+PROGRESS = "progress.jsonl"
+CHECKPOINT = "checkpoint.json"
+BEST = "best.json"
+FORMAT_VERSION = 1
+
+
+class ResumeMismatch(UserInputError):
+    """A resumed run diverged from its log (different code or settings)."""
+
+
+def check_new_folder(path: str) -> None:
+    """Refuse an output folder that exists and is not empty (nothing is written)."""
+    if os.path.exists(path):
+        if not os.path.isdir(path):
+            raise UserInputError(f"--out {path}: exists and is not a folder")
+        if os.listdir(path):
+            if os.path.exists(os.path.join(path, RUN)):
+                raise UserInputError(f"--out {path}: a run is already there; continue it with "
+                                     f"'bt-search learn --resume {path}' or choose another --out")
+            raise UserInputError(f"--out {path}: folder exists, is not empty and is not a run")
+
+
+def read_run(path: str) -> dict[str, Any]:
+    """The ``run.json`` of a run folder (for --resume)."""
+    run_file = os.path.join(path, RUN)
+    if not os.path.isdir(path):
+        raise UserInputError(f"--resume {path}: no such folder")
+    if not os.path.exists(run_file):
+        raise UserInputError(f"--resume {path}: not a run folder (no {RUN})")
+    return read_versioned_json(run_file, FORMAT_VERSION, "a run file")
+
+
+class RunFolder:
+    """Writes a run's files; subscribe :meth:`on_evaluation` and :meth:`on_round`."""
+
+    def __init__(self, path: str, run: Mapping[str, Any], every: int = 500):
+        self.path = path
+        self.run = dict(run)
+        self.every = every
+        self.previous: list[dict[str, Any]] = []
+        self._writer: JsonlWriter | None = None
+        self.count = 0
+        self.last_round: dict[str, Any] = {}
+
+    def start(self) -> None:
+        """A new run: create the folder and write run.json."""
+        os.makedirs(self.path, exist_ok=True)
+        atomic_write_json(os.path.join(self.path, RUN), self.run)
+        self._writer = JsonlWriter(os.path.join(self.path, PROGRESS), truncate_at=0)
+
+    def resume(self) -> list[Evaluation]:
+        """An interrupted run: read its log (dropping a torn last line) and return the
+        evaluations to preload; the replay's first records are checked, not rewritten."""
+        records, good = read_jsonl(os.path.join(self.path, PROGRESS))
+        self.previous = records
+        self._writer = JsonlWriter(os.path.join(self.path, PROGRESS), truncate_at=good)
+        return [Evaluation.from_record(r) for r in records]
+
+    def on_evaluation(self, record: dict[str, Any]) -> None:
+        self.count += 1
+        if self.count <= len(self.previous):
+            old = self.previous[self.count - 1]
+            if old.get("tree") != record["tree"] or old.get("reward") != record["reward"]:
+                raise ResumeMismatch(
+                    f"{self.path}: the resumed run diverged from its log at evaluation "
+                    f"{self.count}; was the code or the scenario changed?")
+            return
+        assert self._writer is not None
+        self._writer.write(record)
+        if self.count % self.every == 0:
+            self.checkpoint(record, done=False)
+
+    def on_round(self, record: dict[str, Any]) -> None:
+        self.last_round = record
+        if self.count >= len(self.previous):
+            self.checkpoint(record, done=False)
+
+    def checkpoint(self, record: Mapping[str, Any], done: bool) -> None:
+        atomic_write_json(os.path.join(self.path, CHECKPOINT), {
+            "evaluations": self.count,
+            "round": record.get("round"),
+            "best_reward": record.get("best_reward"),
+            "done": done,
+        })
+
+    def close(self) -> None:
+        if self._writer is not None:
+            self._writer.close()
+
+    def write_best(self, best: Mapping[str, Any]) -> None:
+        atomic_write_json(os.path.join(self.path, BEST), dict(best))
+
+    def write_file(self, name: str, data: bytes) -> None:
+        atomic_write_bytes(os.path.join(self.path, name), data)
+
+    def records(self) -> list[dict[str, Any]]:
+        return read_jsonl(os.path.join(self.path, PROGRESS))[0]

@@ -1,0 +1,249 @@
+"""Scenario files: the YAML a user hands in, loaded with ``yaml.safe_load`` and validated.
+
+A minimal file is ``name`` and ``task``; everything else has defaults::
+
+    name: marine-default
+    task: marine                 # a registered task id
+    seed: 0                      # run seed: worlds, search, everything derives from it
+    task_params: {...}           # validated by the task
+    groups:                      # optional: defaults to the task's own groups
+      - {name: comms, actions: [go_to_comms, report], conditions: [in_comms, target_found]}
+    default_action: coverage     # optional: defaults to the task's; null for none
+    learning: {method: mcdags-sa, rounds: 50, samples_per_round: 1000, ...}
+    evaluation: {episodes: 100, seed: 100000}
+
+Errors name the file, the key path and what is allowed, e.g.
+``scenarios/x.yaml: learning.rounds: expected a positive integer, got -3``.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from functools import cached_property
+from typing import Any
+
+import yaml
+
+from bt_search.checks import (
+    check_int,
+    check_keys,
+    check_mapping,
+    check_str,
+    did_you_mean,
+    show,
+    type_name,
+)
+from bt_search.errors import GrammarError, ScenarioError, UnknownTaskError, UserInputError
+from bt_search.grammar.groups import Group
+from bt_search.search.settings import (
+    EvaluationConfig,
+    LearningConfig,
+    evaluation_from_mapping,
+    learning_from_mapping,
+)
+from bt_search.tasks import registry
+from bt_search.tasks.base import Task
+from bt_search.tree.model import Kind, Tree
+
+_KEYS = ("name", "description", "task", "seed", "task_params", "groups", "default_action",
+         "learning", "evaluation")
+_UNSET: Any = object()
+MAX_SCENARIO_BYTES = 1_000_000
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """A validated scenario. ``raw`` is the mapping it came from (it travels to workers as
+    JSON text, never pickled); ``source`` names the file for messages."""
+
+    name: str
+    task_id: str
+    seed: int
+    task_params: Mapping[str, Any]
+    groups: tuple[Group, ...]
+    default_action: str | None
+    learning: LearningConfig
+    evaluation: EvaluationConfig
+    raw: Mapping[str, Any] = field(repr=False)
+    source: str = "<scenario>"
+
+    @cached_property
+    def task(self) -> Task:
+        """The task, built (once) from ``task_params``."""
+        return build_task(self.task_id, self.task_params, self.source)
+
+    def to_json(self) -> str:
+        """Canonical JSON of the scenario as given (what workers rebuild it from)."""
+        return json.dumps(self.raw, sort_keys=True, separators=(",", ":"))
+
+    def with_learning(self, learning: LearningConfig) -> Scenario:
+        raw = dict(self.raw)
+        raw["learning"] = learning.to_dict()
+        return Scenario(self.name, self.task_id, self.seed, self.task_params, self.groups,
+                        self.default_action, learning, self.evaluation, raw, self.source)
+
+    def with_seed(self, seed: int) -> Scenario:
+        raw = dict(self.raw)
+        raw["seed"] = seed
+        return Scenario(self.name, self.task_id, seed, self.task_params, self.groups,
+                        self.default_action, self.learning, self.evaluation, raw, self.source)
+
+    def check_tree(self, tree: Tree, source: str = "tree") -> None:
+        """Every action and condition of ``tree`` is one the scenario's groups offer."""
+        actions = {a for g in self.groups for a in g.actions}
+        conditions = {c for g in self.groups for c in g.conditions}
+        if self.default_action:
+            actions.add(self.default_action)
+        for path, node in tree.nodes():
+            for kind, known, word in ((Kind.ACTION, actions, "action"),
+                                      (Kind.CONDITION, conditions, "condition")):
+                if node.kind is kind and node.name not in known:
+                    raise GrammarError(
+                        f"{source}: unknown {word} {node.name!r} at node {list(path)}"
+                        f"{did_you_mean(node.name, known)}; the scenario offers: "
+                        f"{', '.join(sorted(known)) or 'none'}")
+
+
+def build_task(task_id: str, params: Mapping[str, Any], source: str) -> Task:
+    try:
+        return registry.make(task_id, params)
+    except UnknownTaskError as e:
+        raise UnknownTaskError(f"{source}: task: {e}") from None
+    except UserInputError as e:
+        raise type(e)(f"{source}: {e}") from None
+
+
+def load_scenario(path: str | os.PathLike[str]) -> Scenario:
+    """Read, parse (``yaml.safe_load``) and validate a scenario file."""
+    source = os.fspath(path)
+    try:
+        if os.path.isdir(source):
+            raise ScenarioError(f"{source}: is a folder, expected a scenario file (.yaml)")
+        size = os.path.getsize(source)
+        if size > MAX_SCENARIO_BYTES:
+            raise ScenarioError(f"{source}: file is {size} bytes; a scenario file is at most "
+                                f"{MAX_SCENARIO_BYTES}")
+        with open(source, encoding="utf-8") as f:
+            text = f.read()
+    except FileNotFoundError:
+        raise ScenarioError(f"{source}: no such file") from None
+    except UnicodeDecodeError:
+        raise ScenarioError(f"{source}: not UTF-8 text") from None
+    except OSError as e:
+        raise ScenarioError(f"{source}: cannot read: {e.strerror}") from None
+    return scenario_from_text(text, source)
+
+
+def scenario_from_text(text: str, source: str = "<scenario>") -> Scenario:
+    try:
+        data = yaml.safe_load(text)
+    except yaml.MarkedYAMLError as e:
+        mark = e.problem_mark
+        where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark else ""
+        raise ScenarioError(f"{source}: YAML syntax error{where}: {e.problem}") from None
+    except yaml.YAMLError as e:
+        raise ScenarioError(f"{source}: YAML error: {e}") from None
+    return scenario_from_mapping(data, source)
+
+
+def scenario_from_mapping(data: object, source: str = "<scenario>") -> Scenario:
+    try:
+        return _validate(data, source)
+    except ScenarioError as e:
+        msg = str(e)
+        raise ScenarioError(msg if msg.startswith(f"{source}: ") else f"{source}: {msg}") from None
+
+
+def _validate(data: object, source: str) -> Scenario:
+    if data is None:
+        raise ScenarioError("the file is empty: expected a mapping with at least 'name' and "
+                            "'task'")
+    if not isinstance(data, dict):
+        raise ScenarioError(f"expected a mapping with at least 'name' and 'task' at the top, "
+                            f"got {type_name(data)}")
+    data = dict(json.loads(json.dumps(data, default=_no_json)))  # plain JSON types only
+    check_keys(data, _KEYS, "")
+    for key in ("name", "task"):
+        if key not in data:
+            raise ScenarioError(f"{key}: required key is missing")
+    name = check_str(data["name"], "name")
+    if "description" in data:
+        check_str(data["description"], "description")
+    task_id = check_str(data["task"], "task")
+    seed = check_int(data.get("seed", 0), "seed", minimum=0, maximum=2**32 - 1)
+    task_params = check_mapping(data.get("task_params") or {}, "task_params")
+    learning = learning_from_mapping(data.get("learning") or {}, "learning")
+    evaluation = evaluation_from_mapping(data.get("evaluation") or {}, "evaluation")
+    task = build_task(task_id, task_params, source)
+    groups = _groups(data.get("groups", _UNSET), task)
+    default = data.get("default_action", _UNSET)
+    if default is _UNSET:
+        default = task.default_action
+    elif default is not None:
+        if isinstance(default, int) and not isinstance(default, bool):
+            default = str(default)
+        default = check_str(default, "default_action")
+        in_groups = [a for g in groups for a in g.actions]
+        if default not in in_groups:
+            raise ScenarioError(f"default_action: {default!r} is in no group"
+                                f"{did_you_mean(default, in_groups)}; the groups' actions: "
+                                f"{', '.join(in_groups)}")
+    scenario = Scenario(name, task_id, seed, task_params, groups, default, learning, evaluation,
+                        data, source)
+    scenario.__dict__["task"] = task  # prime the cached property
+    return scenario
+
+
+def _no_json(value: object) -> str:
+    raise ScenarioError(f"unsupported YAML value {show(value)} ({type(value).__name__}): use "
+                        "strings, numbers, booleans, lists and mappings")
+
+
+def _groups(value: object, task: Task) -> tuple[Group, ...]:
+    if value is _UNSET or value is None:
+        return task.groups
+    offered_actions = {a for g in task.groups for a in g.actions}
+    offered_conditions = {c for g in task.groups for c in g.conditions}
+    if not isinstance(value, list) or not value:
+        raise ScenarioError(f"groups: expected a non-empty list of groups, got {type_name(value)}")
+    out: list[Group] = []
+    seen_names: set[str] = set()
+    for i, item in enumerate(value):
+        where = f"groups[{i}]"
+        g = check_mapping(item, where)
+        check_keys(g, ("name", "actions", "conditions"), where)
+        name = check_str(g.get("name", f"g{i + 1}"), f"{where}.name")
+        if name in seen_names:
+            raise ScenarioError(f"{where}.name: duplicate group name {name!r}")
+        seen_names.add(name)
+        actions = _names(g.get("actions"), f"{where}.actions", offered_actions, "action",
+                         required=True)
+        conditions = _names(g.get("conditions") or [], f"{where}.conditions",
+                            offered_conditions, "condition", required=False)
+        out.append(Group(name, actions, conditions))
+    return tuple(out)
+
+
+def _names(value: object, where: str, offered: set[str], word: str,
+           required: bool) -> tuple[str, ...]:
+    if value is None or (isinstance(value, list) and not value):
+        if required:
+            raise ScenarioError(f"{where}: a group needs at least one {word}")
+        return ()
+    if not isinstance(value, list):
+        raise ScenarioError(f"{where}: expected a list of {word} names, got {type_name(value)}")
+    out: list[str] = []
+    for j, item in enumerate(value):
+        if isinstance(item, int) and not isinstance(item, bool):
+            item = str(item)
+        nm = check_str(item, f"{where}[{j}]")
+        if nm not in offered:
+            raise ScenarioError(f"{where}[{j}]: unknown {word} {nm!r}{did_you_mean(nm, offered)}"
+                                f"; the task offers: {', '.join(sorted(offered))}")
+        if nm in out:
+            raise ScenarioError(f"{where}[{j}]: duplicate {word} {nm!r}")
+        out.append(nm)
+    return tuple(out)

@@ -1,0 +1,171 @@
+"""Simulated annealing over ordered lists of level-1 subtrees (the paper's Sec. IV-C).
+
+The state is the list of level-1 subtrees of a tree (the default subtree, when there is one,
+stays fixed at the right end). Design choices where the paper leaves room (and why):
+
+- **Start**: the best tree so far, as its reconstructed tree b' (the paper: "initialized
+  with the current overall best-performing behavior tree").
+- **Neighbours**: one of swap two subtrees, remove one, or insert one of the retained
+  shortcut subtrees at a random place, the move drawn uniformly (the paper's three moves;
+  a move that does not apply is redrawn). Neighbours with fewer than ``min_subtrees``
+  subtrees are not proposed, so that a structured-grammar tree keeps the two subtrees
+  Table I derives at least.
+- **Acceptance**: a neighbour at least as good replaces the current state; a worse one with
+  the Metropolis probability ``exp((f' - f) / (T * scale))``, where ``scale`` is the
+  magnitude of the best reward so far, so the temperature is relative and the same schedule
+  suits rewards in [0, 1] and in the tens.
+- **Schedule**: ``T`` cools linearly from ``initial_temperature`` to 0 over the iterations
+  (the simplest schedule that ends greedy).
+- **Return to the best** ("SA returns to the previous best solution if no progress is being
+  made"): after ``patience`` iterations without a new best, the search resumes from the
+  best state.
+
+SA never returns a tree worse than its start. Neighbour moves and the cooling schedule are
+plain callables, replaceable by the caller.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from bt_search.evaluation.evaluator import Evaluation
+from bt_search.tree.model import Tree, join_subtrees, parse, split_subtrees
+
+EvaluateBatch = Callable[[Sequence[str]], list[Evaluation]]
+Schedule = Callable[[int, int, float], float]
+"""``schedule(iteration, iterations, initial_temperature) -> temperature``."""
+Move = Callable[[list[Tree], Sequence[Tree], np.random.Generator], list[Tree] | None]
+"""``move(state, pool, rng)`` -> a neighbour state, or None when the move does not apply."""
+
+
+def state_of(tree_text: str, default_subtree: Tree | None) -> list[Tree]:
+    """The state of a tree: its level-1 subtrees without the default subtree at the end."""
+    subs = list(split_subtrees(parse(tree_text)))
+    if default_subtree is not None and subs and subs[-1] == default_subtree:
+        subs.pop()
+    return subs
+
+
+def state_text(state: Sequence[Tree], default_subtree: Tree | None) -> str:
+    """The tree text of a state (inverse of :func:`state_of`)."""
+    subs = list(state) + ([default_subtree] if default_subtree is not None else [])
+    return str(join_subtrees(subs))
+
+
+def linear_cooling(k: int, iterations: int, t0: float) -> float:
+    return t0 * (1.0 - k / iterations)
+
+
+def swap_two(state: list[Tree], pool: Sequence[Tree],
+             rng: np.random.Generator) -> list[Tree] | None:
+    if len(state) < 2:
+        return None
+    i, j = (int(x) for x in rng.choice(len(state), size=2, replace=False))
+    out = list(state)
+    out[i], out[j] = out[j], out[i]
+    return out
+
+
+def remove_one(state: list[Tree], pool: Sequence[Tree],
+               rng: np.random.Generator) -> list[Tree] | None:
+    if len(state) < 2:
+        return None
+    out = list(state)
+    del out[int(rng.integers(len(out)))]
+    return out
+
+
+def insert_one(state: list[Tree], pool: Sequence[Tree],
+               rng: np.random.Generator) -> list[Tree] | None:
+    present = set(state)
+    choices = [t for t in pool if t not in present]
+    if not choices:
+        return None
+    out = list(state)
+    out.insert(int(rng.integers(len(out) + 1)), choices[int(rng.integers(len(choices)))])
+    return out
+
+
+MOVES: tuple[Move, ...] = (swap_two, remove_one, insert_one)
+
+
+@dataclass(frozen=True)
+class AnnealingResult:
+    best_tree: str | None
+    best_reward: float
+    iterations: int
+
+
+def anneal(
+    initial: Sequence[Tree],
+    initial_reward: float,
+    pool: Sequence[Tree],
+    evaluate: EvaluateBatch,
+    rng: np.random.Generator,
+    *,
+    iterations: int = 1000,
+    initial_temperature: float = 0.1,
+    patience: int = 100,
+    default_subtree: Tree | None = None,
+    schedule: Schedule = linear_cooling,
+    moves: Sequence[Move] = MOVES,
+    batch: int = 1,
+    min_subtrees: int = 1,
+) -> AnnealingResult:
+    """Anneal from ``initial`` (level-1 subtrees without the default one). Neighbours with
+    fewer than ``min_subtrees`` subtrees are not proposed (the structured grammar derives
+    at least two besides the default).
+
+    With ``batch > 1`` several neighbours of the current state are proposed and evaluated
+    together, then considered in order (each against the state as it then is), which keeps
+    several evaluations in flight; ``batch=1`` is the classic serial algorithm.
+    """
+
+    def tree_of(state: Sequence[Tree]) -> str:
+        return state_text(state, default_subtree)
+
+    current = list(initial)
+    current_f = initial_reward
+    best, best_f = list(current), current_f
+    stale = 0
+    k = 0
+    while k < iterations:
+        proposals: list[list[Tree]] = []
+        for _ in range(min(batch, iterations - k)):
+            cand = None
+            for _attempt in range(8):
+                move = moves[int(rng.integers(len(moves)))]
+                cand = move(current, pool, rng)
+                if cand is not None and len(cand) >= min_subtrees:
+                    break
+                cand = None
+            if cand is None:
+                return AnnealingResult(tree_of(best), best_f, k)
+            proposals.append(cand)
+        results = evaluate([tree_of(c) for c in proposals])
+        for cand, ev in zip(proposals, results, strict=False):
+            temperature = schedule(k, iterations, initial_temperature)
+            k += 1
+            f = ev.reward
+            if f >= current_f:
+                accept = True
+            elif temperature <= 0:
+                accept = False
+            else:
+                scale = max(abs(best_f), 1e-9)
+                accept = bool(rng.random() < math.exp((f - current_f) / (temperature * scale)))
+            if accept:
+                current, current_f = cand, f
+            if f > best_f:
+                best, best_f, stale = list(cand), f, 0
+            else:
+                stale += 1
+                if stale >= patience:
+                    current, current_f, stale = list(best), best_f, 0
+        if len(results) < len(proposals):
+            break
+    return AnnealingResult(tree_of(best), best_f, k)

@@ -1,0 +1,319 @@
+"""The behavior-tree learner (the paper's Alg. 1) and its comparison methods.
+
+Rounds: in round i (from 1), MCDAGS runs when i is odd or i < ``initial_mcdags_rounds``,
+otherwise simulated annealing starts from the best tree so far; shortcut subtrees from the
+MCDAGS rounds are retained and extend the grammar (``s -> z``); the global best is kept.
+Every MCDAGS round starts a new, empty DAG (Alg. 2, line 2) over the updated grammar. The
+learner owns the budget (distinct evaluations, wall time), the rounds and the event stream;
+the searches only decide. It is anytime: a budget or a stop request ends it cleanly at an
+evaluation boundary with the best tree so far.
+
+The retained set (the paper's "shortcuts ∪ new_shortcuts", where it leaves how many
+open), and why:
+
+- candidates are the round's shortcuts (:meth:`DagSearch.shortcuts`) and the level-1
+  subtrees of the best tree found since the last reset (by definition among the most
+  promising; an SA round contributes through them when it improves the best tree);
+- subtrees without an action are dropped: b' pruning turns a subtree whose action was
+  never reached into a bare guard such as ``-> ( (0) )``, which Table I cannot derive
+  (every subtree holds an action) and which, in a fallback, stops the tree without acting;
+- at most ``max_shortcuts`` are kept, ranked by the reward of the tree they came from (then
+  by recency). An unbounded set grows by a few subtrees per round, each ``<s>`` then has
+  one child per shortcut and rollouts draw them uniformly, so after a few rounds the good
+  subtrees drown among the poor ones (measured: the best reward stalls);
+- after ``shortcut_reset`` MCDAGS/SA rounds without a better tree than the best since the
+  last reset, the set is cleared, and that best is forgotten (not the global best, which is
+  kept and returned). A small set ranked by reward concentrates the search around the
+  incumbent, which is what makes it improve, but also holds it in the incumbent's local
+  optimum; clearing it turns the next rounds into an independent restart from the grammar
+  alone. The authors' code has the same intent (a periodic reset of the shortcut words);
+  the paper's restarts are there to escape local optima, and a restart that is handed the
+  incumbent's subtrees right away falls back into the same one.
+
+With ``climb_literals > 0``, every round ends with hill climbing (``bt_search.climb``) from
+the incumbent: the better of the round's best and the best since the last reset (the global
+best without restarts; each round's own best for ``random-climb``). Its best takes part in
+the retained set like the round's. A tree a climb ended at as a local optimum is not
+climbed from again. Off by default (the paper's Alg. 1); see ``bt_search.climb`` for why.
+
+The comparison methods are configurations of this one learner (``METHODS``): the paper's
+seven and random search, plus ``random-climb`` (random search whose every round's best is
+climbed from), which measures what the search adds to the climbing.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+import time
+from collections.abc import Callable, Iterable, Sequence
+from concurrent.futures import Executor
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from bt_search.evaluation.evaluator import Evaluation, Evaluator, training_seeds
+from bt_search.grammar.core import Grammar, make_grammar
+from bt_search.grammar.rollout import RolloutPolicy
+from bt_search.scenario.loader import Scenario
+from bt_search.search.annealing import anneal, state_of
+from bt_search.search.climb import climb, small_rules
+from bt_search.search.mcdags import DagSearch, random_search
+from bt_search.search.settings import LearningConfig
+from bt_search.tree.model import Kind, Tree, action, parse, sequence, split_subtrees
+
+log = logging.getLogger(__name__)
+
+
+@dataclass(frozen=True)
+class MethodSettings:
+    grammar: str  # grammar variant
+    search: str  # "mcdags", "mcts", "random"
+    annealing: bool
+    restarts: bool = True
+    climbing: bool = True  # hill climbing between rounds when ``climb_literals > 0``
+
+
+METHODS: dict[str, MethodSettings] = {
+    "mcdags-sa": MethodSettings("structured", "mcdags", True),
+    "mcdags": MethodSettings("structured", "mcdags", False),
+    "mcts-sa": MethodSettings("structured", "mcts", True),
+    "no-groups": MethodSettings("no_groups", "mcdags", True),
+    "no-default": MethodSettings("no_default", "mcdags", True),
+    "no-structure": MethodSettings("no_structure", "mcdags", True),
+    "no-restarts": MethodSettings("structured", "mcdags", False, restarts=False),
+    "random": MethodSettings("structured", "random", False, climbing=False),
+    "random-climb": MethodSettings("structured", "random", False),
+}
+
+Record = dict[str, Any]
+"""One line of the progress log: a distinct evaluation."""
+
+
+@dataclass(frozen=True)
+class LearnResult:
+    best_tree: str | None
+    best_reward: float
+    evaluations: int
+    rounds: int
+    stopped: str  # "rounds", "budget", "time" or "interrupted"
+    shortcuts: tuple[str, ...]
+
+
+class Learner:
+    """Learns a tree for ``scenario`` with ``scenario.learning`` (method, budget, ...)."""
+
+    def __init__(self, scenario: Scenario, *, executor: Executor | None = None,
+                 runtime: str = "fast", preload: Iterable[Evaluation] = (),
+                 on_evaluation: Callable[[Record], None] | None = None,
+                 on_round: Callable[[Record], None] | None = None):
+        self.scenario = scenario
+        self.config: LearningConfig = scenario.learning
+        self.settings = METHODS[self.config.method]
+        self.seeds = training_seeds(scenario.seed, self.config.episodes_per_evaluation)
+        self.evaluator = Evaluator(scenario.task_id, scenario.task_params, self.seeds,
+                                   executor, runtime, self.config.evaluation_timeout_s)
+        self.evaluator.preload(preload)
+        self.on_evaluation = on_evaluation
+        self.on_round = on_round
+        self.stop_requested = False
+        self.best_tree: str | None = None
+        self.best_reward = -math.inf
+        self.round = 0
+        self.phase = ""
+        self.count = 0
+        self._started = 0.0
+        self._stopped = ""
+        self.base_grammar = self._grammar()
+        cfg = self.config
+        self.rollout = RolloutPolicy(cfg.shortcut_weight, cfg.length_bias, cfg.guarded_weight,
+                                     cfg.incumbent_weight)
+        self._source: dict[Tree, tuple[float, int]] = {}  # shortcut -> (reward, round)
+        self._epoch_best: tuple[str | None, float] = (None, -math.inf)  # since the last reset
+        self._stale = 0
+        default = self.base_grammar.default_action
+        self.default_subtree: Tree | None = sequence(action(default)) if default else None
+        self._rules: list[Tree] | None = None  # small rules for climbing, built on first use
+        self._optima: set[str] = set()  # trees a climb ended at a local optimum of
+
+    def _grammar(self) -> Grammar:
+        sc = self.scenario
+        return make_grammar(self.settings.grammar, sc.groups, sc.default_action,
+                            max_length=self.config.max_length)
+
+    # --- budget and events -----------------------------------------------------------------
+    def evaluate(self, texts: Sequence[str]) -> list[Evaluation]:
+        """Evaluate in order, stopping at the budget (distinct evaluations, time, stop)."""
+        cfg = self.config
+        if self.stop_requested:
+            self._stopped = "interrupted"
+            return []
+        if cfg.max_seconds is not None and time.monotonic() - self._started > cfg.max_seconds:
+            self._stopped = "time"
+            return []
+        cut = len(texts)
+        if cfg.max_evaluations is not None:
+            room = cfg.max_evaluations - self.count
+            fresh: set[str] = set()
+            for k, t in enumerate(texts):
+                if t not in self.evaluator.cache and t not in fresh:
+                    if len(fresh) >= room:
+                        cut = k
+                        self._stopped = "budget"
+                        break
+                    fresh.add(t)
+        return self.evaluator.evaluate_many(list(texts[:cut]), self._record)
+
+    def _record(self, ev: Evaluation) -> None:
+        self.count += 1
+        if ev.reward > self.best_reward:
+            self.best_reward, self.best_tree = ev.reward, ev.tree
+        if self.on_evaluation is not None:
+            rec: Record = {"evaluation": self.count, "round": self.round, "phase": self.phase,
+                           "reward": ev.reward, "best_reward": self.best_reward}
+            rec.update(ev.to_record())
+            self.on_evaluation(rec)
+
+    def _exhausted(self) -> bool:
+        return bool(self._stopped)
+
+    # --- Algorithm 1 --------------------------------------------------------------------------
+    def run(self) -> LearnResult:
+        cfg, st = self.config, self.settings
+        self._started = time.monotonic()
+        shortcuts: list[Tree] = []
+        grammar = self.base_grammar
+        persistent: DagSearch | None = None
+        root_seq = np.random.SeedSequence([self.scenario.seed, 0x5EA])
+        for i in range(1, cfg.rounds + 1):
+            self.round = i
+            rng = np.random.default_rng(root_seq.spawn(1)[0])
+            use_sa = st.annealing and not (i % 2 == 1 or i < cfg.initial_mcdags_rounds)
+            found: list[tuple[Tree, float]] = []
+            round_best: tuple[str | None, float] = (None, -math.inf)
+            if use_sa and self.best_tree is not None and shortcuts:
+                self.phase = "sa"
+                round_best = self._anneal(shortcuts, rng)
+            elif st.search == "random":
+                self.phase = "random"
+                result = random_search(grammar, rng, cfg.samples_per_round, self.evaluate,
+                                       cfg.batch_size, self.rollout)
+                round_best = (result.best_tree, result.best_reward)
+            else:
+                self.phase = st.search
+                if st.restarts or persistent is None:
+                    persistent = self._search(grammar, rng)
+                    if self._epoch_best[0] is not None:
+                        ev = self.evaluator.cache[self._epoch_best[0]]
+                        persistent.set_incumbent(ev.reconstructed, ev.reward)
+                result = persistent.run(cfg.samples_per_round, self.evaluate, cfg.batch_size)
+                found = list(zip(result.shortcuts, result.shortcut_rewards, strict=True))
+                round_best = (result.best_tree, result.best_reward)
+            if cfg.climb_literals and st.climbing and not self._exhausted():
+                round_best = self._climb(round_best, i)
+            if st.restarts and st.search != "random":
+                self._retain(shortcuts, found, round_best, i)
+                grammar = self.base_grammar.with_shortcuts(shortcuts)
+            if self.on_round is not None:
+                self.on_round({"round": i, "phase": self.phase, "evaluations": self.count,
+                               "best_reward": self.best_reward, "best_tree": self.best_tree,
+                               "shortcuts": len(shortcuts)})
+            if self._exhausted():
+                break
+        return LearnResult(self.best_tree, self.best_reward, self.count, self.round,
+                           self._stopped or "rounds", tuple(str(z) for z in shortcuts))
+
+    # --- the retained set of shortcut subtrees ------------------------------------------------
+    def _retain(self, shortcuts: list[Tree], found: list[tuple[Tree, float]],
+                round_best: tuple[str | None, float], round_: int) -> None:
+        """Update the retained subtrees in place after round ``round_`` (see the module
+        docstring): merge the round's shortcuts and the subtrees of the best tree since the
+        last reset, drop subtrees without an action, keep the ``max_shortcuts`` most
+        promising, and clear the set after ``shortcut_reset`` rounds without progress."""
+        cfg = self.config
+        tree, f = round_best
+        if tree is not None and f > self._epoch_best[1]:
+            self._epoch_best, self._stale = (tree, f), 0
+        else:
+            self._stale += 1
+        if cfg.shortcut_reset and self._stale >= cfg.shortcut_reset:
+            log.debug("round %d: %d rounds without progress, clearing %d shortcuts", round_,
+                      self._stale, len(shortcuts))
+            shortcuts.clear()
+            self._source.clear()
+            self._epoch_best, self._stale = (None, -math.inf), 0
+            return
+        candidates = list(found)
+        if self._epoch_best[0] is not None:
+            best = self.evaluator.cache[self._epoch_best[0]]
+            candidates += [(z, best.reward) for z in split_subtrees(parse(best.reconstructed))]
+        for z, f in candidates:
+            if z == self.default_subtree or not z.leaf_names(Kind.ACTION):
+                continue
+            prev = self._source.get(z)
+            self._source[z] = (f if prev is None else max(f, prev[0]), round_)
+            if z not in shortcuts:
+                shortcuts.append(z)
+        if cfg.max_shortcuts and len(shortcuts) > cfg.max_shortcuts:
+            ranked = sorted(shortcuts, key=lambda z: (-self._source[z][0], -self._source[z][1]))
+            keep = set(ranked[:cfg.max_shortcuts])
+            shortcuts[:] = [z for z in shortcuts if z in keep]
+
+    def _climb(self, round_best: tuple[str | None, float],
+               round_: int) -> tuple[str | None, float]:
+        """Hill climbing (``bt_search.climb``) from the incumbent: the better of the round's
+        best and the best since the last reset (the global best without restarts), unless
+        a climb already ended at a local optimum there. Returns the round's best, updated."""
+        cfg = self.config
+        st = self.settings
+        if st.search == "random":  # random restarts: climb from each round's best
+            start = round_best[0]
+        elif st.restarts:
+            start = max(round_best, self._epoch_best, key=lambda tf: tf[1])[0]
+        else:
+            start = self.best_tree
+        if start is None or start in self._optima:
+            return round_best
+        if self._rules is None:
+            self._rules = small_rules(self.base_grammar, cfg.climb_literals)
+        self.phase = "climb"
+        result = climb(self.evaluator.cache[start], self._rules, self.evaluate,
+                       np.random.default_rng([self.scenario.seed, 0xC11B, round_]),
+                       budget=cfg.climb_evaluations, spent=lambda: self.count,
+                       default_subtree=self.default_subtree,
+                       min_subtrees=2 if self.base_grammar.structured_rules else 1,
+                       batch=cfg.batch_size)
+        if result.local_optimum:
+            self._optima.add(result.best_tree)
+        if result.best_reward > round_best[1]:
+            return result.best_tree, result.best_reward
+        return round_best
+
+    def _search(self, grammar: Grammar, rng: np.random.Generator) -> DagSearch:
+        cfg = self.config
+        return DagSearch(grammar, rng, uct_c=cfg.uct_c,
+                         transpositions=self.settings.search == "mcdags",
+                         backward_depth=cfg.backward_depth, backward_max=cfg.backward_max,
+                         backprop=cfg.backprop, rollout=self.rollout,
+                         default_subtree=str(self.default_subtree) if self.default_subtree
+                         else None)
+
+    def _anneal(self, shortcuts: list[Tree],
+                rng: np.random.Generator) -> tuple[str | None, float]:
+        """SA from the best tree so far (its b'); returns its result if it improved on it."""
+        cfg = self.config
+        assert self.best_tree is not None
+        start = self.evaluator.cache[self.best_tree]
+        subs = state_of(start.reconstructed, self.default_subtree)
+        if not subs:
+            return None, -math.inf
+        result = anneal(subs, start.reward, shortcuts, self.evaluate, rng,
+                        iterations=cfg.sa_iterations,
+                        initial_temperature=cfg.sa_initial_temperature,
+                        patience=cfg.sa_patience, default_subtree=self.default_subtree,
+                        batch=cfg.batch_size,
+                        min_subtrees=2 if self.base_grammar.structured_rules else 1)
+        if result.best_reward > start.reward:
+            return result.best_tree, result.best_reward
+        return None, -math.inf

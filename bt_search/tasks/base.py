@@ -1,0 +1,45 @@
+"""The Task protocol: what a domain offers the learner, and what one episode returns."""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
+from typing import Protocol, runtime_checkable
+
+from bt_search.grammar.groups import Group
+from bt_search.tree.model import Path, Tree
+
+
+@dataclass(frozen=True)
+class EpisodeResult:
+    """The return of one episode, which nodes were ticked in it, and task-specific figures."""
+
+    reward: float
+    activated: frozenset[Path]
+    info: Mapping[str, float] = field(default_factory=dict)
+
+
+@runtime_checkable
+class Task(Protocol):
+    """A domain the learner can learn trees for.
+
+    ``groups`` and ``default_action`` describe the robot's capabilities;
+    ``episode(tree, seed, runtime)`` simulates one episode with the given world seed and
+    returns its reward. The same (tree, seed) must give the same result every time.
+    ``runtime`` is ``"fast"`` (the compiled runtime) or ``"py_trees"`` (the reference).
+    """
+
+    @property
+    def groups(self) -> tuple[Group, ...]: ...
+
+    @property
+    def default_action(self) -> str | None: ...
+
+    @property
+    def manual_tree(self) -> Tree | None: ...
+
+    def episode(self, tree: Tree, seed: int, runtime: str = "fast") -> EpisodeResult: ...
+
+
+TaskFactory = Callable[[Mapping[str, object]], Task]
+"""Builds a task from the scenario's ``task_params`` (validated by the factory)."""

@@ -24,7 +24,7 @@ from bt_search.errors import BtSearchError, UserInputError
 from bt_search.evaluation.executors import EXECUTORS, default_workers, make_executor
 from bt_search.runtime.runner import RUNTIMES
 from bt_search.scenario.loader import Scenario, load_scenario, scenario_from_mapping
-from bt_search.search.settings import METHODS, PAPER_METHODS
+from bt_search.search.methods import METHODS, PAPER_METHODS
 from bt_search.tree.model import Tree, parse
 
 log = logging.getLogger("bt_search")

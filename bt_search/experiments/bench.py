@@ -32,6 +32,7 @@ import numpy as np
 from bt_search.evaluation.evaluator import Evaluator, training_seeds
 from bt_search.evaluation.executors import default_workers, make_executor
 from bt_search.grammar.core import make_grammar
+from bt_search.grammar.rollout import random_tree
 from bt_search.runtime.leaf import Status
 from bt_search.runtime.runner import build_runner
 from bt_search.scenario.loader import Scenario, load_scenario
@@ -81,7 +82,7 @@ def runtime_figures(sc: Scenario, quick: bool) -> dict[str, Any]:
         trees["manual"] = [manual]
     g = make_grammar("structured", sc.groups, sc.default_action)
     rng = np.random.default_rng(1)
-    trees["random"] = [g.random_tree(rng) for _ in range(10 if quick else 40)]
+    trees["random"] = [random_tree(g, rng) for _ in range(10 if quick else 40)]
     for label, group in trees.items():
         ticks = 300 if quick else 2000
         fast = sum(ticks_per_second(t, "fast", ticks * 4) for t in group) / len(group)
@@ -159,7 +160,7 @@ def parallel_figures(sc: Scenario, quick: bool, workers: int) -> dict[str, Any]:
     g = make_grammar("structured", sc.groups, sc.default_action)
     rng = np.random.default_rng(2)
     n = 40 if quick else 160
-    texts = list(dict.fromkeys(str(g.random_tree(rng)) for _ in range(n * 2)))[:n]
+    texts = list(dict.fromkeys(str(random_tree(g, rng)) for _ in range(n * 2)))[:n]
     seeds = training_seeds(sc.seed, sc.learning.episodes_per_evaluation)
     rates = {}
     for w in (1, workers):

@@ -57,7 +57,7 @@ from bt_search.io.plots import DISPLAY_NAMES, convergence_comparison_png
 from bt_search.io.run_folder import BEST, FORMAT_VERSION, PROGRESS, RUN, ResumeMismatch, RunFolder
 from bt_search.scenario.loader import Scenario, load_scenario, scenario_from_mapping
 from bt_search.search.learner import Learner
-from bt_search.search.settings import METHODS
+from bt_search.search.methods import METHODS
 
 __all__ = ["DISPLAY_NAMES", "run_experiment", "run_trial"]
 

@@ -9,7 +9,7 @@ from typing import Any
 import numpy as np
 from matplotlib.figure import Figure
 
-from bt_search.search.settings import METHODS
+from bt_search.search.methods import METHODS
 from bt_search.tree.picture import figure_png
 
 DISPLAY_NAMES: dict[str, str] = {

@@ -32,10 +32,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from bt_search.evaluation.evaluator import Evaluation
+from bt_search.search.types import EvaluateBatch
 from bt_search.tree.model import Tree, join_subtrees, parse, split_subtrees
 
-EvaluateBatch = Callable[[Sequence[str]], list[Evaluation]]
 Schedule = Callable[[int, int, float], float]
 """``schedule(iteration, iterations, initial_temperature) -> temperature``."""
 Move = Callable[[list[Tree], Sequence[Tree], np.random.Generator], list[Tree] | None]

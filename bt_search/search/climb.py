@@ -33,9 +33,8 @@ import numpy as np
 from bt_search.evaluation.evaluator import Evaluation
 from bt_search.grammar.core import Grammar
 from bt_search.search.annealing import state_of, state_text
+from bt_search.search.types import EvaluateBatch
 from bt_search.tree.model import Tree, action, condition, join_subtrees, not_, sequence
-
-EvaluateBatch = Callable[[Sequence[str]], list[Evaluation]]
 
 
 def small_rules(grammar: Grammar, max_literals: int) -> list[Tree]:

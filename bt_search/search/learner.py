@@ -59,33 +59,14 @@ from bt_search.grammar.rollout import RolloutPolicy
 from bt_search.scenario.loader import Scenario
 from bt_search.search.annealing import anneal, state_of
 from bt_search.search.climb import climb, small_rules
-from bt_search.search.mcdags import DagSearch, random_search
+from bt_search.search.mcdags import DagSearch
+from bt_search.search.methods import METHODS
+from bt_search.search.random_search import random_search
 from bt_search.search.settings import LearningConfig
 from bt_search.tree.model import Kind, Tree, action, parse, sequence, split_subtrees
 
 log = logging.getLogger(__name__)
 
-
-@dataclass(frozen=True)
-class MethodSettings:
-    grammar: str  # grammar variant
-    search: str  # "mcdags", "mcts", "random"
-    annealing: bool
-    restarts: bool = True
-    climbing: bool = True  # hill climbing between rounds when ``climb_literals > 0``
-
-
-METHODS: dict[str, MethodSettings] = {
-    "mcdags-sa": MethodSettings("structured", "mcdags", True),
-    "mcdags": MethodSettings("structured", "mcdags", False),
-    "mcts-sa": MethodSettings("structured", "mcts", True),
-    "no-groups": MethodSettings("no_groups", "mcdags", True),
-    "no-default": MethodSettings("no_default", "mcdags", True),
-    "no-structure": MethodSettings("no_structure", "mcdags", True),
-    "no-restarts": MethodSettings("structured", "mcdags", False, restarts=False),
-    "random": MethodSettings("structured", "random", False, climbing=False),
-    "random-climb": MethodSettings("structured", "random", False),
-}
 
 Record = dict[str, Any]
 """One line of the progress log: a distinct evaluation."""

@@ -1,7 +1,7 @@
 """Monte Carlo DAG search over the grammar (the paper's Alg. 2), and MCTS as its tree mode.
 
 The DAG's nodes are words (partial derivations), keyed by the word; edges are production
-applications. One sample:
+applications (the structure and its statistics: :mod:`bt_search.search.dag`). One sample:
 
 1. *Selection and expansion*: from the root, at each node either apply one of its untried
    productions (at any non-terminal position, in a random order) or, once every production
@@ -9,11 +9,11 @@ applications. One sample:
    makes is already in the DAG, an edge is added to that node (a transposition) and the
    descent *continues* from it; the sample ends at the first new node (or at a terminal
    word). A connection is not a sample: only a new node gets a rollout of its own.
-2. *Rollout*: complete the word with random productions (:meth:`Grammar.complete`) and
-   evaluate the tree: f(b) and the reconstructed tree b'. With ``rollout.incumbent_weight``
-   > 0, the root's remaining list may instead be completed with the incumbent's subtrees
-   (the best tree of the learner's current epoch, then of this search; see
-   :class:`bt_search.rollout.Completer`).
+2. *Rollout*: complete the word with random productions
+   (:func:`bt_search.grammar.rollout.complete`) and evaluate the tree: f(b) and the
+   reconstructed tree b'. With ``rollout.incumbent_weight`` > 0, the root's remaining list
+   may instead be completed with the incumbent's subtrees (the best tree of the learner's
+   current epoch, then of this search; see :class:`bt_search.grammar.rollout.Completer`).
 3. *Backward edges* (if f > 0, Alg. 2 line 8): search backwards from the new node by inverse
    production application, up to ``backward_depth`` steps and ``backward_max`` words;
    wherever a word found is in the DAG, connect it to the new node along that chain of
@@ -70,61 +70,20 @@ backpropagated in selection order. With a batch of 1 this is exactly the serial 
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Sequence
-from dataclasses import dataclass, field
 
 import numpy as np
 
 from bt_search.evaluation.evaluator import Evaluation
-from bt_search.grammar.core import Application, Grammar, Word, leading_items, shortcut_symbol
-from bt_search.grammar.rollout import DEFAULT_ROLLOUT, RolloutPolicy
+from bt_search.grammar.core import Grammar
+from bt_search.grammar.rollout import DEFAULT_ROLLOUT, RolloutPolicy, complete
+from bt_search.grammar.words import Application, Word, leading_items, shortcut_symbol
+from bt_search.search.batches import run_batches
+from bt_search.search.dag import Dag, Node
+from bt_search.search.types import EvaluateBatch, SearchResult
 from bt_search.tree.model import Tree, parse, split_subtrees
 
-EvaluateBatch = Callable[[Sequence[str]], list[Evaluation]]
-"""Evaluates tree texts in order; returns fewer results than asked when the budget ran out."""
-
-BACKPROP_RULES = ("selection-path", "all-ancestors")
-
-
-@dataclass(eq=False)
-class Node:
-    """One word in the DAG with its search statistics.
-
-    ``value_sum``/``value_n`` are over the rollouts in the node's sub-DAG (``rollouts``
-    holds their ids in DAG mode); ``visits`` follows the backprop rule; ``own_*`` is the
-    best rollout made from this node itself (the shortcut extraction reads it).
-    """
-
-    word: Word
-    depth: int
-    terminal: bool
-    parents: list[Node] = field(default_factory=list)
-    children: list[Node] = field(default_factory=list)
-    untried: list[Application] | None = None
-    value_sum: float = 0.0
-    value_n: int = 0
-    visits: int = 0
-    virtual: int = 0
-    rollouts: set[int] = field(default_factory=set)
-    made: list[int] = field(default_factory=list)  # ids of the rollouts made from here
-    own_reward: float = -math.inf
-    own_tree: str | None = None
-    exhausted: bool = False
-    checked: int = 0  # how many resolved prefixes it was checked against
-
-    @property
-    def mean(self) -> float:
-        return self.value_sum / self.value_n if self.value_n else 0.0
-
-
-@dataclass(frozen=True)
-class SearchResult:
-    best_tree: str | None
-    best_reward: float
-    shortcuts: tuple[Tree, ...]
-    samples: int
-    shortcut_rewards: tuple[float, ...] = ()
-    """For each shortcut, the reward of the tree it was split from."""
+Proposal = tuple[list[Node], Node, str]
+"""A sample in flight: its selection path, the node it ends at, the tree text to evaluate."""
 
 
 class DagSearch:
@@ -134,29 +93,21 @@ class DagSearch:
                  transpositions: bool = True, backward_depth: int = 3,
                  backward_max: int = 1000, backprop: str = "selection-path",
                  rollout: RolloutPolicy = DEFAULT_ROLLOUT, default_subtree: str | None = None):
-        if backprop not in BACKPROP_RULES:
-            raise ValueError(f"unknown backprop rule {backprop!r}: expected one of "
-                             f"{', '.join(BACKPROP_RULES)}")
+        self.dag = Dag(grammar.start, grammar.is_terminal, transpositions=transpositions,
+                       backprop=backprop)
         self.grammar = grammar
         self.rng = rng
         self.uct_c = uct_c
         self.transpositions = transpositions
         self.backward_depth = backward_depth if transpositions else 0
         self.backward_max = backward_max
-        self.backprop = backprop
         self.rollout = rollout
         self.default_subtree = default_subtree
-        self.nodes: dict[Word, Node] = {}
-        self.all_nodes: list[Node] = []
-        self.rewards: list[float] = []  # by rollout id
-        self.trees: list[str] = []  # b' by rollout id
-        self.root = self._new_node(grammar.start, 0)
         self.low = math.inf
         self.high = -math.inf
         self.best_tree: str | None = None
         self.best_reward = -math.inf
         self.samples = 0
-        self.connections = 0  # edges added to existing nodes (transpositions, backward)
         self.resolved: set[tuple[str, ...]] = set()
         self._resolved_lengths: list[int] = []
         self.incumbent: tuple[str, ...] = ()  # shortcut symbols (see set_incumbent)
@@ -164,54 +115,47 @@ class DagSearch:
 
     # --- the loop ------------------------------------------------------------------------
     def run(self, samples: int, evaluate: EvaluateBatch, batch: int = 1) -> SearchResult:
-        done = 0
-        while done < samples:
-            k = min(batch, samples - done)
-            proposals = []
-            for _ in range(k):
-                proposal = self._propose()
-                if proposal is None:
-                    break
-                proposals.append(proposal)
-            if not proposals:
-                break
-            k = len(proposals)
-            for path, _, _ in proposals:
-                for n in path:
-                    n.virtual -= 1  # release the virtual losses before the updates
-            results = evaluate([text for _, _, text in proposals])
-            for (path, leaf, _), ev in zip(proposals, results, strict=False):
-                self._update(path, leaf, ev)
-            done += len(results)
-            if len(results) < k:
-                break
+        """Spend up to ``samples`` samples, ``batch`` in flight at a time (fewer when the
+        budget runs out or the DAG is exhausted); returns the search's best so far."""
+        run_batches(samples, batch, self._propose_batch, lambda p: p[2], evaluate,
+                    self._update)
         found = self.shortcut_sources()
         return SearchResult(self.best_tree, self.best_reward, tuple(t for t, _ in found),
                             self.samples, tuple(f for _, f in found))
 
-    def _propose(self) -> tuple[list[Node], Node, str] | None:
+    def _propose_batch(self, k: int) -> list[Proposal]:
+        proposals = []
+        for _ in range(k):
+            proposal = self._propose()
+            if proposal is None:
+                break
+            proposals.append(proposal)
+        for path, _, _ in proposals:
+            for n in path:
+                n.virtual -= 1  # release the virtual losses before the updates
+        return proposals
+
+    def _propose(self) -> Proposal | None:
         path = self._select_and_expand()
         if path is None:
             return None
         leaf = path[-1]
         for n in path:
             n.virtual += 1
-        word = leaf.word if leaf.terminal else self.grammar.complete(
-            leaf.word, self.rng, self.rollout, self.incumbent)
+        word = leaf.word if leaf.terminal else complete(
+            self.grammar, leaf.word, self.rng, self.rollout, self.incumbent)
         return path, leaf, self.grammar.to_text(word)
 
-    def _update(self, path: list[Node], leaf: Node, ev: Evaluation) -> None:
+    def _update(self, proposal: Proposal, ev: Evaluation) -> None:
+        path, leaf, _ = proposal
         self.samples += 1
         f = ev.reward
         self.low = min(self.low, f)
         self.high = max(self.high, f)
-        rid = len(self.rewards)
-        self.rewards.append(f)
-        self.trees.append(ev.reconstructed)
-        leaf.made.append(rid)
+        rid = self.dag.record(leaf, f, ev.reconstructed)
         if f > 0 and self.backward_depth > 0:
-            self._add_backward_edges(leaf)
-        self._backpropagate(path, leaf, rid)
+            self.add_backward_edges(leaf)
+        self.dag.backpropagate(path, leaf, rid)
         if f > leaf.own_reward:
             leaf.own_reward, leaf.own_tree = f, ev.reconstructed
         if f > self.best_reward:
@@ -219,13 +163,13 @@ class DagSearch:
         if f > self.incumbent_reward:
             self.set_incumbent(ev.reconstructed, f)
         if leaf.terminal:
-            self._exhaust(leaf)
+            self.dag.exhaust(leaf)
         else:
             items = leading_items(leaf.word)
             m = root_children(ev.reconstructed)
             if m <= len(items):  # the rollout never reached past the fixed subtrees
                 self._resolve(tuple(items[:m]))
-                self._exhaust(leaf)
+                self.dag.exhaust(leaf)
 
     def _resolve(self, prefix: tuple[str, ...]) -> None:
         if prefix not in self.resolved:
@@ -238,19 +182,6 @@ class DagSearch:
         items = leading_items(word)
         return any(m <= len(items) and tuple(items[:m]) in self.resolved
                    for m in self._resolved_lengths)
-
-    def _exhaust(self, node: Node) -> None:
-        """Mark ``node`` as exhausted, and every ancestor whose children all are."""
-        stack = [node]
-        while stack:
-            n = stack.pop()
-            if n.exhausted:
-                continue
-            n.exhausted = True
-            for p in n.parents:
-                if not p.exhausted and p.untried is not None and not p.untried and all(
-                        c.exhausted for c in p.children):
-                    stack.append(p)
 
     def set_incumbent(self, tree: str, reward: float) -> None:
         """The tree rollouts may complete the root's list from (``rollout.incumbent_weight``):
@@ -268,33 +199,34 @@ class DagSearch:
     def _select_and_expand(self) -> list[Node] | None:
         """The selection path, ending at a new node (or an unevaluated terminal one); None
         when the whole DAG is exhausted (every terminal word below the root evaluated)."""
-        node = self.root
+        dag = self.dag
+        node = dag.root
         path = [node]
         while not node.terminal:
             untried = self._untried(node)
             if untried:
                 i, p = untried.pop()
                 word = Grammar.apply(node.word, i, p)
-                existing = self.nodes.get(word) if self.transpositions else None
+                existing = dag.nodes.get(word) if self.transpositions else None
                 if existing is None:
-                    child = self._new_node(word, node.depth + 1)
-                    self._link(node, child)
+                    child = dag.new_node(word, node.depth + 1)
+                    dag.link(node, child)
                     if self._settled(child):
                         continue  # decided already: no rollout needed
                     path.append(child)
                     return path
                 if existing not in node.children:
-                    self._link(node, existing)
+                    dag.link(node, existing)
                 if self._settled(existing):
                     continue
                 node = existing  # a transposition: keep descending from the known node
             else:
                 best = self._best_child(node)
                 if best is None:  # everything below is exhausted: start again from the top
-                    self._exhaust(node)
-                    if node is self.root:
+                    dag.exhaust(node)
+                    if node is dag.root:
                         return None
-                    node = self.root
+                    node = dag.root
                     path = [node]
                     continue
                 if self._settled(best):
@@ -311,7 +243,7 @@ class DagSearch:
             return False
         node.checked = len(self.resolved)
         if self._is_resolved(node.word):
-            self._exhaust(node)
+            self.dag.exhaust(node)
             return True
         return False
 
@@ -341,89 +273,37 @@ class DagSearch:
         return best
 
     # --- backward edges ----------------------------------------------------------------------
-    def _add_backward_edges(self, target: Node) -> None:
+    def add_backward_edges(self, target: Node) -> None:
         """Connect DAG words that derive ``target`` in at most ``backward_depth`` steps.
 
         Words are generated by inverse application; a word that is not in the DAG is only
         checked against the context rules if the search goes on through it (not at the last
         step), which keeps this cheap when almost every reward is positive."""
         g = self.grammar
-        by_first = g._by_first
-        nodes = self.nodes
+        nodes = self.dag.nodes
         visited = {target.word}
         frontier: list[tuple[Word, list[Word]]] = [(target.word, [])]
         for step in range(self.backward_depth):
             last = step == self.backward_depth - 1
             nxt: list[tuple[Word, list[Word]]] = []
             for word, chain in frontier:
-                for j, sym in enumerate(word):
-                    for p in by_first.get(sym, ()):
-                        n = len(p.rhs)
-                        if word[j:j + n] != p.rhs:
-                            continue
-                        prev = (*word[:j], p.lhs, *word[j + n:])
-                        if prev in visited:
-                            continue
-                        known = nodes.get(prev)
-                        if known is None and last:
-                            continue
-                        if p not in g.productions_at(prev, j):
-                            continue
-                        if len(visited) >= self.backward_max:
-                            return
-                        visited.add(prev)
-                        below = [word, *chain]
-                        if known is not None:
-                            self._connect_chain(known, below)
-                        else:
-                            nxt.append((prev, below))
+                for prev, j, p in g.inverse_applications(word):
+                    if prev in visited:
+                        continue
+                    known = nodes.get(prev)
+                    if known is None and last:
+                        continue
+                    if not g.allows(prev, j, p):
+                        continue
+                    if len(visited) >= self.backward_max:
+                        return
+                    visited.add(prev)
+                    below = [word, *chain]
+                    if known is not None:
+                        self.dag.connect_chain(known, below)
+                    else:
+                        nxt.append((prev, below))
             frontier = nxt
-
-    def _connect_chain(self, top: Node, below: list[Word]) -> None:
-        parent = top
-        for word in below:
-            node = self.nodes.get(word)
-            if node is None:
-                node = self._new_node(word, parent.depth + 1)
-            if node not in parent.children:
-                self._link(parent, node)
-            parent = node
-
-    # --- statistics ----------------------------------------------------------------------------
-    def _backpropagate(self, path: list[Node], leaf: Node, rid: int) -> None:
-        f = self.rewards[rid]
-        ancestors = self._ancestors(leaf)
-        for n in ancestors:
-            n.value_sum += f
-            n.value_n += 1
-            if self.transpositions:
-                n.rollouts.add(rid)
-        counted = ancestors if self.backprop == "all-ancestors" else path
-        for n in counted:
-            n.visits += 1
-
-    def _ancestors(self, node: Node) -> list[Node]:
-        return reachable(node, "parents")
-
-    def _merge(self, parent: Node, child: Node) -> None:
-        """After the edge parent -> child: every ancestor of ``child`` through ``parent``
-        takes in the rollouts below ``child`` that it did not count yet."""
-        if not child.rollouts:
-            return
-        all_ancestors = self.backprop == "all-ancestors"
-        rewards = self.rewards
-        stack: list[tuple[Node, set[int]]] = [(parent, child.rollouts)]
-        while stack:
-            node, ids = stack.pop()
-            new = ids - node.rollouts
-            if not new:
-                continue  # its ancestors hold every id it holds
-            node.rollouts |= new
-            node.value_n += len(new)
-            node.value_sum += sum(rewards[k] for k in new)
-            if all_ancestors:
-                node.visits += len(new)
-            stack.extend((p, new) for p in node.parents)
 
     # --- shortcuts ---------------------------------------------------------------------------
     def shortcuts(self) -> tuple[Tree, ...]:
@@ -434,7 +314,7 @@ class DagSearch:
     def shortcut_sources(self) -> list[tuple[Tree, float]]:
         """:meth:`shortcuts` with the reward of the tree each was split from."""
         best_at: dict[int, Node] = {}
-        for n in self.all_nodes:
+        for n in self.dag.all_nodes:
             if n.own_tree is None:
                 continue
             cur = best_at.get(n.depth)
@@ -450,37 +330,6 @@ class DagSearch:
                     out[s] = (sub, node.own_reward)
         return list(out.values())
 
-    # --- helpers -----------------------------------------------------------------------------
-    def _new_node(self, word: Word, depth: int) -> Node:
-        node = Node(word, depth, self.grammar.is_terminal(word))
-        if self.transpositions:
-            self.nodes[word] = node
-        self.all_nodes.append(node)
-        return node
-
-    def _link(self, parent: Node, child: Node) -> None:
-        if child.parents:
-            self.connections += 1
-        parent.children.append(child)
-        child.parents.append(parent)
-        if self.transpositions:
-            self._merge(parent, child)
-
-
-def reachable(node: Node, edges: str) -> list[Node]:
-    """``node`` and every node reachable from it along ``edges`` ("parents" for the
-    ancestors, "children" for the descendants), each once, nearest first."""
-    seen = {id(node)}
-    out = [node]
-    k = 0
-    while k < len(out):
-        for p in getattr(out[k], edges):
-            if id(p) not in seen:
-                seen.add(id(p))
-                out.append(p)
-        k += 1
-    return out
-
 
 def root_children(text: str) -> int:
     """How many children the root of a tree text has."""
@@ -494,22 +343,3 @@ def root_children(text: str) -> int:
         elif depth == 0:
             count += 1
     return count
-
-
-def random_search(grammar: Grammar, rng: np.random.Generator, samples: int,
-                  evaluate: EvaluateBatch, batch: int = 1,
-                  rollout: RolloutPolicy = DEFAULT_ROLLOUT) -> SearchResult:
-    """The floor: evaluate random derivations of the grammar."""
-    best_tree, best = None, -math.inf
-    done = 0
-    while done < samples:
-        k = min(batch, samples - done)
-        texts = [grammar.to_text(grammar.random_word(rng, rollout)) for _ in range(k)]
-        results = evaluate(texts)
-        for ev in results:
-            if ev.reward > best:
-                best_tree, best = ev.tree, ev.reward
-        done += len(results)
-        if len(results) < k:
-            break
-    return SearchResult(best_tree, best, (), done)

@@ -26,21 +26,8 @@ from bt_search.checks import (
     check_number,
     check_str,
 )
-
-METHODS = (
-    "mcdags-sa",
-    "mcdags",
-    "mcts-sa",
-    "no-groups",
-    "no-default",
-    "no-structure",
-    "no-restarts",
-    "random",
-    "random-climb",
-)
-PAPER_METHODS = METHODS[:8]
-"""The paper's methods (Sec. V-A and the floor), the default of ``experiment`` and ``bench``."""
-BACKPROP_RULES = ("selection-path", "all-ancestors")
+from bt_search.search.dag import BACKPROP_RULES
+from bt_search.search.methods import METHODS
 
 
 @dataclass(frozen=True)

@@ -119,12 +119,13 @@ def random_scripts(tree: Tree, rng: np.random.Generator,
 
 def grammar_trees(rng: np.random.Generator, count: int) -> Iterator[Tree]:
     from bt_search.grammar.core import VARIANTS, make_grammar
+    from bt_search.grammar.rollout import random_tree as random_derivation
 
     mult = (Group("all", tuple(map(str, range(7))), tuple(map(str, range(4)))),)
     grammars = [make_grammar(v, MARINE_GROUPS, "coverage") for v in VARIANTS]
     grammars += [make_grammar(v, mult, None) for v in ("structured", "no_structure")]
     for k in range(count):
-        yield grammars[k % len(grammars)].random_tree(rng)
+        yield random_derivation(grammars[k % len(grammars)], rng)
 
 
 # --- the differential test -----------------------------------------------------------------

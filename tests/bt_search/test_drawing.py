@@ -19,11 +19,12 @@ EDGE_RE = re.compile(r"^  (n[_0-9]*) -> (n[_0-9]*);$")
 
 def trees() -> list[Tree]:
     from bt_search.grammar.core import make_grammar
+    from bt_search.grammar.rollout import random_tree
 
     rng = np.random.default_rng(3)
     grammar = make_grammar("structured", MARINE_GROUPS, "coverage")
     return [EXAMPLE, parse(MANUAL_TREE_TEXT), parse("[a]"), parse("! ( (c) )"),
-            *(grammar.random_tree(rng) for _ in range(20))]
+            *(random_tree(grammar, rng) for _ in range(20))]
 
 
 def dot_nodes(dot: str) -> dict[str, tuple[str, str, str]]:

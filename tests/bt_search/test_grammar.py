@@ -8,8 +8,10 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from bt_search.errors import GrammarError
-from bt_search.grammar.core import VARIANTS, Grammar, is_nonterminal, make_grammar
+from bt_search.grammar.core import VARIANTS, Grammar, make_grammar
 from bt_search.grammar.groups import Group
+from bt_search.grammar.rollout import complete, complete_slow, random_tree, random_word
+from bt_search.grammar.words import is_nonterminal
 from bt_search.tasks.multiplication import MultiplicationTask
 from bt_search.tree.model import Kind, Tree, parse
 from tests.conftest import MANUAL_TREE_TEXT, MARINE_GROUPS
@@ -61,7 +63,7 @@ def _conditions_left_of_actions(node: Tree) -> None:
        domain=st.sampled_from(["marine", "multiplication"]))
 def test_random_derivations_obey_the_variant_rules(seed: int, variant: str, domain: str) -> None:
     g = (GRAMMARS if domain == "marine" else MULT_GRAMMARS)[variant]
-    t = g.random_tree(np.random.default_rng(seed))
+    t = random_tree(g, np.random.default_rng(seed))
     assert parse(str(t)) == t
     assert len(str(t).split()) <= g.max_length + 20
     if variant == "no_structure":
@@ -102,8 +104,8 @@ def test_backward_inverts_forward(seed: int, variant: str, steps: int) -> None:
 @given(seed=st.integers(0, 2**32 - 1), variant=st.sampled_from(VARIANTS))
 def test_fast_completion_matches_the_reference_draw_for_draw(seed: int, variant: str) -> None:
     g = GRAMMARS[variant].with_shortcuts([parse("-> ( (mine_found) [disarm] )")])
-    a = g.complete(g.start, np.random.default_rng(seed))
-    b = g.complete_slow(g.start, np.random.default_rng(seed))
+    a = complete(g, g.start, np.random.default_rng(seed))
+    b = complete_slow(g, g.start, np.random.default_rng(seed))
     assert a == b
 
 
@@ -154,7 +156,7 @@ def test_shortcut_productions() -> None:
     word = g.apply(("?", "(", "<s>", "<s+>", "<A*>", ")"), 2, s[0])
     assert g.backward(word)[0][0] == ("?", "(", "<s>", "<s+>", "<A*>", ")")
     rng = np.random.default_rng(1)
-    seen = {str(g.random_tree(rng)) for _ in range(200)}
+    seen = {str(random_tree(g, rng)) for _ in range(200)}
     assert any(str(z) in t for t in seen)
     ns = GRAMMARS["no_structure"].with_shortcuts([z])
     assert [p.lhs for p in ns.productions if p.shortcut] == ["<S>"]
@@ -163,7 +165,7 @@ def test_shortcut_productions() -> None:
 def test_length_bound_terminates_recursive_rules() -> None:
     g = make_grammar("no_structure", MARINE_GROUPS, None, max_length=20)
     rng = np.random.default_rng(0)
-    lengths = [len(g.random_word(rng)) for _ in range(300)]
+    lengths = [len(random_word(g, rng)) for _ in range(300)]
     assert max(lengths) <= 20 + 6
 
 

@@ -8,7 +8,9 @@ import pytest
 
 from bt_search.evaluation.evaluator import Evaluator
 from bt_search.grammar.core import Grammar, make_grammar
-from bt_search.search.mcdags import DagSearch, Node, leading_items, reachable, root_children
+from bt_search.grammar.words import leading_items
+from bt_search.search.dag import Node, reachable
+from bt_search.search.mcdags import DagSearch, root_children
 from bt_search.tasks.multiplication import MultiplicationTask
 from bt_search.tree.model import parse
 
@@ -61,20 +63,20 @@ def is_acyclic(nodes: list[Node]) -> bool:
 def test_dag_invariants(backprop: str) -> None:
     s = search(backprop=backprop)
     g = s.grammar
-    words = [n.word for n in s.all_nodes]
+    words = [n.word for n in s.dag.all_nodes]
     assert len(words) == len(set(words)), "MCDAGS keeps one node per word"
-    assert is_acyclic(s.all_nodes)
-    for parent in s.all_nodes:
+    assert is_acyclic(s.dag.all_nodes)
+    for parent in s.dag.all_nodes:
         for child in parent.children:
             assert parent in child.parents
             assert any(g.apply(parent.word, i, p) == child.word
                        for i, p in g.applications(parent.word)), "an edge is one production"
-    assert s.root.visits == s.samples == len(s.rewards)
-    for n in s.all_nodes:
+    assert s.dag.root.visits == s.samples == len(s.dag.rewards)
+    for n in s.dag.all_nodes:
         below = {rid for d in descendants(n) for rid in d.made}
         assert n.rollouts == below, "a node counts exactly the rollouts in its sub-DAG"
         assert n.value_n == len(below)
-        assert n.value_sum == pytest.approx(sum(s.rewards[k] for k in below))
+        assert n.value_sum == pytest.approx(sum(s.dag.rewards[k] for k in below))
         if backprop == "all-ancestors":
             assert n.visits == n.value_n
         else:
@@ -85,12 +87,12 @@ def test_visits_follow_the_selection_path_only() -> None:
     s = search(backprop="selection-path", samples=400)
     # with transpositions some node has rollouts below it that were selected through
     # another parent: its value counts them, its visits do not
-    assert any(n.visits < n.value_n for n in s.all_nodes)
+    assert any(n.visits < n.value_n for n in s.dag.all_nodes)
 
 
 def test_a_transposition_merges_two_derivation_orders() -> None:
     s = search(samples=400)
-    merged = [n for n in s.all_nodes if len(n.parents) >= 2]
+    merged = [n for n in s.dag.all_nodes if len(n.parents) >= 2]
     assert merged
     g = s.grammar
     orders = 0
@@ -107,19 +109,19 @@ def test_a_transposition_merges_two_derivation_orders() -> None:
 
 def test_mcts_mode_never_merges() -> None:
     s = search(transpositions=False, samples=400)
-    assert all(len(n.parents) <= 1 for n in s.all_nodes)
-    words = [n.word for n in s.all_nodes]
+    assert all(len(n.parents) <= 1 for n in s.dag.all_nodes)
+    words = [n.word for n in s.dag.all_nodes]
     assert len(words) > len(set(words)), "identical words reached by different paths stay apart"
-    assert s.connections == 0
+    assert s.dag.connections == 0
 
 
 def test_backward_edges_connect_a_new_node_to_known_ancestors() -> None:
     g = grammar()
     s = DagSearch(g, np.random.default_rng(0))
-    top = s._new_node(("?", "(", "<s>", "<s+>", ")"), 1)
-    s._link(s.root, top)
-    target = s._new_node(("?", "(", "->", "(", "<A|0>", ")", "<s+>", ")"), 5)
-    s._add_backward_edges(target)
+    top = s.dag.new_node(("?", "(", "<s>", "<s+>", ")"), 1)
+    s.dag.link(s.dag.root, top)
+    target = s.dag.new_node(("?", "(", "->", "(", "<A|0>", ")", "<s+>", ")"), 5)
+    s.add_backward_edges(target)
     middle = ("?", "(", "<sg|0>", "<s+>", ")")
     assert [p.word for p in target.parents] == [middle]
     assert top in target.parents[0].parents
@@ -132,7 +134,7 @@ def test_backward_edges_connect_a_new_node_to_known_ancestors() -> None:
 
 def test_backward_edges_carry_the_statistics_of_what_they_connect() -> None:
     s = search(samples=300)
-    for n in s.all_nodes:
+    for n in s.dag.all_nodes:
         for p in n.parents:
             assert n.rollouts <= p.rollouts
 
@@ -163,7 +165,7 @@ def test_an_exhausted_dag_stops_early() -> None:
         return ev.evaluate_many([t.replace("[a]", "[0]").replace("[b]", "[1]") for t in texts])
 
     s.run(100_000, evaluate)  # type: ignore[arg-type]
-    assert s.root.exhausted
+    assert s.dag.root.exhausted
     assert s.samples < 100_000
 
 
@@ -183,7 +185,7 @@ def test_a_decided_prefix_is_resolved_and_never_sampled_again() -> None:
     s = DagSearch(grammar(("-> ( [1] )", "-> ( (0) [0] )")), np.random.default_rng(1))
     s.run(400, evaluator().evaluate_many)
     catch_all = ("?", "(", "{-> ( [1] )}")
-    below = [n for n in s.all_nodes if n.word[:3] == catch_all]
+    below = [n for n in s.dag.all_nodes if n.word[:3] == catch_all]
     assert below
     assert all(n.exhausted for n in below)
     assert sum(len(n.made) for n in below) <= 2

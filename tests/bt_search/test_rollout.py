@@ -6,8 +6,9 @@ import numpy as np
 import pytest
 
 from bt_search.evaluation.evaluator import Evaluation
-from bt_search.grammar.core import make_grammar, shortcut_symbol
-from bt_search.grammar.rollout import RolloutPolicy, root_items
+from bt_search.grammar.core import make_grammar
+from bt_search.grammar.rollout import RolloutPolicy, complete, complete_slow
+from bt_search.grammar.words import root_items, shortcut_symbol
 from bt_search.search.mcdags import DagSearch
 from bt_search.tasks.multiplication import MultiplicationTask
 from bt_search.tree.model import Kind, parse, split_subtrees
@@ -27,7 +28,7 @@ def test_completion_from_the_incumbent_inserts_one_fresh_subtree() -> None:
     rng = np.random.default_rng(0)
     fresh = set()
     for _ in range(100):
-        done = GRAMMAR.complete(word, rng, policy, SYMBOLS)
+        done = complete(GRAMMAR, word, rng, policy, SYMBOLS)
         assert GRAMMAR.is_terminal(done)
         items = root_items(done)
         assert items[0] == SYMBOLS[0]
@@ -41,8 +42,8 @@ def test_without_weight_the_incumbent_changes_nothing() -> None:
     word = ("?", "(", "<s>", "<s+>", ")")
     policy = RolloutPolicy(length_bias=2.0)
     for seed in range(20):
-        a = GRAMMAR.complete(word, np.random.default_rng(seed), policy, SYMBOLS)
-        b = GRAMMAR.complete_slow(word, np.random.default_rng(seed), policy)
+        a = complete(GRAMMAR, word, np.random.default_rng(seed), policy, SYMBOLS)
+        b = complete_slow(GRAMMAR, word, np.random.default_rng(seed), policy)
         assert a == b
 
 
@@ -53,7 +54,7 @@ def test_guarded_weight_makes_fresh_subtrees_start_with_conditions(weight: float
     rng = np.random.default_rng(1)
     firsts = []
     for _ in range(200):
-        tree = grammar.to_tree(grammar.complete(grammar.start, rng, policy))
+        tree = grammar.to_tree(complete(grammar, grammar.start, rng, policy))
         firsts += [sub.children[0].kind for sub in split_subtrees(tree)]
     acting = sum(k is Kind.ACTION for k in firsts) / len(firsts)
     if weight == 1.0:

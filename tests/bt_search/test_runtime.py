@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 
 from bt_search.grammar.core import VARIANTS, make_grammar
+from bt_search.grammar.rollout import random_tree
 from bt_search.runtime.leaf import Status
 from bt_search.runtime.runner import RUNTIMES, build_runner
 from bt_search.tree.model import Kind, Path, Tree, parse
@@ -144,7 +145,7 @@ def test_fast_runtime_matches_py_trees_on_random_grammar_trees() -> None:
     grammars = [make_grammar(v, MARINE_GROUPS, "coverage") for v in VARIANTS]
     for k in range(1000):
         g = grammars[k % len(grammars)]
-        tree = g.random_tree(rng)
+        tree = random_tree(g, rng)
         seed = int(rng.integers(2**31))
         fast = run_random(tree, "fast", seed, 12)
         ref = run_random(tree, "py_trees", seed, 12)

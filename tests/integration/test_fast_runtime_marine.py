@@ -9,6 +9,7 @@ import numpy as np
 import yaml
 
 from bt_search.grammar.core import make_grammar
+from bt_search.grammar.rollout import random_tree
 from marine_sim.task import GROUPS, make_task
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
@@ -20,7 +21,7 @@ def test_fast_and_py_trees_give_identical_marine_episodes() -> None:
     grammar = make_grammar("structured", GROUPS, "coverage")
     rng = np.random.default_rng(20)
     cases = [(task.manual_tree, 100000 + k) for k in range(20)]
-    cases += [(grammar.random_tree(rng), 200000 + k) for k in range(20)]
+    cases += [(random_tree(grammar, rng), 200000 + k) for k in range(20)]
     for tree, seed in cases:
         assert tree is not None
         fast = task.episode(tree, seed, "fast")

@@ -10,6 +10,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from bt_search.grammar.core import make_grammar
+from bt_search.grammar.rollout import random_tree
 from marine_sim.task import GROUPS, make_task
 from marine_sim.trace import TraceRecorder
 
@@ -42,7 +43,7 @@ params = st.fixed_dictionaries({
 def test_episodes_stay_finite_and_non_negative(p: dict[str, object], seed: int,
                                                tree_seed: int) -> None:
     task = make_task(p)
-    for tree in (task.manual_tree, GRAMMAR.random_tree(np.random.default_rng(tree_seed))):
+    for tree in (task.manual_tree, random_tree(GRAMMAR, np.random.default_rng(tree_seed))):
         assert tree is not None
         trace = TraceRecorder()
         result = task.episode(tree, seed, recorder=trace)

@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import subprocess
+import sys
+
 import numpy as np
 import pytest
 from hypothesis import given, settings
@@ -11,7 +14,7 @@ from bt_search.errors import GrammarError
 from bt_search.grammar.core import VARIANTS, Grammar, make_grammar
 from bt_search.grammar.groups import Group
 from bt_search.grammar.rollout import complete, complete_slow, random_tree, random_word
-from bt_search.grammar.words import is_nonterminal
+from bt_search.grammar.words import Word, in_subtree_context, is_nonterminal, subtree_span
 from bt_search.tasks.multiplication import MultiplicationTask
 from bt_search.tree.model import Kind, Tree, parse
 from tests.conftest import MANUAL_TREE_TEXT, MARINE_GROUPS
@@ -187,3 +190,86 @@ def test_groups_without_actions_are_rejected() -> None:
         Grammar.structured((Group("x", (), ("c",)),))
     with pytest.raises(GrammarError, match="in no group"):
         Grammar.structured(MARINE_GROUPS, "fly")
+
+
+def random_partial_word(g: Grammar, rng: np.random.Generator, steps: int) -> Word:
+    word = g.start
+    for _ in range(steps):
+        apps = g.applications(word)
+        if not apps:
+            break
+        i, p = apps[int(rng.integers(len(apps)))]
+        word = g.apply(word, i, p)
+    return word
+
+
+@settings(max_examples=60, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1), variant=st.sampled_from(VARIANTS),
+       steps=st.integers(0, 25))
+def test_the_read_only_tables_say_what_a_step_changes(seed: int, variant: str,
+                                                      steps: int) -> None:
+    """What rollouts read instead of rescanning: a production's length delta is how much it
+    lengthens the shortest completion, its resource delta how it changes the needs of its
+    level-1 subtree, and ``fits``/``within_length`` are the filter ``productions_at`` is."""
+    g = GRAMMARS[variant]
+    word = random_partial_word(g, np.random.default_rng(seed), steps)
+    for i, p in g.applications(word):
+        after = g.apply(word, i, p)
+        assert g.min_length(after) == g.min_length(word) + g.length_deltas[p.index]
+        if g.structured_rules and in_subtree_context(word[i]):
+            start, end = subtree_span(word, i)
+            before = g.span_counts(word, start, end)
+            counts = g.span_counts(after, start, end + len(p.rhs) - 1)
+            assert counts == tuple(b + d for b, d in zip(before, g.resource_deltas[p.index],
+                                                         strict=True))
+    for i, s in enumerate(word):
+        if not is_nonterminal(s):
+            continue
+        options = list(g.productions_for(s))
+        assert options == [p for p in g.productions if p.lhs == s]
+        if g.structured_rules and in_subtree_context(s):
+            start, end = subtree_span(word, i)
+            options = [p for p in options
+                       if g.fits(p, g.span_counts(word, start, end), word[start:end])]
+        assert g.productions_at(word, i) == g.within_length(options, g.min_length(word))
+
+
+def test_fits_refuses_repeated_leaves_and_unfinishable_subtrees() -> None:
+    g = MULT_GRAMMARS["structured"]  # one group: 7 actions, 4 conditions
+    place = {p.leaf: p for p in g.productions if p.leaf is not None}
+    assert g.fits(place["[1]"], (1, 0, 0, 0), ())
+    assert not g.fits(place["[1]"], (1, 0, 0, 0), ("[1]",))
+    assert g.fits(place["(0)"], (0, 1, 0, 0), ("[1]",))
+    assert not g.fits(place["(0)"], (0, 5, 0, 0), ())  # a fifth distinct condition
+    assert g.productions_for("[1]") == ()
+
+
+def test_within_length_keeps_the_shortest_when_every_option_is_too_long() -> None:
+    g = make_grammar("no_structure", MARINE_GROUPS, None, max_length=20)
+    options = list(g.productions_for("<r>"))  # <r> -> <l> <r> | <l>
+    deltas = {len(p.rhs): g.length_deltas[p.index] for p in options}
+    assert deltas[2] > deltas[1] == 0
+    assert g.within_length(options, 10) == options
+    assert [len(p.rhs) for p in g.within_length(options, 20)] == [1]
+    assert g.within_length([], 5) == []
+
+
+def test_inverse_applications_ignore_context_and_backward_applies_it() -> None:
+    g = GRAMMARS["structured"]
+    word = ("?", "(", "->", "(", "[report]", "<A|0>", ")", "<s+>", "<A*>", ")")
+    inverse = list(g.inverse_applications(word))
+    assert inverse and all(g.apply(prev, j, p) == word for prev, j, p in inverse)
+    back = g.backward(word)
+    assert back == [b for b in inverse if g.allows(*b)]
+    # <A|0> -> [report] inverts syntactically, but the subtree would then hold [report] twice
+    repeated = ("?", "(", "->", "(", "[report]", "[report]", ")", "<s+>", "<A*>", ")")
+    assert any(j == 5 for _, j, _ in g.inverse_applications(repeated))
+    assert not any(j == 5 for _, j, _ in g.backward(repeated))
+
+
+def test_the_grammar_does_not_import_its_rollouts() -> None:
+    code = ("import sys, bt_search.grammar.core; "
+            "print('bt_search.grammar.rollout' in sys.modules)")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         check=True)
+    assert out.stdout.strip() == "False"

@@ -8,9 +8,15 @@ from typing import Any
 import pytest
 
 from bt_search.errors import ScenarioError
-from bt_search.experiments.search_bench import format_table, search_benchmark
+from bt_search.experiments.search_bench import (
+    format_table,
+    run_trials,
+    search_benchmark,
+    summarise,
+)
 from bt_search.scenario.loader import Scenario, load_scenario
-from bt_search.search.learner import METHODS, Learner
+from bt_search.search.learner import Learner
+from bt_search.search.methods import METHODS, PAPER_METHODS
 from bt_search.search.settings import learning_from_mapping
 from bt_search.tree.model import parse
 
@@ -60,9 +66,9 @@ def test_stopping_returns_the_best_so_far() -> None:
     result = learner.run()
     assert result.stopped == "interrupted"
     assert result.evaluations == 123
-    best = max(records, key=lambda r: r["reward"])
+    best = max(records, key=lambda r: r["reward"])  # the first record with the top reward
     assert result.best_reward == best["reward"]
-    assert result.best_tree == best["tree"] or result.best_reward == best["reward"]
+    assert result.best_tree == best["tree"]
 
 
 @pytest.mark.parametrize("method", ["mcdags-sa", "mcts-sa", "no-structure"])
@@ -110,14 +116,22 @@ def test_new_learning_settings_are_validated() -> None:
 
 def test_search_benchmark_rows_and_table() -> None:
     sc = scenario()
-    rows = search_benchmark(sc, ["random", "mcdags"], [0, 1], 400, target=0.625)
-    assert [r["method"] for r in rows] == ["random", "mcdags"]
+    methods = ["random", "mcdags"]
+    trials = run_trials(sc, methods, [0, 1], 400, target=0.625)
+    for t in trials:  # a trial stops at the evaluation that reaches the target
+        assert t.reached == (t.final_reward >= 0.625)
+        assert t.evaluations == (t.evaluations_to_target if t.reached else 400)
+    rows = summarise(trials, methods)
+    assert [r["method"] for r in rows] == methods
     for r in rows:
+        mine = [t for t in trials if t.method == r["method"]]
+        hits = sorted(t.evaluations for t in mine if t.final_reward >= 0.625)
         assert r["seeds"] == 2
-        assert 0 <= r["reached"] <= 2
+        assert r["reached"] == len(hits)
         med = r["median_evaluations_to_target"]
-        assert (med is None) == (r["reached"] == 0)
-        assert med is None or 1 <= med <= 400
+        assert med == (round(sum(hits) / len(hits)) if hits else None)  # median of <= 2
+        assert r["median_final_reward"] == pytest.approx(
+            sum(t.final_reward for t in mine) / 2)
         assert r["mean_seconds"] >= 0
     table = format_table(rows)
     assert table.splitlines()[0].startswith("| method |")
@@ -131,3 +145,14 @@ def test_search_benchmark_is_deterministic_across_workers() -> None:
     for a, b in zip(serial, parallel, strict=True):
         assert {k: v for k, v in a.items() if k != "mean_seconds"} == \
             {k: v for k, v in b.items() if k != "mean_seconds"}
+
+
+def test_the_method_table_is_the_one_the_settings_and_the_paper_list_use() -> None:
+    assert PAPER_METHODS == tuple(m for m in METHODS if m != "random-climb")
+    for m in METHODS:
+        assert learning_from_mapping({"method": m}).method == m
+    with pytest.raises(ScenarioError, match=r"learning\.method"):
+        learning_from_mapping({"method": "mcdag"})
+    with pytest.raises(ScenarioError, match=r"learning\.backprop"):
+        learning_from_mapping({"backprop": "every-node"})
+    assert learning_from_mapping({"backprop": "all-ancestors"}).backprop == "all-ancestors"

@@ -3,12 +3,15 @@ edges, exhaustion and resolved prefixes."""
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 import numpy as np
 import pytest
 
-from bt_search.evaluation.evaluator import Evaluator
+from bt_search.evaluation.evaluator import Evaluation, Evaluator
 from bt_search.grammar.core import Grammar, make_grammar
 from bt_search.grammar.words import leading_items
+from bt_search.search.batches import run_batches
 from bt_search.search.dag import Node, reachable
 from bt_search.search.mcdags import DagSearch, root_children
 from bt_search.tasks.multiplication import MultiplicationTask
@@ -190,3 +193,29 @@ def test_a_decided_prefix_is_resolved_and_never_sampled_again() -> None:
     assert all(n.exhausted for n in below)
     assert sum(len(n.made) for n in below) <= 2
     assert (("{-> ( [1] )}",)) in s.resolved
+
+
+def test_the_batch_loop_asks_for_what_is_left_and_stops_when_the_budget_does() -> None:
+    asked: list[int] = []
+    updated: list[tuple[int, float]] = []
+
+    def propose(k: int) -> list[int]:
+        asked.append(k)
+        return list(range(k))
+
+    room = [7]  # evaluations left in the budget
+
+    def evaluate(texts: Sequence[str]) -> list[Evaluation]:
+        out = [Evaluation(t, 1.0, (1.0,), t) for t in texts[:room[0]]]
+        room[0] -= len(out)
+        return out
+
+    done = run_batches(10, 3, propose, str, evaluate, lambda p, ev: updated.append((p, ev.reward)))
+    assert asked == [3, 3, 3]  # 7 evaluations were left: the third batch got one
+    assert done == 7 and [p for p, _ in updated] == [0, 1, 2, 0, 1, 2, 0]
+    assert run_batches(5, 2, lambda k: [], str, evaluate, lambda p, ev: None) == 0
+    asked.clear()
+    assert run_batches(5, 2, propose, str, lambda texts: [Evaluation(t, 0.0, (0.0,), t)
+                                                          for t in texts],
+                       lambda p, ev: None) == 5
+    assert asked == [2, 2, 1]

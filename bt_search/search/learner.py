@@ -30,15 +30,17 @@ open), and why:
   the paper's restarts are there to escape local optima, and a restart that is handed the
   incumbent's subtrees right away falls back into the same one.
 
-With ``climb_literals > 0``, every round ends with hill climbing (``bt_search.climb``) from
-the incumbent: the better of the round's best and the best since the last reset (the global
-best without restarts; each round's own best for ``random-climb``). Its best takes part in
-the retained set like the round's. A tree a climb ended at as a local optimum is not
-climbed from again. Off by default (the paper's Alg. 1); see ``bt_search.climb`` for why.
+With ``climb_literals > 0``, every round ends with hill climbing (``bt_search.search.climb``)
+from the incumbent: the better of the round's best and the best since the last reset (the
+global best without restarts; each round's own best for ``random-climb``). Its best takes
+part in the retained set like the round's. A tree a climb ended at as a local optimum is
+not climbed from again. Off by default (the paper's Alg. 1); see ``bt_search.search.climb``
+for why.
 
-The comparison methods are configurations of this one learner (``METHODS``): the paper's
-seven and random search, plus ``random-climb`` (random search whose every round's best is
-climbed from), which measures what the search adds to the climbing.
+The comparison methods are configurations of this one learner (the table
+``bt_search.search.methods.METHODS``): the paper's seven and random search, plus
+``random-climb`` (random search whose every round's best is climbed from), which measures
+what the search adds to the climbing.
 """
 
 from __future__ import annotations
@@ -243,7 +245,7 @@ class Learner:
 
     def _climb(self, round_best: tuple[str | None, float],
                round_: int) -> tuple[str | None, float]:
-        """Hill climbing (``bt_search.climb``) from the incumbent: the better of the round's
+        """Hill climbing (``bt_search.search.climb``) from the incumbent: the better of the round's
         best and the best since the last reset (the global best without restarts), unless
         a climb already ended at a local optimum there. Returns the round's best, updated."""
         cfg = self.config

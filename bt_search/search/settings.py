@@ -4,12 +4,13 @@ Defaults follow the authors' configuration (50 rounds of 1000 samples, 10 initia
 rounds, backward edges 3 steps deep and at most 1000 ancestors, SA 1000 iterations with
 linear cooling), except the UCT constant (0.5 instead of 1.0) and the bounded, resettable
 set of retained shortcuts (``max_shortcuts``, ``shortcut_reset``), both chosen by
-measurement on the multiplication task (see ``bt_search.learner`` and ``bt_search.mcdags``).
-The rollout settings ``length_bias``, ``guarded_weight`` and ``incumbent_weight`` default to
-the paper's uniform random rollouts, and ``climb_literals`` to 0 (no hill climbing between
-rounds); ``scenarios/multiplication.yaml`` sets all four.
-Every field can be set in the scenario's ``learning`` block
-and most on the command line.
+measurement on the multiplication task (see ``bt_search.search.learner`` and
+``bt_search.search.mcdags``). The rollout settings ``length_bias``, ``guarded_weight`` and
+``incumbent_weight`` default to the paper's uniform random rollouts, and ``climb_literals``
+to 0 (no hill climbing between rounds); ``scenarios/multiplication.yaml`` sets all four.
+Every field can be set in the scenario's ``learning`` block and most on the command line.
+Method and backprop names are checked against their one table
+(:data:`~bt_search.search.methods.METHODS`, :data:`~bt_search.search.dag.BACKPROP_RULES`).
 """
 
 from __future__ import annotations

@@ -30,15 +30,17 @@ open), and why:
   the paper's restarts are there to escape local optima, and a restart that is handed the
   incumbent's subtrees right away falls back into the same one.
 
-With ``climb_literals > 0``, every round ends with hill climbing (``bt_search.climb``) from
-the incumbent: the better of the round's best and the best since the last reset (the global
-best without restarts; each round's own best for ``random-climb``). Its best takes part in
-the retained set like the round's. A tree a climb ended at as a local optimum is not
-climbed from again. Off by default (the paper's Alg. 1); see ``bt_search.climb`` for why.
+With ``climb_literals > 0``, every round ends with hill climbing (``bt_search.search.climb``)
+from the incumbent: the better of the round's best and the best since the last reset (the
+global best without restarts; each round's own best for ``random-climb``). Its best takes
+part in the retained set like the round's. A tree a climb ended at as a local optimum is
+not climbed from again. Off by default (the paper's Alg. 1); see ``bt_search.search.climb``
+for why.
 
-The comparison methods are configurations of this one learner (``METHODS``): the paper's
-seven and random search, plus ``random-climb`` (random search whose every round's best is
-climbed from), which measures what the search adds to the climbing.
+The comparison methods are configurations of this one learner (the table
+``bt_search.search.methods.METHODS``): the paper's seven and random search, plus
+``random-climb`` (random search whose every round's best is climbed from), which measures
+what the search adds to the climbing.
 """
 
 from __future__ import annotations
@@ -59,33 +61,14 @@ from bt_search.grammar.rollout import RolloutPolicy
 from bt_search.scenario.loader import Scenario
 from bt_search.search.annealing import anneal, state_of
 from bt_search.search.climb import climb, small_rules
-from bt_search.search.mcdags import DagSearch, random_search
+from bt_search.search.mcdags import DagSearch
+from bt_search.search.methods import METHODS
+from bt_search.search.random_search import random_search
 from bt_search.search.settings import LearningConfig
 from bt_search.tree.model import Kind, Tree, action, parse, sequence, split_subtrees
 
 log = logging.getLogger(__name__)
 
-
-@dataclass(frozen=True)
-class MethodSettings:
-    grammar: str  # grammar variant
-    search: str  # "mcdags", "mcts", "random"
-    annealing: bool
-    restarts: bool = True
-    climbing: bool = True  # hill climbing between rounds when ``climb_literals > 0``
-
-
-METHODS: dict[str, MethodSettings] = {
-    "mcdags-sa": MethodSettings("structured", "mcdags", True),
-    "mcdags": MethodSettings("structured", "mcdags", False),
-    "mcts-sa": MethodSettings("structured", "mcts", True),
-    "no-groups": MethodSettings("no_groups", "mcdags", True),
-    "no-default": MethodSettings("no_default", "mcdags", True),
-    "no-structure": MethodSettings("no_structure", "mcdags", True),
-    "no-restarts": MethodSettings("structured", "mcdags", False, restarts=False),
-    "random": MethodSettings("structured", "random", False, climbing=False),
-    "random-climb": MethodSettings("structured", "random", False),
-}
 
 Record = dict[str, Any]
 """One line of the progress log: a distinct evaluation."""
@@ -262,7 +245,7 @@ class Learner:
 
     def _climb(self, round_best: tuple[str | None, float],
                round_: int) -> tuple[str | None, float]:
-        """Hill climbing (``bt_search.climb``) from the incumbent: the better of the round's
+        """Hill climbing (``bt_search.search.climb``) from the incumbent: the better of the round's
         best and the best since the last reset (the global best without restarts), unless
         a climb already ended at a local optimum there. Returns the round's best, updated."""
         cfg = self.config

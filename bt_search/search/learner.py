@@ -58,11 +58,11 @@ import numpy as np
 from bt_search.evaluation.evaluator import Evaluation, Evaluator, training_seeds
 from bt_search.grammar.core import Grammar, make_grammar
 from bt_search.grammar.rollout import RolloutPolicy
-from bt_search.scenario.loader import Scenario
 from bt_search.search.annealing import anneal, state_of
 from bt_search.search.climb import climb, small_rules
 from bt_search.search.mcdags import DagSearch
 from bt_search.search.methods import METHODS
+from bt_search.search.problem import LearningProblem
 from bt_search.search.random_search import random_search
 from bt_search.search.settings import LearningConfig
 from bt_search.tree.model import Kind, Tree, action, parse, sequence, split_subtrees
@@ -87,7 +87,7 @@ class LearnResult:
 class Learner:
     """Learns a tree for ``scenario`` with ``scenario.learning`` (method, budget, ...)."""
 
-    def __init__(self, scenario: Scenario, *, executor: Executor | None = None,
+    def __init__(self, scenario: LearningProblem, *, executor: Executor | None = None,
                  runtime: str = "fast", preload: Iterable[Evaluation] = (),
                  on_evaluation: Callable[[Record], None] | None = None,
                  on_round: Callable[[Record], None] | None = None):

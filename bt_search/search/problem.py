@@ -1,0 +1,32 @@
+"""What the learner needs to know about a learning problem (a scenario satisfies it)."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from typing import Any, Protocol
+
+from bt_search.grammar.groups import Group
+from bt_search.search.settings import LearningConfig
+
+
+class LearningProblem(Protocol):
+    """The task to learn for, the capabilities the grammar is built from, the run seed and
+    the learning settings. :class:`bt_search.scenario.loader.Scenario` is one."""
+
+    @property
+    def task_id(self) -> str: ...
+
+    @property
+    def task_params(self) -> Mapping[str, Any]: ...
+
+    @property
+    def seed(self) -> int: ...
+
+    @property
+    def groups(self) -> tuple[Group, ...]: ...
+
+    @property
+    def default_action(self) -> str | None: ...
+
+    @property
+    def learning(self) -> LearningConfig: ...

@@ -2,39 +2,57 @@
 
 The method of Scheide, Best and Hollinger (ICRA 2021): behavior trees described by a formal
 grammar, searched by Monte Carlo DAG search alternating with simulated annealing over
-learned subtrees. Domain-agnostic: a task (simulator) plugs in through :mod:`bt_search.registry`.
+learned subtrees. Domain-agnostic: a task (simulator) plugs in through
+:mod:`bt_search.tasks.registry`. The Python API (:func:`learn`, :func:`resume`,
+:func:`evaluate`) is in :mod:`bt_search.api`; the ``bt-search`` command is a layer over it.
 """
 
+__version__ = "0.1.0"
+
+from bt_search.api import HeldOutResult, configure, evaluate, learn, resume
 from bt_search.errors import BtSearchError, ScenarioError, TreeSyntaxError, UserInputError
+from bt_search.evaluation.evaluator import Evaluator
 from bt_search.grammar.core import Grammar, make_grammar
 from bt_search.grammar.groups import Group
 from bt_search.runtime.leaf import Leaf, LeafFactory, Status
 from bt_search.runtime.runner import build_runner
 from bt_search.scenario.loader import Scenario, load_scenario
+from bt_search.search.learner import Learner
+from bt_search.search.settings import LearningConfig
+from bt_search.search.stopping import StopSwitch
+from bt_search.search.summary import RunResult
 from bt_search.tasks.base import EpisodeResult, Task
 from bt_search.tree.model import Kind, Path, Tree, parse
-
-__version__ = "0.1.0"
 
 __all__ = [
     "BtSearchError",
     "EpisodeResult",
+    "Evaluator",
     "Grammar",
     "Group",
+    "HeldOutResult",
     "Kind",
     "Leaf",
     "LeafFactory",
+    "Learner",
+    "LearningConfig",
     "Path",
+    "RunResult",
     "Scenario",
     "ScenarioError",
     "Status",
+    "StopSwitch",
     "Task",
     "Tree",
     "TreeSyntaxError",
     "UserInputError",
     "__version__",
     "build_runner",
+    "configure",
+    "evaluate",
+    "learn",
     "load_scenario",
     "make_grammar",
     "parse",
+    "resume",
 ]

@@ -12,20 +12,19 @@ import dataclasses
 import json
 import logging
 import os
-import signal
 import sys
 import time
-from collections.abc import Callable, Sequence
-from types import FrameType
+from collections.abc import Callable, Mapping, Sequence
 from typing import Any
 
-from bt_search import __version__
+from bt_search import __version__, api
 from bt_search.errors import BtSearchError, UserInputError
-from bt_search.evaluation.executors import EXECUTORS, default_workers, make_executor
+from bt_search.evaluation.executors import EXECUTORS, default_workers
+from bt_search.io.tree_files import load_tree
 from bt_search.runtime.runner import RUNTIMES
-from bt_search.scenario.loader import Scenario, load_scenario, scenario_from_mapping
+from bt_search.scenario.loader import load_scenario
 from bt_search.search.settings import METHODS, PAPER_METHODS
-from bt_search.tree.model import Tree, parse
+from bt_search.search.stopping import StopSwitch
 
 log = logging.getLogger("bt_search")
 
@@ -70,40 +69,6 @@ def _positive_float(text: str) -> float:
 class _Parser(argparse.ArgumentParser):
     def error(self, message: str) -> Any:  # one line, exit status 2
         raise UserInputError(f"{self.prog}: {message}")
-
-
-# --- trees --------------------------------------------------------------------------------
-def load_tree(arg: str) -> tuple[Tree, str]:
-    """A tree from a file (text, BehaviorTree.CPP XML, or a run's best.json) or a literal."""
-    looks_like_file = os.path.exists(arg) or (
-        not arg.lstrip().startswith(("?", "->", "!", "<!>", "[", "(", "<"))
-        and (arg.endswith((".txt", ".xml", ".json", ".tree", ".bt")) or os.sep in arg))
-    if not looks_like_file:
-        return parse(arg, "tree"), "tree"
-    if not os.path.isfile(arg):
-        raise UserInputError(f"{arg}: no such file")
-    try:
-        with open(arg, encoding="utf-8") as f:
-            text = f.read(2_000_001)
-    except (OSError, UnicodeDecodeError) as e:
-        raise UserInputError(f"{arg}: cannot read: {e}") from None
-    if len(text) > 2_000_000:
-        raise UserInputError(f"{arg}: file too large for a tree (over 2 MB)")
-    stripped = text.lstrip()
-    if arg.endswith(".xml") or stripped.startswith("<?xml") or stripped.startswith("<root"):
-        from bt_search.tree.btcpp_xml import from_btcpp_xml
-
-        return from_btcpp_xml(text, arg), arg
-    if arg.endswith(".json") or stripped.startswith("{"):
-        try:
-            data = json.loads(text)
-        except ValueError as e:
-            raise UserInputError(f"{arg}: not valid JSON: {e}") from None
-        if not isinstance(data, dict) or not isinstance(data.get("tree"), str):
-            raise UserInputError(f"{arg}: expected a JSON object with a 'tree' string "
-                                 "(a run's best.json)")
-        return parse(data["tree"], f"{arg}: tree"), arg
-    return parse(text.strip(), arg), arg
 
 
 # --- commands -----------------------------------------------------------------------------
@@ -167,196 +132,82 @@ def _write_output(path: str, data: bytes) -> None:
 
 
 def cmd_evaluate(args: argparse.Namespace) -> int:
-    from bt_search.evaluation.evaluator import held_out
-
-    sc = load_scenario(args.scenario)
-    tree, source = load_tree(args.tree)
-    sc.check_tree(tree, source)
-    episodes = args.episodes or sc.evaluation.episodes
-    seed = sc.evaluation.seed if args.seed is None else args.seed
-    with make_executor(args.executor, args.workers) as ex:
-        out: dict[str, Any] = {"scenario": sc.name, "tree": str(tree)}
-        res = held_out(sc.task_id, sc.task_params, str(tree), episodes, seed, args.runtime, ex)
-        out.update({k: res[k] for k in ("mean", "sem", "episodes", "seed")})
-        out["info"] = res["info"]
-        manual = sc.task.manual_tree
-        if manual is not None:
-            ref = held_out(sc.task_id, sc.task_params, str(manual), episodes, seed,
-                           args.runtime, ex)
-            out["manual_mean"] = ref["mean"]
-            out["manual_sem"] = ref["sem"]
-            out["normalized"] = res["mean"] / ref["mean"] if ref["mean"] else None
-        if args.rewards:
-            out["rewards"] = res["rewards"]
-    print(json.dumps(out, indent=2, sort_keys=True))
+    result = api.evaluate(args.scenario, args.tree, episodes=args.episodes, seed=args.seed,
+                          runtime=args.runtime, executor=args.executor, workers=args.workers)
+    print(json.dumps(result.to_dict(rewards=args.rewards), indent=2, sort_keys=True))
     return 0
 
 
-def _scenario_for_learn(args: argparse.Namespace) -> tuple[Scenario, dict[str, Any]]:
-    from bt_search.io.run_folder import read_run
-
-    if args.resume:
-        run = read_run(args.resume)
-        sc = scenario_from_mapping(run["scenario"], run.get("source", "run.json"))
-        return sc, run
-    sc = load_scenario(args.scenario or DEFAULT_SCENARIO)
-    if args.seed is not None:
-        sc = sc.with_seed(args.seed)
-    sc = sc.with_learning(sc.learning.replace(
-        method=args.method, rounds=args.rounds, samples_per_round=args.samples_per_round,
-        max_evaluations=args.max_evaluations, max_seconds=args.max_seconds,
-        episodes_per_evaluation=args.episodes_per_evaluation, batch_size=args.batch_size,
-        evaluation_timeout_s=args.timeout, fail_fast=True if args.fail_fast else None))
-    run = {"version": 1, "scenario": dict(sc.raw), "source": sc.source, "runtime": args.runtime}
-    return sc, run
+def _learning_flags(args: argparse.Namespace) -> dict[str, Any]:
+    """The ``learning`` keys given on the command line."""
+    flags = {"method": args.method, "rounds": args.rounds,
+             "samples_per_round": args.samples_per_round,
+             "max_evaluations": args.max_evaluations, "max_seconds": args.max_seconds,
+             "episodes_per_evaluation": args.episodes_per_evaluation,
+             "batch_size": args.batch_size, "evaluation_timeout_s": args.timeout,
+             "fail_fast": True if args.fail_fast else None}
+    return {k: v for k, v in flags.items() if v is not None}
 
 
 def cmd_learn(args: argparse.Namespace) -> int:
-    from bt_search.io.run_folder import RunFolder, check_new_folder
-    from bt_search.search.learner import Learner
-
     if args.resume and args.scenario:
         raise UserInputError("learn: give either SCENARIO or --resume DIR, not both")
-    sc, run = _scenario_for_learn(args)
-    cfg = sc.learning
-    out = args.resume or args.out or os.path.join(
-        "runs", f"{sc.name}-{cfg.method}-seed{sc.seed}")
-    if not args.resume:
-        check_new_folder(out)
-    folder = RunFolder(out, run)
-    preload = []
-    if args.resume:
-        preload = folder.resume()
-    else:
-        folder.start()
-    bar = _progress_bar(args, cfg.max_evaluations or cfg.rounds * cfg.samples_per_round)
-
-    failures: list[dict[str, Any]] = []
-    holder: list[Any] = []
-
-    def on_evaluation(rec: dict[str, Any]) -> None:
-        folder.on_evaluation(rec)
-        if rec.get("failed"):
-            failures.append(rec)
-            if cfg.fail_fast and holder:
-                holder[0].stop_requested = True
-        if bar is not None:
-            bar.update(1)
-            bar.set_postfix_str(f"round {rec['round']} {rec['phase']} best "
-                                f"{rec['best_reward']:.4g}", refresh=False)
-
+    stop = StopSwitch()
+    bar = _ProgressBar(enabled=not args.quiet and sys.stderr.isatty())
+    where = {"executor": args.executor, "workers": args.workers, "address": args.address,
+             "progress": bar, "stop": stop, "catch_signals": True}
     started = time.monotonic()
-    with make_executor(args.executor, args.workers, args.address, cfg.evaluation_timeout_s) as ex:
-        learner = Learner(sc, executor=ex, runtime=run.get("runtime", "fast"), preload=preload,
-                          on_evaluation=on_evaluation, on_round=folder.on_round)
-        holder.append(learner)
-        stop_signal = _install_stop(learner)
-        try:
-            result = learner.run()
-        finally:
-            if bar is not None:
-                bar.close()
-            folder.close()
-        best = _summarise(sc, learner, result, ex, run.get("runtime", "fast"))
-        _write_run_outputs(folder, sc, best)
-    folder.checkpoint({"round": result.rounds, "best_reward": result.best_reward},
-                      done=result.stopped != "interrupted")
+    try:
+        if args.resume:
+            out = args.resume
+            result = api.resume(out, **where)
+        else:
+            sc = api.configure(args.scenario or DEFAULT_SCENARIO, seed=args.seed,
+                               **_learning_flags(args))
+            out = args.out or os.path.join(
+                "runs", f"{sc.name}-{sc.learning.method}-seed{sc.seed}")
+            result = api.learn(sc, out=out, runtime=args.runtime, **where)
+    finally:
+        bar.close()
+    best = result.to_dict()
     if not args.quiet:
         summary = {k: best[k] for k in ("tree", "reward", "normalized_reward", "evaluations",
                                         "stopped")}
         summary.update(out=out, seconds=round(time.monotonic() - started, 3))
         print(json.dumps(summary, indent=2))
-    if failures:
-        sys.stderr.write(f"warning: {len(failures)} evaluations failed (scored "
-                         f"{failures[0]['reward']}); first: {failures[0].get('error')}\n")
-        if cfg.fail_fast:
+    if stop.failures:
+        first = stop.failures[0]
+        sys.stderr.write(f"warning: {len(stop.failures)} evaluations failed (scored "
+                         f"{first['reward']}); first: {first.get('error')}\n")
+        if stop.fail_fast:
             sys.stderr.write("error: stopped at the first failed evaluation (fail_fast)\n")
             return 1
-    if stop_signal[0]:
-        return 128 + stop_signal[0]
+    if stop.signal:
+        return 128 + stop.signal
     return 0
 
 
-def _progress_bar(args: argparse.Namespace, total: int) -> Any:
-    if args.quiet or not sys.stderr.isatty():
-        return None
-    from tqdm import tqdm
+class _ProgressBar:
+    """A tqdm bar over a run's evaluations (an ``api.ProgressHook``), made at the first one."""
 
-    return tqdm(total=total, unit="eval", dynamic_ncols=True, smoothing=0.05)
+    def __init__(self, enabled: bool):
+        self.enabled = enabled
+        self.bar: Any = None
 
+    def __call__(self, record: Mapping[str, Any], total: int) -> None:
+        if not self.enabled:
+            return
+        if self.bar is None:
+            from tqdm import tqdm
 
-def _install_stop(learner: Any) -> list[int]:
-    """SIGINT/SIGTERM stop the learner at the next evaluation boundary."""
-    received = [0]
+            self.bar = tqdm(total=total, unit="eval", dynamic_ncols=True, smoothing=0.05)
+        self.bar.update(1)
+        self.bar.set_postfix_str(f"round {record['round']} {record['phase']} best "
+                                 f"{record['best_reward']:.4g}", refresh=False)
 
-    def handler(signum: int, frame: FrameType | None) -> None:
-        received[0] = signum
-        learner.stop_requested = True
-
-    for sig in (signal.SIGINT, signal.SIGTERM):
-        signal.signal(sig, handler)
-    return received
-
-
-def _summarise(sc: Scenario, learner: Any, result: Any, executor: Any,
-               runtime: str) -> dict[str, Any]:
-    cfg = sc.learning
-    best: dict[str, Any] = {
-        "tree": result.best_tree, "reward": result.best_reward,
-        "method": cfg.method, "seed": sc.seed, "scenario": sc.name,
-        "evaluations": result.evaluations, "rounds": result.rounds,
-        "stopped": result.stopped, "training_seeds": list(learner.seeds),
-    }
-    manual = sc.task.manual_tree
-    pool = dict(learner.evaluator.cache)  # what the search evaluated
-    manual_ref = learner.evaluator.evaluate(str(manual)) if manual is not None else None
-    if cfg.validation_episodes and result.best_tree is not None:
-        from bt_search.search.selection import select
-
-        sel = select(pool, sc.task_id, sc.task_params, sc.seed, learner.seeds,
-                     cfg.validation_episodes, cfg.validation_candidates, executor, runtime,
-                     reference=None if manual is None else str(manual))
-        if sel is not None:
-            best.update(search_best_tree=result.best_tree,
-                        search_best_reward=result.best_reward, tree=sel.tree,
-                        reward=sel.training_reward, validation_reward=sel.validation_reward,
-                        validation_episodes=cfg.validation_episodes,
-                        validation_candidates=[list(c) for c in sel.candidates])
-            if sel.reference_reward is not None:
-                best["manual_validation_reward"] = sel.reference_reward
-    ev = learner.evaluator.cache.get(best["tree"]) if best["tree"] else None
-    best["reconstructed"] = ev.reconstructed if ev else None
-    best["manual_reward"] = best["normalized_reward"] = None
-    if manual_ref is not None:
-        best["manual_reward"] = manual_ref.reward
-        if best.get("manual_validation_reward"):
-            best["normalized_reward"] = best["validation_reward"] / best[
-                "manual_validation_reward"]
-        elif manual_ref.reward:
-            best["normalized_reward"] = best["reward"] / manual_ref.reward
-    return best
-
-
-def _write_run_outputs(folder: Any, sc: Scenario, best: dict[str, Any]) -> None:
-    from bt_search.io.plots import convergence_png
-
-    folder.write_best(best)
-    records = folder.records()
-    folder.write_file("convergence.png", convergence_png(
-        records, f"{sc.name}: {sc.learning.method}, seed {sc.seed}", best.get("manual_reward")))
-    if best["tree"]:
-        tree = parse(best["tree"])
-        try:
-            from bt_search.tree.btcpp_xml import to_btcpp_xml
-
-            folder.write_file("best.xml", to_btcpp_xml(tree).encode("utf-8"))
-        except ImportError:  # pragma: no cover - btcpp export has no extra dependency
-            pass
-        from bt_search.tree.picture import tree_png
-
-        folder.write_file("best-tree.png", tree_png(
-            tree, title=f"{sc.name}: best tree ({sc.learning.method}), reward "
-            f"{best['reward']:.4g} on the training worlds"))
+    def close(self) -> None:
+        if self.bar is not None:
+            self.bar.close()
 
 
 def cmd_bench(args: argparse.Namespace) -> int:

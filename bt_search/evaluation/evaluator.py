@@ -24,6 +24,7 @@ from typing import Any
 
 import numpy as np
 
+from bt_search.evaluation.stats import standard_error
 from bt_search.tasks import registry
 from bt_search.tasks.base import Task
 from bt_search.tree.model import Path, parse
@@ -247,6 +248,5 @@ def held_out(task_id: str, task_params: Mapping[str, Any], tree_text: str, episo
         for k, v in raw.get("info", {}).items():
             info[k] = info.get(k, 0.0) + v * len(chunk) / len(seeds)
     arr = np.asarray(rewards, dtype=float)
-    sem = float(arr.std(ddof=1) / math.sqrt(len(arr))) if len(arr) > 1 else 0.0
-    return {"mean": float(arr.mean()), "sem": sem, "episodes": len(arr), "seed": seed,
-            "rewards": [float(r) for r in arr], "info": info}
+    return {"mean": float(arr.mean()), "sem": standard_error(arr), "episodes": len(arr),
+            "seed": seed, "rewards": [float(r) for r in arr], "info": info}

@@ -1,0 +1,201 @@
+"""The Python API: learn a tree, resume a run, evaluate a tree on held-out worlds.
+
+The ``bt-search`` command line is a thin layer over these functions. Every bad input raises
+a :class:`~bt_search.errors.UserInputError` whose message names the file or key and what
+is allowed (the command line prints it and exits with status 2); nothing is written then.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import dataclasses
+import os
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass
+from typing import Any
+
+from bt_search.checks import check_str
+from bt_search.evaluation.evaluator import held_out
+from bt_search.evaluation.executors import make_executor
+from bt_search.evaluation.stats import ratio
+from bt_search.io.run_folder import FORMAT_VERSION, RunFolder, check_new_folder, read_run
+from bt_search.io.run_outputs import write_run_outputs
+from bt_search.io.tree_files import load_tree
+from bt_search.runtime.runner import RUNTIMES
+from bt_search.scenario.loader import Scenario, load_scenario, scenario_from_mapping
+from bt_search.search.learner import Learner
+from bt_search.search.settings import evaluation_from_mapping, learning_from_mapping
+from bt_search.search.stopping import StopSwitch
+from bt_search.search.summary import RunResult, summarise_run
+from bt_search.tree.model import Tree
+
+ScenarioLike = Scenario | str | os.PathLike[str]
+"""A scenario, or the path of a scenario file."""
+
+ProgressHook = Callable[[Mapping[str, Any], int], None]
+"""Called after every distinct evaluation with its progress-log record and the number of
+evaluations the run plans (its budget, or rounds × samples per round)."""
+
+
+def as_scenario(scenario: ScenarioLike) -> Scenario:
+    """``scenario`` itself, or the scenario file it names, loaded and validated."""
+    return scenario if isinstance(scenario, Scenario) else load_scenario(scenario)
+
+
+def configure(scenario: ScenarioLike, *, seed: int | None = None,
+              **settings: Any) -> Scenario:
+    """The scenario with its run seed replaced by ``seed`` (unless None) and its ``learning``
+    keys overridden by ``settings``, both validated as in a scenario file."""
+    sc = as_scenario(scenario)
+    if seed is not None and seed != sc.seed:
+        sc = scenario_from_mapping({**sc.raw, "seed": seed}, sc.source)
+    learning = learning_from_mapping({**sc.learning.to_dict(), **settings}, "learning")
+    return sc.with_learning(learning)
+
+
+def learn(scenario: ScenarioLike, *, out: str | os.PathLike[str] | None = None,
+          executor: str = "serial", workers: int | None = None, address: str | None = None,
+          runtime: str = "fast", progress: ProgressHook | None = None,
+          stop: StopSwitch | None = None, catch_signals: bool = False,
+          seed: int | None = None, **settings: Any) -> RunResult:
+    """Learn a tree for ``scenario`` and return the run's answer.
+
+    ``settings`` override the scenario's ``learning`` keys (e.g. ``max_evaluations=2000``,
+    ``method="mcdags"``) and ``seed`` its run seed. With ``out``, a new run folder is written
+    there (``run.json``, ``progress.jsonl``, ``checkpoint.json``, ``best.json`` and its
+    pictures; :func:`resume` continues it); an existing non-empty folder is refused.
+    ``executor``/``workers``/``address`` choose where evaluations run (``serial``,
+    ``process``, ``dask``, ``ray``), ``runtime`` the tree runtime of the episodes.
+    ``stop`` stops the run early when requested (the answer is the best so far); with
+    ``catch_signals`` (main thread only), SIGINT/SIGTERM request that stop. The same
+    scenario, seed and settings give the same answer on any executor.
+    """
+    sc = configure(scenario, seed=seed, **settings)
+    check_str(runtime, "runtime", RUNTIMES)
+    folder = None if out is None else os.fspath(out)
+    if folder is not None:
+        check_new_folder(folder)
+    run = {"version": FORMAT_VERSION, "scenario": dict(sc.raw), "source": sc.source,
+           "runtime": runtime}
+    return _drive(sc, run, folder, False, executor, workers, address, progress,
+                  stop or StopSwitch(), catch_signals)
+
+
+def resume(folder: str | os.PathLike[str], *, executor: str = "serial",
+           workers: int | None = None, address: str | None = None,
+           progress: ProgressHook | None = None, stop: StopSwitch | None = None,
+           catch_signals: bool = False) -> RunResult:
+    """Continue the interrupted (or stopped) run in ``folder``, as :func:`learn` wrote it,
+    with the scenario and runtime it was started with; the result is the one an
+    uninterrupted run gives. Other arguments as in :func:`learn`."""
+    path = os.fspath(folder)
+    run = read_run(path)
+    sc = scenario_from_mapping(run["scenario"], run.get("source", "run.json"))
+    return _drive(sc, run, path, True, executor, workers, address, progress,
+                  stop or StopSwitch(), catch_signals)
+
+
+def _drive(sc: Scenario, run: Mapping[str, Any], out: str | None, resuming: bool,
+           executor: str, workers: int | None, address: str | None,
+           progress: ProgressHook | None, stop: StopSwitch,
+           catch_signals: bool) -> RunResult:
+    """Run the learner (into the folder ``out`` when given), summarise, write the outputs."""
+    cfg = sc.learning
+    total = cfg.max_evaluations or cfg.rounds * cfg.samples_per_round
+    stop.fail_fast = stop.fail_fast or cfg.fail_fast
+    with make_executor(executor, workers, address, cfg.evaluation_timeout_s) as ex:
+        folder = None if out is None else RunFolder(out, run)
+        preload = []
+        if folder is not None:
+            if resuming:
+                preload = folder.resume()
+            else:
+                folder.start()
+
+        def on_evaluation(record: dict[str, Any]) -> None:
+            if folder is not None:
+                folder.on_evaluation(record)
+            stop.on_evaluation(record)
+            if progress is not None:
+                progress(record, total)
+
+        learner = Learner(sc, executor=ex, runtime=run.get("runtime", "fast"), preload=preload,
+                          on_evaluation=on_evaluation,
+                          on_round=None if folder is None else folder.on_round)
+        stop.attach(learner)
+        with stop.catching_signals() if catch_signals else contextlib.nullcontext():
+            try:
+                result = learner.run()
+            finally:
+                if folder is not None:
+                    folder.close()
+            answer = summarise_run(learner, result)
+            if folder is not None:
+                answer = dataclasses.replace(answer, folder=out)
+                write_run_outputs(folder, sc, answer)
+                folder.checkpoint({"round": result.rounds, "best_reward": result.best_reward},
+                                  done=result.stopped != "interrupted")
+    return answer
+
+
+@dataclass(frozen=True)
+class HeldOutResult:
+    """A tree's return on held-out worlds ``seed, seed+1, ...`` (never training worlds):
+    ``mean`` ± ``sem`` over ``episodes``, each episode's return, the tasks' mean ``info``;
+    with a manual design, its ``manual_mean`` ± ``manual_sem`` on the same worlds and
+    ``normalized`` = mean / manual_mean (None when that is 0)."""
+
+    scenario: str
+    tree: str
+    mean: float
+    sem: float
+    episodes: int
+    seed: int
+    rewards: tuple[float, ...]
+    info: Mapping[str, float]
+    manual_mean: float | None = None
+    manual_sem: float | None = None
+    normalized: float | None = None
+
+    def to_dict(self, rewards: bool = False) -> dict[str, Any]:
+        """What ``bt-search evaluate`` prints: the manual design's keys only when the task
+        has one, each episode's return only with ``rewards``."""
+        out: dict[str, Any] = {"scenario": self.scenario, "tree": self.tree,
+                               "mean": self.mean, "sem": self.sem, "episodes": self.episodes,
+                               "seed": self.seed, "info": dict(self.info)}
+        if self.manual_mean is not None:
+            out.update(manual_mean=self.manual_mean, manual_sem=self.manual_sem,
+                       normalized=self.normalized)
+        if rewards:
+            out["rewards"] = list(self.rewards)
+        return out
+
+
+def evaluate(scenario: ScenarioLike, tree: Tree | str, *, episodes: int | None = None,
+             seed: int | None = None, runtime: str = "py_trees", executor: str = "serial",
+             workers: int | None = None) -> HeldOutResult:
+    """Evaluate ``tree`` (a Tree, tree text, or a file: text, a run's ``best.json``,
+    BehaviorTree.CPP XML) on the scenario's held-out worlds, and its manual design on the
+    same worlds. ``episodes`` and ``seed`` default to the scenario's ``evaluation`` block."""
+    sc = as_scenario(scenario)
+    if isinstance(tree, Tree):
+        parsed, source = tree, "tree"
+    else:
+        parsed, source = load_tree(tree)
+    sc.check_tree(parsed, source)
+    where = evaluation_from_mapping({
+        "episodes": sc.evaluation.episodes if episodes is None else episodes,
+        "seed": sc.evaluation.seed if seed is None else seed}, "evaluation")
+    check_str(runtime, "runtime", RUNTIMES)
+    manual = sc.task.manual_tree
+    with make_executor(executor, workers) as ex:
+        res = held_out(sc.task_id, sc.task_params, str(parsed), where.episodes, where.seed,
+                       runtime, ex)
+        ref = None if manual is None else held_out(
+            sc.task_id, sc.task_params, str(manual), where.episodes, where.seed, runtime, ex)
+    return HeldOutResult(
+        sc.name, str(parsed), res["mean"], res["sem"], res["episodes"], res["seed"],
+        tuple(res["rewards"]), res["info"],
+        manual_mean=None if ref is None else ref["mean"],
+        manual_sem=None if ref is None else ref["sem"],
+        normalized=None if ref is None else ratio(res["mean"], ref["mean"]))

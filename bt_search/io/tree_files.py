@@ -1,0 +1,54 @@
+"""Reading a tree from what a user hands in: tree text, a text file, a run's ``best.json``
+or BehaviorTree.CPP v4 XML."""
+
+from __future__ import annotations
+
+import json
+import os
+
+from bt_search.errors import UserInputError
+from bt_search.tree.model import Tree, parse
+
+MAX_TREE_FILE_BYTES = 2_000_000
+TREE_FILE_SUFFIXES = (".txt", ".xml", ".json", ".tree", ".bt")
+
+
+def looks_like_file(arg: str) -> bool:
+    """Is ``arg`` meant as a file name rather than tree text? True when it exists, or when
+    it does not start like a tree and has a tree file's suffix or a path separator."""
+    return os.path.exists(arg) or (
+        not arg.lstrip().startswith(("?", "->", "!", "<!>", "[", "(", "<"))
+        and (arg.endswith(TREE_FILE_SUFFIXES) or os.sep in arg))
+
+
+def load_tree(arg: str) -> tuple[Tree, str]:
+    """The tree ``arg`` names and where it came from (the file name, or ``"tree"`` for
+    literal text). A file is read as XML (``.xml`` or an XML start), a ``best.json``
+    (``.json`` or a ``{`` start: an object with a ``tree`` string) or tree text. Raises
+    :class:`~bt_search.errors.UserInputError` naming the file on any problem."""
+    if not looks_like_file(arg):
+        return parse(arg, "tree"), "tree"
+    if not os.path.isfile(arg):
+        raise UserInputError(f"{arg}: no such file")
+    try:
+        with open(arg, encoding="utf-8") as f:
+            text = f.read(MAX_TREE_FILE_BYTES + 1)
+    except (OSError, UnicodeDecodeError) as e:
+        raise UserInputError(f"{arg}: cannot read: {e}") from None
+    if len(text) > MAX_TREE_FILE_BYTES:
+        raise UserInputError(f"{arg}: file too large for a tree (over 2 MB)")
+    stripped = text.lstrip()
+    if arg.endswith(".xml") or stripped.startswith("<?xml") or stripped.startswith("<root"):
+        from bt_search.tree.btcpp_xml import from_btcpp_xml
+
+        return from_btcpp_xml(text, arg), arg
+    if arg.endswith(".json") or stripped.startswith("{"):
+        try:
+            data = json.loads(text)
+        except ValueError as e:
+            raise UserInputError(f"{arg}: not valid JSON: {e}") from None
+        if not isinstance(data, dict) or not isinstance(data.get("tree"), str):
+            raise UserInputError(f"{arg}: expected a JSON object with a 'tree' string "
+                                 "(a run's best.json)")
+        return parse(data["tree"], f"{arg}: tree"), arg
+    return parse(text.strip(), arg), arg

@@ -256,11 +256,11 @@ def cmd_experiment(args: argparse.Namespace) -> int:
 def _search_bench(args: argparse.Namespace) -> int:
     """``bench --search``: each method on seeds 0..N-1 of the scenario, to a target reward."""
     from bt_search.experiments.experiment import check_methods
-    from bt_search.experiments.search_bench import format_table, run_trials, summarise
+    from bt_search.experiments.search_bench import format_table, run_to_target_trials, summarise
 
     sc = load_scenario(args.scenario)
     methods = check_methods(args.methods)
-    trials = run_trials(sc, methods, range(args.seeds), args.max_evaluations,
+    trials = run_to_target_trials(sc, methods, range(args.seeds), args.max_evaluations,
                         args.workers or default_workers(), args.target)
     rows = summarise(trials, methods)
     if args.json:

@@ -42,7 +42,10 @@ MAX_ROUNDS = 100_000
 
 @dataclass(frozen=True)
 class Trial:
-    """The outcome of one learner run."""
+    """The outcome of one learner run. ``final_reward`` and ``best_tree``: the search's best
+    training reward (what ``target`` is measured against) and its tree; ``chosen_tree`` and
+    ``normalized_reward``: the run's answer as ``learn`` gives it (the tree chosen on
+    validation worlds when the scenario sets ``validation_episodes``)."""
 
     method: str
     seed: int
@@ -52,12 +55,16 @@ class Trial:
     evaluations: int
     seconds: float
     best_tree: str | None
+    chosen_tree: str | None
+    normalized_reward: float | None
 
 
-def run_trial(scenario_json: str, source: str, method: str, seed: int, max_evaluations: int,
-              target: float, stop_at_target: bool) -> Trial:
-    """One learner run (the worker entry point: plain arguments only)."""
+def run_to_target(scenario_json: str, source: str, method: str, seed: int,
+                  max_evaluations: int, target: float, stop_at_target: bool) -> Trial:
+    """One learner run until ``target`` (when ``stop_at_target``) or the budget, then its
+    answer (the worker entry point: plain arguments only)."""
     from bt_search.search.learner import Learner
+    from bt_search.search.summary import summarise_run
 
     base = scenario_from_mapping(json.loads(scenario_json), source).with_seed(seed)
     rounds = max(base.learning.rounds, MAX_ROUNDS)
@@ -76,13 +83,15 @@ def run_trial(scenario_json: str, source: str, method: str, seed: int, max_evalu
     learner = Learner(scenario, on_evaluation=on_evaluation)
     result = learner.run()
     seconds = time.perf_counter() - t0
+    answer = summarise_run(learner, result)
     log.info("%s seed %d: best %.4f after %d evaluations (%.1f s)", method, seed,
              result.best_reward, result.evaluations, seconds)
     return Trial(method, seed, bool(first), first[0] if first else None, result.best_reward,
-                 result.evaluations, seconds, result.best_tree)
+                 result.evaluations, seconds, result.best_tree, answer.tree,
+                 answer.normalized_reward)
 
 
-def run_trials(scenario: Scenario, methods: Sequence[str], seeds: Iterable[int],
+def run_to_target_trials(scenario: Scenario, methods: Sequence[str], seeds: Iterable[int],
                max_evaluations: int, workers: int = 1, target: float = 1.0,
                stop_at_target: bool = True) -> list[Trial]:
     """Every (method, seed) trial, in that order (methods outer)."""
@@ -90,9 +99,9 @@ def run_trials(scenario: Scenario, methods: Sequence[str], seeds: Iterable[int],
     jobs = [(scenario.to_json(), scenario.source, m, s, max_evaluations, target,
              stop_at_target) for m in methods for s in seed_list]
     if workers <= 1:
-        return [run_trial(*job) for job in jobs]
+        return [run_to_target(*job) for job in jobs]
     with ProcessPoolExecutor(max_workers=workers) as pool:
-        futures = [pool.submit(run_trial, *job) for job in jobs]
+        futures = [pool.submit(run_to_target, *job) for job in jobs]
         return [f.result() for f in futures]
 
 
@@ -123,7 +132,7 @@ def search_benchmark(scenario: Scenario, methods: Sequence[str], seeds: Iterable
     to ``target``), ``median_evaluations_to_target`` (over the trials that got there; None
     if none did), ``median_final_reward`` and ``mean_seconds`` (per trial)."""
     methods = list(methods)
-    trials = run_trials(scenario, methods, seeds, max_evaluations, workers, target,
+    trials = run_to_target_trials(scenario, methods, seeds, max_evaluations, workers, target,
                         stop_at_target)
     return summarise(trials, methods)
 

@@ -16,8 +16,9 @@ import numpy as np
 import pytest
 from matplotlib.image import imread
 
+from bt_search import evaluate, learn
 from bt_search.errors import UserInputError
-from bt_search.experiments.experiment import TrialJob, run_experiment, run_trial
+from bt_search.experiments.experiment import TrialJob, run_experiment, run_experiment_trial
 from bt_search.io.files import read_jsonl
 from bt_search.io.plots import identical_curve, phase_spans, resample
 from bt_search.tasks import registry
@@ -218,15 +219,15 @@ def job(folder: pathlib.Path, method: str = "mcdags-sa", trial: int = 1) -> Tria
 def test_same_trial_twice_gives_the_same_tree(
         tmp_path: pathlib.Path, experiment: tuple[pathlib.Path, dict[str, Any]]) -> None:
     src, _ = experiment
-    a = run_trial(job(tmp_path / "a"))
-    b = run_trial(job(tmp_path / "b"))
+    a = run_experiment_trial(job(tmp_path / "a"))
+    b = run_experiment_trial(job(tmp_path / "b"))
     assert a["tree"] == b["tree"] and a["reward"] == b["reward"]
     assert a["tree"] == best(src, "mcdags-sa", 1)["tree"]  # serial here, a worker process there
     ra, _ = read_jsonl(str(tmp_path / "a" / "progress.jsonl"))
     rb, _ = read_jsonl(str(tmp_path / "b" / "progress.jsonl"))
     for k, (x, y) in enumerate(zip(ra, rb, strict=True)):
         assert (x["tree"], x["reward"]) == (y["tree"], y["reward"]), f"evaluation {k + 1}"
-    other = run_trial(job(tmp_path / "c", trial=0))
+    other = run_experiment_trial(job(tmp_path / "c", trial=0))
     assert other["seed"] == 0 and a["seed"] == 1
 
 
@@ -255,6 +256,36 @@ def test_manual_design_normalisation(tmp_path: pathlib.Path) -> None:
     spec = json.loads((out / "experiment.json").read_text())
     assert spec["manual_heldout"]["mean"] == pytest.approx(manual)
     assert imread(str(out / "convergence.png")).shape[0] > 300
+
+
+def test_a_trial_answers_what_learn_answers(tmp_path: pathlib.Path) -> None:
+    """With validation, a trial's tree is the one ``learn`` chooses for the same seed, and
+    its held-out figures are that tree's (not the search's raw best's)."""
+    scenario = tmp_path / "validated.yaml"
+    scenario.write_text("name: mult-validated\ntask: multiplication-manual\n"
+                        "learning: {episodes_per_evaluation: 1, validation_episodes: 2,\n"
+                        "           validation_candidates: 4}\n"
+                        "evaluation: {episodes: 2, seed: 5}\n", encoding="utf-8")
+    out = tmp_path / "out"
+    run_experiment(str(scenario), ["mcdags"], 2, str(out), max_evaluations=80, workers=1)
+    manual = ManualMultiplication().episode(parse("? ( -> ( (0) [0] ) -> ( [1] ) )")).reward
+    for k in range(2):
+        b = best(out, "mcdags", k)
+        answer = learn(str(scenario), seed=k, method="mcdags", max_evaluations=80).to_dict()
+        for key in ("tree", "reward", "search_best_tree", "search_best_reward",
+                    "validation_reward", "validation_candidates", "manual_validation_reward",
+                    "normalized_reward", "manual_reward", "reconstructed", "training_seeds"):
+            assert b[key] == answer[key], (k, key)
+        assert len(b["validation_candidates"]) == 4
+        assert b["tree"] == max(b["validation_candidates"], key=lambda c: (c[2], c[1]))[0]
+        assert b["manual_validation_reward"] == pytest.approx(manual)
+        assert b["normalized_reward"] == pytest.approx(b["validation_reward"] / manual)
+        held = evaluate(str(scenario), b["tree"], runtime="fast")
+        assert b["heldout_mean"] == held.mean and b["normalized"] == held.normalized
+    trials = read_csv(out / "trials.csv")
+    assert [float(t["validation_reward"]) for t in trials] == [
+        best(out, "mcdags", k)["validation_reward"] for k in range(2)]
+    assert "validation worlds" in (out / "results.md").read_text()
 
 
 @pytest.mark.parametrize(("kwargs", "message"), [

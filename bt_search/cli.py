@@ -20,50 +20,37 @@ from typing import Any
 from bt_search import __version__, api
 from bt_search.errors import BtSearchError, UserInputError
 from bt_search.evaluation.executors import EXECUTORS, default_workers
-from bt_search.io.tree_files import load_tree
+from bt_search.io.files import atomic_write_bytes
+from bt_search.io.tree_files import TREE_FORMATS, format_tree, load_tree
 from bt_search.runtime.runner import RUNTIMES
 from bt_search.scenario.loader import load_scenario
 from bt_search.search.settings import METHODS, PAPER_METHODS
 from bt_search.search.stopping import StopSwitch
 
-log = logging.getLogger("bt_search")
-
 DEFAULT_SCENARIO = "scenarios/marine.yaml"
 
 
 # --- argument types -----------------------------------------------------------------------
-def _positive_int(flag: str) -> Callable[[str], int]:
-    def convert(text: str) -> int:
+def _checked(convert: Callable[[str], Any], ok: Callable[[Any], bool],
+             expected: str) -> Callable[[str], Any]:
+    """An argparse type: ``convert(text)``, refused with "expected ..., got ..." unless ok."""
+
+    def parse(text: str) -> Any:
         try:
-            value = int(text)
+            value = convert(text)
         except ValueError:
-            raise argparse.ArgumentTypeError(f"expected a positive integer, got {text!r}") from None
-        if value < 1:
-            raise argparse.ArgumentTypeError(f"expected a positive integer, got {value}")
+            raise argparse.ArgumentTypeError(f"expected {expected}, got {text!r}") from None
+        if not ok(value):
+            shown = value if convert is int else text
+            raise argparse.ArgumentTypeError(f"expected {expected}, got {shown}")
         return value
 
-    convert.__name__ = flag
-    return convert
+    return parse
 
 
-def _non_negative_int(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected an integer >= 0, got {text!r}") from None
-    if value < 0:
-        raise argparse.ArgumentTypeError(f"expected an integer >= 0, got {value}")
-    return value
-
-
-def _positive_float(text: str) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a positive number, got {text!r}") from None
-    if not value > 0 or value == float("inf"):
-        raise argparse.ArgumentTypeError(f"expected a positive number, got {text}")
-    return value
+_positive_int = _checked(int, lambda v: v >= 1, "a positive integer")
+_non_negative_int = _checked(int, lambda v: v >= 0, "an integer >= 0")
+_positive_float = _checked(float, lambda v: 0 < v < float("inf"), "a positive number")
 
 
 class _Parser(argparse.ArgumentParser):
@@ -88,46 +75,21 @@ def cmd_show(args: argparse.Namespace) -> int:
     fmt = args.format
     if args.out and args.out.lower().endswith(".png") and fmt == "text":
         fmt = "png"
-    if fmt == "png":
-        if not args.out:
-            raise UserInputError("show --format png: give --out FILE.png")
-        from bt_search.tree.picture import tree_png
-
-        _write_output(args.out, tree_png(tree))
-        return 0
-    if fmt == "canonical":
-        text = str(tree) + "\n"
-    elif fmt == "text":
-        from bt_search.tree.drawing import text_drawing
-
-        text = text_drawing(tree)
-    elif fmt == "py_trees":
-        from bt_search.runtime.pytrees import py_trees_drawing
-
-        text = py_trees_drawing(tree)
-    elif fmt == "dot":
-        from bt_search.tree.drawing import to_dot
-
-        text = to_dot(tree)
-    else:
-        from bt_search.tree.btcpp_xml import to_btcpp_xml
-
-        text = to_btcpp_xml(tree)
-    if not text.endswith("\n"):
-        text += "\n"
+    if fmt == "png" and not args.out:
+        raise UserInputError("show --format png: give --out FILE.png")
+    data = format_tree(tree, fmt)
     if args.out:
-        _write_output(args.out, text.encode("utf-8"))
+        _write_output(args.out, data)
     else:
-        sys.stdout.write(text)
+        sys.stdout.write(data.decode("utf-8"))
     return 0
 
 
 def _write_output(path: str, data: bytes) -> None:
+    """Write ``--out`` atomically; its folder must exist."""
     folder = os.path.dirname(os.path.abspath(path))
     if not os.path.isdir(folder):
         raise UserInputError(f"--out {path}: folder {folder} does not exist")
-    from bt_search.io.files import atomic_write_bytes
-
     atomic_write_bytes(path, data)
 
 
@@ -154,19 +116,19 @@ def cmd_learn(args: argparse.Namespace) -> int:
         raise UserInputError("learn: give either SCENARIO or --resume DIR, not both")
     stop = StopSwitch()
     bar = _ProgressBar(enabled=not args.quiet and sys.stderr.isatty())
-    where = {"executor": args.executor, "workers": args.workers, "address": args.address,
+    common = {"executor": args.executor, "workers": args.workers, "address": args.address,
              "progress": bar, "stop": stop, "catch_signals": True}
     started = time.monotonic()
     try:
         if args.resume:
             out = args.resume
-            result = api.resume(out, **where)
+            result = api.resume(out, **common)
         else:
             sc = api.configure(args.scenario or DEFAULT_SCENARIO, seed=args.seed,
                                **_learning_flags(args))
             out = args.out or os.path.join(
                 "runs", f"{sc.name}-{sc.learning.method}-seed{sc.seed}")
-            result = api.learn(sc, out=out, runtime=args.runtime, **where)
+            result = api.learn(sc, out=out, runtime=args.runtime, **common)
     finally:
         bar.close()
     best = result.to_dict()
@@ -261,7 +223,7 @@ def _search_bench(args: argparse.Namespace) -> int:
     sc = load_scenario(args.scenario)
     methods = check_methods(args.methods)
     trials = run_to_target_trials(sc, methods, range(args.seeds), args.max_evaluations,
-                        args.workers or default_workers(), args.target)
+                                  args.workers or default_workers(), args.target)
     rows = summarise(trials, methods)
     if args.json:
         print(json.dumps({"scenario": sc.name, "target": args.target,
@@ -289,8 +251,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     s = sub.add_parser("show", help="print or draw a tree")
     s.add_argument("tree", metavar="TREE", help="tree text, or a file (.txt, .xml, best.json)")
-    s.add_argument("--format", choices=["text", "canonical", "py_trees", "dot", "btcpp", "png"],
-                   default="text")
+    s.add_argument("--format", choices=TREE_FORMATS, default="text")
     s.add_argument("--out", help="write to this file instead of printing")
     s.add_argument("--scenario", help="check the tree's names against this scenario")
     s.set_defaults(func=cmd_show)
@@ -298,11 +259,11 @@ def build_parser() -> argparse.ArgumentParser:
     e = sub.add_parser("evaluate", help="mean return of a tree on held-out worlds")
     e.add_argument("scenario", metavar="SCENARIO")
     e.add_argument("tree", metavar="TREE")
-    e.add_argument("--episodes", type=_positive_int("--episodes"))
+    e.add_argument("--episodes", type=_positive_int)
     e.add_argument("--seed", type=_non_negative_int, help="first held-out world seed")
     e.add_argument("--runtime", choices=RUNTIMES, default="py_trees")
     e.add_argument("--executor", choices=EXECUTORS, default="process")
-    e.add_argument("--workers", type=_positive_int("--workers"))
+    e.add_argument("--workers", type=_positive_int)
     e.add_argument("--rewards", action="store_true", help="also list every episode's return")
     e.set_defaults(func=cmd_evaluate)
 
@@ -311,12 +272,12 @@ def build_parser() -> argparse.ArgumentParser:
                     help=f"scenario file (default {DEFAULT_SCENARIO})")
     ln.add_argument("--method", choices=METHODS)
     ln.add_argument("--seed", type=_non_negative_int)
-    ln.add_argument("--rounds", type=_positive_int("--rounds"))
-    ln.add_argument("--samples-per-round", type=_positive_int("--samples-per-round"))
-    ln.add_argument("--max-evaluations", type=_positive_int("--max-evaluations"))
+    ln.add_argument("--rounds", type=_positive_int)
+    ln.add_argument("--samples-per-round", type=_positive_int)
+    ln.add_argument("--max-evaluations", type=_positive_int)
     ln.add_argument("--max-seconds", type=_positive_float)
-    ln.add_argument("--episodes-per-evaluation", type=_positive_int("--episodes-per-evaluation"))
-    ln.add_argument("--batch-size", type=_positive_int("--batch-size"),
+    ln.add_argument("--episodes-per-evaluation", type=_positive_int)
+    ln.add_argument("--batch-size", type=_positive_int,
                     help="evaluations in flight at once (the result does not depend on "
                     "--workers, only on this)")
     ln.add_argument("--timeout", type=_positive_float, help="seconds before an evaluation is "
@@ -327,7 +288,7 @@ def build_parser() -> argparse.ArgumentParser:
     ln.add_argument("--out", help="output folder (default runs/NAME-METHOD-seedS)")
     ln.add_argument("--resume", metavar="DIR", help="continue the interrupted run in DIR")
     ln.add_argument("--executor", choices=EXECUTORS, default="process")
-    ln.add_argument("--workers", type=_positive_int("--workers"))
+    ln.add_argument("--workers", type=_positive_int)
     ln.add_argument("--address", help="Dask scheduler or Ray cluster address")
     ln.add_argument("--runtime", choices=RUNTIMES, default="fast")
     ln.add_argument("--quiet", action="store_true", help="no progress bar or summary")
@@ -339,17 +300,17 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--out", required=True, help="FILE.png or FILE.gif")
     r.add_argument("--seed", type=_non_negative_int, help="world seed (default: the "
                    "scenario's first held-out seed)")
-    r.add_argument("--fps", type=_positive_int("--fps"), default=10, help="GIF frame rate")
+    r.add_argument("--fps", type=_positive_int, default=10, help="GIF frame rate")
     r.set_defaults(func=cmd_render)
 
     x = sub.add_parser("experiment", help="compare methods over trials (the paper's Fig. 4/5)")
     x.add_argument("scenario", metavar="SCENARIO")
     x.add_argument("--methods", default=",".join(PAPER_METHODS), help="comma-separated methods")
-    x.add_argument("--trials", type=_positive_int("--trials"), default=3)
-    x.add_argument("--max-evaluations", type=_positive_int("--max-evaluations"))
-    x.add_argument("--heldout-episodes", type=_positive_int("--heldout-episodes"))
+    x.add_argument("--trials", type=_positive_int, default=3)
+    x.add_argument("--max-evaluations", type=_positive_int)
+    x.add_argument("--heldout-episodes", type=_positive_int)
     x.add_argument("--out", required=True, help="experiment folder (resumable)")
-    x.add_argument("--workers", type=_positive_int("--workers"))
+    x.add_argument("--workers", type=_positive_int)
     x.add_argument("--plot-only", action="store_true",
                    help="re-plot and re-tabulate from the folder without running anything")
     x.set_defaults(func=cmd_experiment)
@@ -358,15 +319,15 @@ def build_parser() -> argparse.ArgumentParser:
     b.add_argument("scenario", nargs="?", metavar="SCENARIO", default=DEFAULT_SCENARIO)
     b.add_argument("--json", action="store_true", help="print the figures as JSON")
     b.add_argument("--quick", action="store_true", help="fewer repetitions")
-    b.add_argument("--workers", type=_positive_int("--workers"))
+    b.add_argument("--workers", type=_positive_int)
     b.add_argument("--search", action="store_true",
                    help="search quality instead of speed: how often and how fast each method "
                    "reaches --target")
     b.add_argument("--methods", default=",".join(PAPER_METHODS),
                    help="with --search: comma-separated methods")
-    b.add_argument("--seeds", type=_positive_int("--seeds"), default=10,
+    b.add_argument("--seeds", type=_positive_int, default=10,
                    help="with --search: trials per method (seeds 0..N-1)")
-    b.add_argument("--max-evaluations", type=_positive_int("--max-evaluations"),
+    b.add_argument("--max-evaluations", type=_positive_int,
                    default=50_000, help="with --search: budget of distinct evaluations")
     b.add_argument("--target", type=float, default=1.0,
                    help="with --search: the reward that counts as reached")

@@ -52,3 +52,38 @@ def load_tree(arg: str) -> tuple[Tree, str]:
                                  "(a run's best.json)")
         return parse(data["tree"], f"{arg}: tree"), arg
     return parse(text.strip(), arg), arg
+
+
+TREE_FORMATS = ("text", "canonical", "py_trees", "dot", "btcpp", "png")
+"""What :func:`format_tree` writes: an indented drawing, the canonical one-line text, the
+py_trees drawing, Graphviz dot, BehaviorTree.CPP v4 XML, or a PNG picture."""
+
+
+def format_tree(tree: Tree, fmt: str) -> bytes:
+    """``tree`` in the format ``fmt`` (one of :data:`TREE_FORMATS`); text ends with a
+    newline and is UTF-8."""
+    if fmt == "png":
+        from bt_search.tree.picture import tree_png
+
+        return tree_png(tree)
+    if fmt == "canonical":
+        text = str(tree) + "\n"
+    elif fmt == "text":
+        from bt_search.tree.drawing import text_drawing
+
+        text = text_drawing(tree)
+    elif fmt == "py_trees":
+        from bt_search.runtime.pytrees import py_trees_drawing
+
+        text = py_trees_drawing(tree)
+    elif fmt == "dot":
+        from bt_search.tree.drawing import to_dot
+
+        text = to_dot(tree)
+    elif fmt == "btcpp":
+        from bt_search.tree.btcpp_xml import to_btcpp_xml
+
+        text = to_btcpp_xml(tree)
+    else:
+        raise UserInputError(f"unknown tree format {fmt!r}; allowed: {', '.join(TREE_FORMATS)}")
+    return (text if text.endswith("\n") else text + "\n").encode("utf-8")

@@ -2,7 +2,7 @@
 
 Trial ``k`` of every method learns with the scenario's seed plus ``k`` (so the methods meet
 the same training worlds trial by trial). Trials run in parallel worker processes, each a
-serial :class:`~bt_search.learner.Learner`, so a trial's result depends on its seed only.
+serial :class:`~bt_search.search.learner.Learner`, so a trial's result depends on its seed only.
 
 The output folder::
 

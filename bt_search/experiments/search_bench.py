@@ -16,6 +16,9 @@ How a trial runs:
 - with ``stop_at_target`` (the default) a trial stops at the first evaluation that reaches
   ``target``: for a target that is the optimum (1.0 on the multiplication task) there is
   nothing left to find, and it keeps the benchmark short;
+- a trial's answer (``chosen_tree``, ``normalized_reward``) is what ``learn`` gives
+  (:func:`~bt_search.search.summary.summarise_run`); the target is measured on the search's
+  best training reward, which is what the benchmark compares;
 - trials run in separate processes (``concurrent.futures.ProcessPoolExecutor``) when
   ``workers > 1``; what travels to a worker is the scenario as JSON text.
 """

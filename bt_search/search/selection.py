@@ -7,7 +7,7 @@ distinct trees with the highest training reward are re-scored on that many valid
 worlds, disjoint from the training worlds and from the held-out worlds used for reports
 (seeds in [10^9, 2*10^9), which held-out seeds such as 100000.. never reach), and the one
 with the best validation mean is the run's answer. Its training reward, validation reward
-and the search's raw best are all reported.
+and the search's raw best are all reported (:func:`bt_search.search.summary.summarise_run`).
 """
 
 from __future__ import annotations
@@ -37,6 +37,9 @@ def validation_seeds(run_seed: int, count: int, avoid: Iterable[int]) -> tuple[i
 
 @dataclass(frozen=True)
 class Selection:
+    """The chosen ``tree`` with its training and validation rewards, every candidate scored,
+    and the reference tree's validation reward when one was given."""
+
     tree: str
     training_reward: float
     validation_reward: float

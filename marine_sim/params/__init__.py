@@ -1,0 +1,109 @@
+"""The marine task's parameters: frozen dataclasses built from a scenario's ``task_params``.
+
+:func:`parse_params` and :class:`MarineParams` are in :mod:`~marine_sim.params.marine`; each
+section's dataclass and reader in its module (:mod:`~marine_sim.params.current`,
+:mod:`~marine_sim.params.vehicle`, :mod:`~marine_sim.params.sonar` for sensor and belief,
+:mod:`~marine_sim.params.layout` for zones, entities and roadmap,
+:mod:`~marine_sim.params.work`); the names of kinds, labels and classes in
+:mod:`~marine_sim.params.kinds`; all are re-exported here.
+
+Units are SI throughout: metres, seconds, metres per second, newtons, kilograms; angles
+in degrees where the key says ``_deg``. The world spans ``[0, width] x [0, height]`` with
+``x`` east and ``y`` north; directions are measured counter-clockwise from east (the
+mathematical convention) and name where the water flows *to*.
+
+Every key, with its default (the defaults are the scenario ``scenarios/marine.yaml``)::
+
+    area:            {width: 600, height: 600}          # m
+    duration_s:      900          # episode length (s); it also ends when nothing is left to do
+    physics_dt_s:    0.5          # pymunk step (s)
+    tick_period_s:   2.0          # the tree is ticked (and the sonar looks) every tick period,
+                                  #   a whole multiple of the physics step
+    current:
+      speed:           0.3        # uniform drift (m/s)
+      direction_deg:   90         # where the uniform drift flows to (deg, ccw from east)
+      shear:           0.0        # along-flow speed gained per metre across the flow (1/s),
+                                  #   measured from the area centre to the flow's left
+      vortices:        []         # list of {x, y, radius, speed}: eddies whose tangential
+                                  #   speed peaks at ``speed`` (m/s, + = counter-clockwise)
+                                  #   at ``radius`` (m) and fades beyond
+      tidal_period_s:  0          # 0: steady; else the uniform and shear parts are scaled by
+      tidal_amplitude: 0.0        #   1 - a + a cos(2 pi t / T + phase): a = 1 reverses fully
+      tidal_phase_deg: 0
+      surface_factor:  1.25       # the current at the surface is this times the current below
+                                  #   (wind drift); in between it is interpolated with depth
+    vehicle:
+      max_speed:        2.5       # speed through the water the controller commands (m/s)
+      max_thrust:       260       # N, forward only
+      mass:             150       # kg (including added mass)
+      drag_linear:      15        # N per m/s of water-relative speed
+      drag_quadratic:   20        # N per (m/s)^2
+      turn_rate_deg_s:  30        # heading rate limit
+      dive_time_s:      20        # surface -> submerged
+      surface_time_s:   15        # submerged -> surface
+      waypoint_radius:  8         # a waypoint counts as passed within this distance (m)
+    sensor:                       # an all-round sonar (a disc), working only when submerged
+      max_range:        70        # nothing is detected beyond (m); 0 disables the sensor
+      r0:               40        # p_d(r) = p_max * exp(-(r / r0)^2) for r <= max_range
+      p_max:            0.9
+      false_alarm_rate: 0.02      # expected false alarms per look, uniform over the footprint
+      sigma:            1.5       # position noise of a detection (m) ...
+      sigma_per_m:      0.03      #   ... plus this much per metre of range
+      confusion:                  # true kind -> probabilities of the reported label
+        target:  {clutter: 0.06, target: 0.82, mine: 0.06, object: 0.06}
+        mine:    {clutter: 0.06, target: 0.06, mine: 0.82, object: 0.06}
+        object:  {clutter: 0.06, target: 0.06, mine: 0.06, object: 0.82}
+        clutter: {clutter: 0.55, target: 0.15, mine: 0.15, object: 0.15}
+    belief:
+      found:         0.9          # a class is "found" at this posterior probability
+      likely:        0.5          # "likely": P(something of interest) at least this
+      prior:         {nothing: 0.55, target: 0.15, mine: 0.15, object: 0.15}
+      clutter_share: 0.5          # share of the prior "nothing" that is physical clutter
+                                  #   (the rest: an empty spot, i.e. a false alarm)
+      gate:          8            # minimum association distance of a detection (m)
+      drop:          0.98         # forget a contact once P(empty spot) reaches this
+    entities:
+      targets: 5                  # to report (at the surface, in comms); each count <= 10000
+      mines:   5                  # armed, to disarm on the spot
+      objects: 5                  # to pick up and take to the drop-off
+      clutter: 8                  # looks like the others now and then
+      radius:  1.0                # m
+      margin:  30                 # kept from the area's edge (m)
+      min_separation: 20          # between entities, when there is room (m)
+    comms:    {x: 60, y: 540, radius: 100}   # reporting works inside this circle
+    base:     {x: 300, y: 30}                # where the vehicle starts
+    drop_off: {x: 540, y: 60, radius: 20}    # where objects are delivered
+    roadmap:
+      waypoints:    100           # PRM samples (jittered grid) besides base/comms/drop-off
+                                  #   (at most 2000)
+      k_nearest:    6             # each waypoint is joined to its k nearest (at most 100)
+      margin:       20            # kept from the area's edge (m)
+      visit_radius: 25            # a waypoint counts as visited within this distance (m)
+    work:
+      report_s:      10           # transmitting, once at the surface
+      disarm_s:      30           # on the spot
+      pick_up_s:     20
+      drop_off_s:    10
+      work_radius:   5            # how close to the spot the vehicle must hold (m)
+      match_radius:  10           # a report/disarm/pick-up hits an entity this close (m)
+      inspect_range: 15           # go_to_likely_target is done this close to the contact (m)
+
+Validation errors name the key path: ``task_params.current.speed: expected a number >= 0,
+got -1``. The vehicle can beat any current slower than its ``max_speed`` (it crabs at full
+speed through the water): a current field whose worst case (uniform + shear at the far edge
++ every vortex at its peak, times ``surface_factor`` when that exceeds 1) reaches
+``vehicle.max_speed`` is rejected. So the stated maximum current at depth is
+``max_speed / surface_factor`` (2.0 m/s with the defaults): :attr:`MarineParams.max_current`.
+"""
+
+from marine_sim.params.current import CurrentParams, Vortex
+from marine_sim.params.kinds import CLASSES, KINDS, LABELS
+from marine_sim.params.layout import EntityParams, RoadmapParams, Zone
+from marine_sim.params.marine import MarineParams, parse_params
+from marine_sim.params.sonar import BeliefParams, SensorParams
+from marine_sim.params.vehicle import VehicleParams
+from marine_sim.params.work import WorkParams
+
+__all__ = ["CLASSES", "KINDS", "LABELS", "BeliefParams", "CurrentParams", "EntityParams",
+           "MarineParams", "RoadmapParams", "SensorParams", "VehicleParams", "Vortex",
+           "WorkParams", "Zone", "parse_params"]

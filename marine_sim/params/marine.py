@@ -1,0 +1,118 @@
+"""All the marine task's parameters (:class:`MarineParams`) and :func:`parse_params`, which
+reads them from a scenario's ``task_params``: the top-level keys here, each section in its
+module. Keys, defaults and units: :mod:`marine_sim.params`.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+
+from bt_search.errors import ScenarioError
+from marine_sim.params.current import CurrentParams, read_current
+from marine_sim.params.layout import (
+    EntityParams,
+    RoadmapParams,
+    Zone,
+    read_entities,
+    read_roadmap,
+    read_zone,
+)
+from marine_sim.params.reader import ROOT, Section
+from marine_sim.params.sonar import BeliefParams, SensorParams, read_belief, read_sensor
+from marine_sim.params.vehicle import VehicleParams, read_vehicle
+from marine_sim.params.work import WorkParams, read_work
+
+__all__ = ["MarineParams", "parse_params"]
+
+
+_COMMS, _BASE, _DROP_OFF = Zone(60.0, 540.0, 100.0), Zone(300.0, 30.0), Zone(540.0, 60.0, 20.0)
+"""The default zones (frozen, so shared by every default instance)."""
+
+
+@dataclass(frozen=True)
+class MarineParams:
+    """All the marine task's parameters (keys and defaults: :mod:`marine_sim.params`)."""
+
+    width: float = 600.0
+    height: float = 600.0
+    duration_s: float = 900.0
+    physics_dt_s: float = 0.5
+    tick_period_s: float = 2.0
+    current: CurrentParams = field(default_factory=CurrentParams)
+    vehicle: VehicleParams = field(default_factory=VehicleParams)
+    sensor: SensorParams = field(default_factory=SensorParams)
+    belief: BeliefParams = field(default_factory=BeliefParams)
+    entities: EntityParams = field(default_factory=EntityParams)
+    comms: Zone = _COMMS
+    base: Zone = _BASE
+    drop_off: Zone = _DROP_OFF
+    roadmap: RoadmapParams = field(default_factory=RoadmapParams)
+    work: WorkParams = field(default_factory=WorkParams)
+
+    @property
+    def steps_per_tick(self) -> int:
+        return round(self.tick_period_s / self.physics_dt_s)
+
+    @property
+    def max_current(self) -> float:
+        """The stated maximum current at depth (exclusive) the vehicle beats everywhere:
+        ``vehicle.max_speed / max(1, current.surface_factor)`` (the current is stronger by
+        the surface factor at the surface)."""
+        return self.vehicle.max_current / max(1.0, self.current.surface_factor)
+
+    @property
+    def n_ticks(self) -> int:
+        return math.floor(self.duration_s / self.tick_period_s + 1e-9)
+
+
+_TOP_KEYS = ("area", "duration_s", "physics_dt_s", "tick_period_s", "current", "vehicle",
+             "sensor", "belief", "entities", "comms", "base", "drop_off", "roadmap", "work")
+
+
+def parse_params(task_params: Mapping[str, object] | None) -> MarineParams:
+    """Validate ``task_params`` and build :class:`MarineParams`; errors name the key path."""
+    root = Section(dict(task_params) if task_params is not None else None, ROOT, _TOP_KEYS)
+    d = MarineParams()
+    area = root.section("area", ("width", "height"))
+    width, height = area.positive("width", d.width), area.positive("height", d.height)
+    dt = root.positive("physics_dt_s", d.physics_dt_s)
+    tick = root.positive("tick_period_s", d.tick_period_s)
+    ratio = tick / dt
+    if ratio < 1.0 - 1e-9 or abs(ratio - round(ratio)) > 1e-6 * max(1.0, ratio):
+        raise ScenarioError(f"{root.path('tick_period_s')}: expected a whole multiple of "
+                            f"physics_dt_s ({dt:g}), got {tick:g}")
+    duration = root.positive("duration_s", d.duration_s)
+    if duration < tick:
+        raise ScenarioError(f"{root.path('duration_s')}: expected at least one tick period "
+                            f"({tick:g} s), got {duration:g}")
+    current = read_current(root)
+    vehicle = read_vehicle(root)
+    params = MarineParams(
+        width=width, height=height, duration_s=duration, physics_dt_s=dt, tick_period_s=tick,
+        current=current, vehicle=vehicle, sensor=read_sensor(root), belief=read_belief(root),
+        entities=read_entities(root),
+        comms=read_zone(root, "comms", d.comms, width, height, True),
+        base=read_zone(root, "base", d.base, width, height, False),
+        drop_off=read_zone(root, "drop_off", d.drop_off, width, height, True),
+        roadmap=read_roadmap(root), work=read_work(root),
+    )
+    _check_current_beatable(params)
+    return params
+
+
+def _check_current_beatable(p: MarineParams) -> None:
+    c = p.current
+    bound = c.max_speed_bound(p.width, p.height) * max(1.0, c.surface_factor)
+    limit = p.vehicle.max_current
+    if bound < limit:
+        return
+    key = "speed" if abs(c.speed) * max(1.0, c.surface_factor) >= limit else ""
+    where = f"{ROOT}.current" + (f".{key}" if key else "")
+    raise ScenarioError(
+        f"{where}: the current reaches up to {bound:.3g} m/s (uniform {c.speed:g} + shear "
+        f"{abs(c.shear) * 0.5 * math.hypot(p.width, p.height):.3g} + vortices "
+        f"{sum(abs(v.speed) for v in c.vortices):.3g}, times surface_factor "
+        f"{max(1.0, c.surface_factor):g}): the vehicle can never beat it; keep it below "
+        f"vehicle.max_speed = {limit:g} m/s")

@@ -1,0 +1,89 @@
+"""The sonar's and the belief's parameters (``task_params.sensor``, ``task_params.belief``)."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+from bt_search.errors import ScenarioError
+from marine_sim.params.kinds import CLASSES, KINDS, LABELS
+from marine_sim.params.reader import Section, distribution
+
+__all__ = ["BeliefParams", "SensorParams", "read_belief", "read_sensor"]
+
+
+def _default_confusion() -> tuple[tuple[float, ...], ...]:
+    return (
+        (0.06, 0.82, 0.06, 0.06),  # target
+        (0.06, 0.06, 0.82, 0.06),  # mine
+        (0.06, 0.06, 0.06, 0.82),  # object
+        (0.55, 0.15, 0.15, 0.15),  # clutter
+    )
+
+
+@dataclass(frozen=True)
+class SensorParams:
+    max_range: float = 70.0
+    r0: float = 40.0
+    p_max: float = 0.9
+    false_alarm_rate: float = 0.02
+    sigma: float = 1.5
+    sigma_per_m: float = 0.03
+    confusion: tuple[tuple[float, ...], ...] = field(default_factory=_default_confusion)
+    """``confusion[kind][label]``: kinds in :data:`KINDS` order, labels in :data:`LABELS`."""
+
+    def p_detect(self, r: float) -> float:
+        """Detection probability of a thing at range ``r`` (m)."""
+        if r > self.max_range:
+            return 0.0
+        q = r / self.r0
+        return self.p_max * math.exp(-q * q)
+
+
+@dataclass(frozen=True)
+class BeliefParams:
+    found: float = 0.9
+    likely: float = 0.5
+    prior: tuple[float, float, float, float] = (0.55, 0.15, 0.15, 0.15)
+    """Over :data:`CLASSES`."""
+    clutter_share: float = 0.5
+    gate: float = 8.0
+    drop: float = 0.98
+
+
+def read_sensor(root: Section) -> SensorParams:
+    """The ``sensor`` section of ``root``; each given confusion row is a distribution."""
+    d = SensorParams()
+    s = root.section("sensor", ("max_range", "r0", "p_max", "false_alarm_rate", "sigma",
+                                "sigma_per_m", "confusion"))
+    rows = list(d.confusion)
+    c = s.section("confusion", KINDS)
+    for k, kind in enumerate(KINDS):
+        if kind in c.data:
+            rows[k] = distribution(c.data[kind], c.path(kind), LABELS)
+    return SensorParams(
+        max_range=s.num("max_range", d.max_range),
+        r0=s.positive("r0", d.r0),
+        p_max=s.prob("p_max", d.p_max),
+        false_alarm_rate=s.num("false_alarm_rate", d.false_alarm_rate, maximum=100.0),
+        sigma=s.num("sigma", d.sigma),
+        sigma_per_m=s.num("sigma_per_m", d.sigma_per_m),
+        confusion=tuple(rows),
+    )
+
+
+def read_belief(root: Section) -> BeliefParams:
+    """The ``belief`` section of ``root``; ``likely`` may not exceed ``found``."""
+    d = BeliefParams()
+    s = root.section("belief", ("found", "likely", "prior", "clutter_share", "gate", "drop"))
+    prior = d.prior
+    if s.has("prior"):
+        p = distribution(s.data["prior"], s.path("prior"), CLASSES)
+        prior = (p[0], p[1], p[2], p[3])
+    b = BeliefParams(found=s.prob("found", d.found), likely=s.prob("likely", d.likely),
+                     prior=prior, clutter_share=s.prob("clutter_share", d.clutter_share),
+                     gate=s.num("gate", d.gate), drop=s.prob("drop", d.drop))
+    if b.likely > b.found:
+        raise ScenarioError(f"{s.path('likely')}: expected a probability <= belief.found "
+                            f"({b.found:g}), got {b.likely:g}")
+    return b

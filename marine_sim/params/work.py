@@ -1,0 +1,34 @@
+"""The work actions' timings and radii (``task_params.work``) and their reading."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from marine_sim.params.reader import Section
+
+__all__ = ["WorkParams", "read_work"]
+
+
+@dataclass(frozen=True)
+class WorkParams:
+    report_s: float = 10.0
+    disarm_s: float = 30.0
+    pick_up_s: float = 20.0
+    drop_off_s: float = 10.0
+    work_radius: float = 5.0
+    match_radius: float = 10.0
+    inspect_range: float = 15.0
+
+
+def read_work(root: Section) -> WorkParams:
+    """The ``work`` section of ``root``."""
+    d = WorkParams()
+    s = root.section("work", ("report_s", "disarm_s", "pick_up_s", "drop_off_s", "work_radius",
+                              "match_radius", "inspect_range"))
+    return WorkParams(
+        report_s=s.num("report_s", d.report_s), disarm_s=s.num("disarm_s", d.disarm_s),
+        pick_up_s=s.num("pick_up_s", d.pick_up_s), drop_off_s=s.num("drop_off_s", d.drop_off_s),
+        work_radius=s.positive("work_radius", d.work_radius),
+        match_radius=s.positive("match_radius", d.match_radius),
+        inspect_range=s.positive("inspect_range", d.inspect_range),
+    )

@@ -248,7 +248,7 @@ class Sensor:
             p[MINE_H] *= k
             p[OBJECT_H] *= k
             if c.flags or p[TARGET_H] + p[MINE_H] + p[OBJECT_H] >= self._min_threshold:
-                changed |= self._classify(c)
+                changed |= self.classify(c)
             if p[EMPTY] >= drop:
                 dropping = True
         if dropping:
@@ -280,9 +280,7 @@ class Sensor:
                         best, best_d2 = c, d2
             w = 1.0 / (s * s) if s > 0 else 1e12
             if best is None:
-                best = Contact(self._next_id, dx, dy, w, list(self._prior))
-                self._next_id += 1
-                self.contacts.append(best)
+                best = self.new_contact(dx, dy, w, list(self._prior))
                 near.append(best)
             else:
                 best.hits += 1
@@ -293,11 +291,20 @@ class Sensor:
             best.last = look
             if not best.done:
                 self._detected(best, x, y, label, gate)
-                changed |= self._classify(best)
+                changed |= self.classify(best)
         return changed
 
-    def _classify(self, c: Contact) -> bool:
-        """Recompute ``c.flags``; True when they changed."""
+    def new_contact(self, x: float, y: float, w: float, p: list[float]) -> Contact:
+        """Start a contact at ``(x, y)`` (position weight ``w``, posterior ``p`` over the
+        hypotheses), with the next id, and add it to :attr:`contacts`; its flags stay 0
+        until :meth:`classify`."""
+        c = Contact(self._next_id, x, y, w, p)
+        self._next_id += 1
+        self.contacts.append(c)
+        return c
+
+    def classify(self, c: Contact) -> bool:
+        """Recompute ``c.flags`` from its posterior; True when they changed."""
         p = c.p
         found = self.belief.found
         flags = 0

@@ -99,10 +99,14 @@ class Vehicle:
         self.depth = 1.0
         self.depth_target = 1.0
         self.distance = 0.0  # m travelled over ground (summed per step)
-        self._bind(space)
+        self.bind(space)
 
-    def _bind(self, space: pymunk.Space | None) -> None:
-        """Choose how the body is read and written (see :data:`FAST_PYMUNK`)."""
+    def bind(self, space: pymunk.Space | None) -> None:
+        """Bind the body's accessors to ``space`` (the one the body is in; None: none).
+
+        Chooses how the body is read and written (see :data:`FAST_PYMUNK`); call it again
+        after copying the body into another space (:meth:`marine_sim.world.World.copy`).
+        """
         body = self.body
         self.fast = (FAST_PYMUNK and space is not None and hasattr(body, "_body")
                      and hasattr(space, "_space"))
@@ -149,7 +153,7 @@ class Vehicle:
         for k, v in self.__dict__.items():
             if k not in skip:
                 setattr(new, k, copy.deepcopy(v, memo))
-        new._bind(new.body.space)  # None when the body was copied without its space
+        new.bind(new.body.space)  # None when the body was copied without its space
         return new
 
     # --- pilot ----------------------------------------------------------------------------
@@ -194,6 +198,10 @@ class Vehicle:
     @property
     def at_surface(self) -> bool:
         return self.depth <= 0.0
+
+    def state(self) -> tuple[float, float, float, float]:
+        """The body's position and velocity now: ``(x, y, vx, vy)``."""
+        return self._state()
 
     def position(self) -> tuple[float, float]:
         """Where the body is now."""

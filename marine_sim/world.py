@@ -186,7 +186,7 @@ class World:
         memo = {id(self.layout): self.layout, id(self.roadmap): self.roadmap,
                 id(self.params): self.params}
         new: World = copy.deepcopy(self, memo)
-        new.vehicle._bind(new.space)
+        new.vehicle.bind(new.space)
         return new
 
     # --- belief summary -----------------------------------------------------------------------

@@ -59,10 +59,8 @@ def believe(world: World, kind: str, x: float, y: float, p: float = 0.97) -> Con
     probs = [(1.0 - p) / 4] * 5
     probs[HYPOTHESIS[kind]] = p
     sensor = world.sensor
-    c = Contact(sensor._next_id, x, y, 1.0, probs)
-    sensor._next_id += 1
-    sensor._classify(c)
-    sensor.contacts.append(c)
+    c = sensor.new_contact(x, y, 1.0, probs)
+    sensor.classify(c)
     world.changed()
     return c
 

@@ -204,7 +204,7 @@ def test_go_to_likely_target_succeeds_when_the_contact_resolves_on_the_way() -> 
     leaf = _act(world, "go_to_likely_target")
     assert tick_once(world, leaf) is R
     c.p = [0.9, 0.05, 0.02, 0.02, 0.01]  # dismissed by the sonar
-    world.sensor._classify(c)
+    world.sensor.classify(c)
     world.changed()
     assert tick_once(world, leaf) is S
 
@@ -227,8 +227,8 @@ def test_coverage_sweeps_in_boustrophedon_order() -> None:
     goals = []
     for _ in range(200):
         tick_once(world, leaf)
-        if not goals or goals[-1] != leaf._node:
-            goals.append(leaf._node)
+        if not goals or goals[-1] != leaf.node:
+            goals.append(leaf.node)
     positions = [order.index(g) for g in goals]
     assert positions == sorted(positions)  # goals advance along the sweep
     assert len(goals) >= 5
@@ -241,7 +241,7 @@ def test_shortest_path_heads_for_the_nearest_unvisited_waypoint() -> None:
     rm = world.roadmap
     dist = rm.distances(rm.nearest(world.x, world.y))
     leaf.tick()
-    goal = leaf._node
+    goal = leaf.node
     assert not world.visited[goal]
     assert dist[goal] == min(d for i, d in enumerate(dist) if not world.visited[i])
 
@@ -267,7 +267,7 @@ def test_halted_action_drops_its_plan_and_the_vehicle_drifts() -> None:
     for _ in range(60):
         world.sense()
         world.step_physics(world.params.steps_per_tick)
-    _, _, vx, vy = world.vehicle._state()
+    _, _, vx, vy = world.vehicle.state()
     assert math.hypot(vx - 0.0, vy - 0.5) < 0.01
 
 
@@ -289,4 +289,4 @@ def test_preemption_in_a_tree_hands_the_vehicle_over() -> None:
     assert world.running_action == "go_to_comms"
     assert world.vehicle.owner is not coverage_leaf and world.vehicle.owner is not None
     assert world.vehicle.goal == COMMS
-    assert coverage_leaf._running is False  # it was halted
+    assert coverage_leaf.running is False  # it was halted

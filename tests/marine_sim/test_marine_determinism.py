@@ -43,7 +43,7 @@ def test_different_seeds_give_different_worlds() -> None:
 
 
 def _state(world: World) -> tuple[object, ...]:
-    x, y, vx, vy = world.vehicle._state()
+    x, y, vx, vy = world.vehicle.state()
     return (world.time, x, y, vx, vy, world.vehicle.body.angle, world.vehicle.depth,
             tuple((c.x, c.y, tuple(c.p)) for c in world.sensor.contacts), world.reward,
             world.n_visited)
@@ -74,7 +74,7 @@ def test_copy_is_independent() -> None:
     twin = world.copy()
     twin.step_physics(50)
     assert world.steps == 0 and twin.steps == 50
-    assert world.vehicle._state() != twin.vehicle._state()  # it drifted in the copy only
+    assert world.vehicle.state() != twin.vehicle.state()  # it drifted in the copy only
 
 
 @pytest.mark.parametrize("seed", [100000, 100001, 100002])

@@ -19,7 +19,7 @@ def _world(speed: float, direction: float, **current: object) -> World:
 
 
 def _speed_error(world: World) -> float:
-    x, y, vx, vy = world.vehicle._state()
+    x, y, vx, vy = world.vehicle.state()
     cx, cy = world.current.at(x, y, world.time)
     return math.hypot(vx - cx, vy - cy) / math.hypot(cx, cy)
 
@@ -38,7 +38,7 @@ def test_passive_vehicle_converges_to_the_local_current_in_shear() -> None:
     place(world, 100.0, 420.0)
     world.step_physics(int(120 / world.dt))
     assert _speed_error(world) < 0.02
-    _x, y, vx, _vy = world.vehicle._state()
+    _x, y, vx, _vy = world.vehicle.state()
     assert vx == pytest.approx(0.4 + 0.002 * (y - 300.0), rel=0.02)
 
 
@@ -46,7 +46,7 @@ def test_vehicle_starting_fast_in_still_water_comes_to_rest() -> None:
     world = _world(0.0, 0.0)
     world.vehicle.body.velocity = (2.0, -1.0)
     world.step_physics(int(60 / world.dt))
-    _, _, vx, vy = world.vehicle._state()
+    _, _, vx, vy = world.vehicle.state()
     assert math.hypot(vx, vy) < 0.02
 
 
@@ -58,7 +58,7 @@ def _time_to_reach(speed: float, direction: float, goal: tuple[float, float],
     steps = int(limit_s / world.dt)
     for _ in range(steps):
         world.step_physics(1)
-        x, y, _, _ = world.vehicle._state()
+        x, y, _, _ = world.vehicle.state()
         if math.hypot(x - goal[0], y - goal[1]) < 2.0:
             return world.time
     return math.inf
@@ -89,7 +89,7 @@ def test_vehicle_holds_station_at_its_last_waypoint_in_a_current() -> None:
     worst = 0.0
     for _ in range(int(60 / world.dt)):
         world.step_physics(1)
-        x, y, _, _ = world.vehicle._state()
+        x, y, _, _ = world.vehicle.state()
         worst = max(worst, math.hypot(x - 300.0, y - 300.0))
     assert worst < 2.0
 
@@ -145,7 +145,7 @@ def test_surface_drift_is_faster_than_submerged_drift() -> None:
     world = _world(0.4, 0.0)
     world.vehicle.surface()
     world.step_physics(int(150 / world.dt))
-    _, _, vx, _ = world.vehicle._state()
+    _, _, vx, _ = world.vehicle.state()
     assert vx == pytest.approx(0.4 * world.params.current.surface_factor, rel=0.02)
 
 
@@ -168,7 +168,7 @@ def test_public_api_path_is_bit_identical_to_the_fast_path(monkeypatch: pytest.M
         out = []
         for _ in range(300):
             world.step_physics(1)
-            x, y, vx, vy = world.vehicle._state()
+            x, y, vx, vy = world.vehicle.state()
             out.append((x, y, vx, vy, world.vehicle.body.angle))
         return out
 

@@ -1,0 +1,85 @@
+"""The leaf logic of the marine task: 9 actions, 8 conditions, and the factory binding them.
+
+Conditions are in :mod:`~marine_sim.behaviours.conditions`, the actions that go somewhere
+and work there in :mod:`~marine_sim.behaviours.actions`, the exploring planners in
+:mod:`~marine_sim.behaviours.explore`, and :func:`leaf_factory` with :data:`ACTIONS` in
+:mod:`~marine_sim.behaviours.factory`; all are re-exported here.
+
+Every leaf implements :class:`bt_search.runtime.leaf.Leaf` and is shared by all runtimes. An action
+is *fresh* unless its previous tick returned RUNNING and no ``halt()`` came since; a fresh
+action (re)plans. While RUNNING an action owns the vehicle's pilot; on SUCCESS, FAILURE or
+``halt()`` it drops its plan and releases the pilot (the vehicle stops thrusting and drifts)
+unless another action has taken it over in the meantime. Depth: the search and work actions
+dive (the sonar only works submerged); ``report`` surfaces; ``go_to_comms`` keeps the depth.
+
+Conditions (SUCCESS/FAILURE only, no side effects). "Believed" means a posterior of at least
+``belief.found``; "likely" at least ``belief.likely``:
+
+- ``in_comms``: the vehicle is inside the comms circle.
+- ``at_surface``: the vehicle is fully surfaced.
+- ``target_found``: a believed target not yet reported.
+- ``mine_found``: a believed mine not yet disarmed.
+- ``is_armed``: the nearest believed mine is still armed. Every real mine is armed until it
+  is disarmed, and the vehicle cannot tell an inert one from afar, so this holds exactly when
+  a believed, not yet disarmed mine exists (``! (is_armed)`` guards the transient tick
+  after a disarm).
+- ``object_found``: a believed object not yet picked up.
+- ``carrying_object``: an object is on board.
+- ``likely_target_found``: a contact not yet inspected whose P(target, mine or object) is at
+  least ``likely`` but which is not yet believed to be any of them.
+
+Actions (RUNNING while working, SUCCESS when done, FAILURE when not applicable):
+
+- ``go_to_comms``: roadmap route to the comms centre; SUCCESS within 0.7 radius of it.
+- ``report``: FAILURE with nothing to report or outside comms; else surfaces (steering to the
+  comms centre), transmits for ``report_s`` at the surface, reports every believed target
+  (rewarded per real one), SUCCESS.
+- ``disarm``: FAILURE with no believed mine; else goes to the nearest one, holds within
+  ``work_radius`` submerged for ``disarm_s`` and disarms: SUCCESS if a real mine was there,
+  FAILURE if not (the contact is set aside either way). It retargets if its contact stops
+  being believed a mine on the way.
+- ``pick_up``: the same for objects with ``pick_up_s``; FAILURE also when already carrying.
+- ``take_to_drop_off``: FAILURE when not carrying; else goes to the drop-off, holds there for
+  ``drop_off_s`` and delivers: SUCCESS.
+- ``go_to_likely_target``: FAILURE with no likely contact; else goes to the nearest one and
+  marks it inspected once within ``inspect_range`` (where the sonar sees it well): SUCCESS;
+  also SUCCESS when the contact resolves (found or dismissed) on the way.
+- ``random_walk``: from the nearest waypoint, to a random roadmap neighbour (not straight
+  back unless at a dead end), and on; always RUNNING.
+- ``shortest_path``: greedy exploration: the shortest roadmap path to the nearest unvisited
+  waypoint (by path length), then the next; always RUNNING.
+- ``coverage``: a systematic lawnmower: the next unvisited waypoint in the roadmap's
+  boustrophedon order, reached along the roadmap; always RUNNING.
+
+The three planners share the world's record of visited waypoints (any waypoint the vehicle
+passes within ``roadmap.visit_radius``); when every waypoint is visited it starts afresh.
+"""
+
+from marine_sim.behaviours.actions import (
+    Action,
+    Disarm,
+    GoToComms,
+    GoToLikelyTarget,
+    PickUp,
+    Report,
+    TakeToDropOff,
+)
+from marine_sim.behaviours.conditions import (
+    CONDITIONS,
+    AtSurface,
+    CarryingObject,
+    Condition,
+    InComms,
+    IsArmed,
+    LikelyTargetFound,
+    MineFound,
+    ObjectFound,
+    TargetFound,
+)
+from marine_sim.behaviours.explore import Coverage, Explore, RandomWalk, ShortestPath
+from marine_sim.behaviours.factory import ACTIONS, leaf_factory
+
+__all__ = ["ACTIONS", "CONDITIONS", "Action", "AtSurface", "CarryingObject", "Condition",
+           "Coverage", "Disarm", "Explore", "GoToComms", "GoToLikelyTarget", "InComms",
+           "IsArmed", "LikelyTargetFound", "MineFound", "ObjectFound", "PickUp", "RandomWalk",
+           "Report", "ShortestPath", "TakeToDropOff", "TargetFound", "leaf_factory"]

@@ -1,0 +1,267 @@
+"""The marine task's actions that go somewhere and do something there (the planners that
+explore the roadmap are in :mod:`~marine_sim.behaviours.explore`).
+
+:class:`Action` holds what every action shares: freshness, pilot ownership and travel along
+the roadmap; what each action does is listed in :mod:`marine_sim.behaviours`.
+"""
+
+from __future__ import annotations
+
+from bt_search.runtime.leaf import Status
+from marine_sim.sensors import FOUND_MINE, FOUND_OBJECT, Contact
+from marine_sim.world import World
+
+__all__ = ["Action", "Disarm", "GoToComms", "GoToLikelyTarget", "PickUp", "Report",
+           "TakeToDropOff"]
+
+SUCCESS, FAILURE, RUNNING = Status.SUCCESS, Status.FAILURE, Status.RUNNING
+_EPS = 1e-9
+_COMMS_INNER = 0.7  # go_to_comms aims this deep into the comms circle (fraction of radius)
+_REGOAL = 1.0  # m: re-route when the goal moved more than this (a refined contact estimate)
+
+
+class Action:
+    """An action leaf on ``world``: freshness, pilot ownership and travel.
+
+    Subclasses set :attr:`name` and implement :meth:`act` (and :meth:`reset` if they keep
+    state). :meth:`tick` calls ``act(fresh)``, fresh unless the previous tick returned
+    RUNNING and no :meth:`halt` came since; on RUNNING it marks itself the world's running
+    action, otherwise (and on halt) it drops its goal and releases the pilot if it still
+    holds it.
+    """
+
+    name = ""
+    """The action's name in trees."""
+
+    def __init__(self, world: World):
+        self.world = world
+        self._running = False
+        self._goal: tuple[float, float] | None = None
+
+    @property
+    def running(self) -> bool:
+        """Whether the last tick returned RUNNING and no halt came since."""
+        return self._running
+
+    def tick(self) -> Status:
+        status = self.act(not self._running)
+        if status is RUNNING:
+            self._running = True
+            self.world.running_action = self.name
+        else:
+            self._running = False
+            self._goal = None
+            self.world.vehicle.release(self)
+        return status
+
+    def halt(self) -> None:
+        self._running = False
+        self._goal = None
+        self.world.vehicle.release(self)
+        self.reset()
+
+    def act(self, fresh: bool) -> Status:
+        """One tick of the action's own logic (``fresh``: (re)plan from scratch)."""
+        raise NotImplementedError
+
+    def reset(self) -> None:
+        """Forget the action's own state (called on :meth:`halt`)."""
+        return None
+
+    def travel(self, gx: float, gy: float, replan: bool) -> float:
+        """Head for ``(gx, gy)`` along the roadmap; returns the distance left.
+
+        Routes anew when ``replan``, when it has no goal or lost the pilot, or when the goal
+        moved by more than a metre; else the vehicle keeps following the current route.
+        """
+        w = self.world
+        goal = self._goal
+        if (replan or goal is None or w.vehicle.owner is not self
+                or abs(goal[0] - gx) + abs(goal[1] - gy) > _REGOAL):
+            w.vehicle.command(self, w.roadmap.route(w.x, w.y, gx, gy))
+            self._goal = (gx, gy)
+        return w.distance_to(gx, gy)
+
+
+class GoToComms(Action):
+    name = "go_to_comms"
+
+    def act(self, fresh: bool) -> Status:
+        c = self.world.params.comms
+        if self.world.distance_to(c.x, c.y) <= _COMMS_INNER * c.radius:
+            return SUCCESS
+        self.travel(c.x, c.y, fresh)
+        return RUNNING
+
+
+class Report(Action):
+    name = "report"
+
+    def __init__(self, world: World):
+        super().__init__(world)
+        self._start = -1.0
+
+    def act(self, fresh: bool) -> Status:
+        w = self.world
+        if fresh:
+            self._start = -1.0
+        if not w.targets() or not w.in_comms():
+            return FAILURE
+        w.vehicle.surface()
+        c = w.params.comms
+        self.travel(c.x, c.y, fresh)
+        if not w.vehicle.at_surface:
+            self._start = -1.0
+            return RUNNING
+        if self._start < 0.0:
+            self._start = w.time
+        if w.time - self._start >= w.params.work.report_s - _EPS:
+            w.report()
+            return SUCCESS
+        return RUNNING
+
+
+class _WorkAtContact(Action):
+    """Go to the nearest believed contact of one class, hold there, then do the work."""
+
+    flag = FOUND_MINE
+    work_time = "disarm_s"
+
+    def __init__(self, world: World):
+        super().__init__(world)
+        self._target: Contact | None = None
+        self._start = -1.0
+        self._duration = float(getattr(world.params.work, self.work_time))
+
+    def _candidates(self) -> list[Contact]:
+        raise NotImplementedError
+
+    def _finish(self, contact: Contact) -> bool:
+        raise NotImplementedError
+
+    def _applicable(self) -> bool:
+        return True
+
+    def act(self, fresh: bool) -> Status:
+        w = self.world
+        if fresh:
+            self._target = None
+        if not self._applicable():
+            return FAILURE
+        t = self._target
+        replan = fresh
+        if t is None or t.done or not t.flags & self.flag:
+            t = w.nearest(self._candidates())
+            self._start = -1.0
+            replan = True
+            if t is None:
+                self._target = None
+                return FAILURE
+            self._target = t
+        w.vehicle.dive()
+        d = self.travel(t.x, t.y, replan)
+        if d > w.params.work.work_radius or not w.vehicle.submerged:
+            self._start = -1.0
+            return RUNNING
+        if self._start < 0.0:
+            self._start = w.time
+        if w.time - self._start >= self._duration - _EPS:
+            self._target = None
+            self._start = -1.0
+            return SUCCESS if self._finish(t) else FAILURE
+        return RUNNING
+
+    def reset(self) -> None:
+        self._target = None
+        self._start = -1.0
+
+
+class Disarm(_WorkAtContact):
+    name = "disarm"
+    flag = FOUND_MINE
+    work_time = "disarm_s"
+
+    def _candidates(self) -> list[Contact]:
+        return self.world.mines()
+
+    def _finish(self, contact: Contact) -> bool:
+        return self.world.disarm(contact)
+
+
+class PickUp(_WorkAtContact):
+    name = "pick_up"
+    flag = FOUND_OBJECT
+    work_time = "pick_up_s"
+
+    def _applicable(self) -> bool:
+        return self.world.carrying < 0
+
+    def _candidates(self) -> list[Contact]:
+        return self.world.objects()
+
+    def _finish(self, contact: Contact) -> bool:
+        return self.world.pick_up(contact)
+
+
+class TakeToDropOff(Action):
+    name = "take_to_drop_off"
+
+    def __init__(self, world: World):
+        super().__init__(world)
+        self._start = -1.0
+
+    def act(self, fresh: bool) -> Status:
+        w = self.world
+        if fresh:
+            self._start = -1.0
+        if w.carrying < 0:
+            return FAILURE
+        z = w.params.drop_off
+        w.vehicle.dive()
+        if self.travel(z.x, z.y, fresh) > z.radius:
+            self._start = -1.0
+            return RUNNING
+        if self._start < 0.0:
+            self._start = w.time
+        if w.time - self._start >= w.params.work.drop_off_s - _EPS:
+            w.deliver()
+            return SUCCESS
+        return RUNNING
+
+
+class GoToLikelyTarget(Action):
+    name = "go_to_likely_target"
+
+    def __init__(self, world: World):
+        super().__init__(world)
+        self._target: Contact | None = None
+
+    def act(self, fresh: bool) -> Status:
+        w = self.world
+        if fresh:
+            self._target = None
+        t = self._target
+        likely = w.likely()
+        if t is not None and t not in likely:
+            self._target = None
+            return SUCCESS  # resolved on the way: found, dismissed or handled
+        replan = fresh
+        if t is None:
+            t = w.nearest(likely)
+            if t is None:
+                return FAILURE
+            self._target = t
+            replan = True
+        w.vehicle.dive()
+        d = self.travel(t.x, t.y, replan)
+        if d <= w.params.work.inspect_range and w.vehicle.submerged:
+            t.inspected = True
+            w.changed()
+            self._target = None
+            return SUCCESS
+        return RUNNING
+
+    def reset(self) -> None:
+        self._target = None
+
+

@@ -1,7 +1,8 @@
 """Recording one marine episode for pictures: its trace, its result and per-node tick counts.
 
-:func:`record_episode` runs a tree in world ``seed`` through the same episode loop as
-:meth:`marine_sim.task.MarineTask.episode` (so the reward is the same), keeping a
+:func:`record_episode` runs a tree in world ``seed`` through the episode loop
+:func:`marine_sim.episode.play`, like :meth:`marine_sim.task.MarineTask.episode` (so the
+reward is the same), keeping a
 :class:`~marine_sim.trace.TraceRecorder` trace and counting, for every node path, on how many
 ticks the node was reached: with ``runtime="py_trees"`` by a visitor on the py_trees tree,
 with other runtimes by leaves that note their ticks (a node being reached exactly when its
@@ -29,6 +30,7 @@ from bt_search.runtime.runner import TreeRunner, build_runner
 from bt_search.tasks.base import EpisodeResult
 from bt_search.tree.model import Kind, Path, Tree
 from marine_sim.behaviours import leaf_factory
+from marine_sim.episode import play
 from marine_sim.params import MarineParams
 from marine_sim.trace import Frame, TraceRecorder
 
@@ -191,5 +193,5 @@ def record_episode(task: MarineTask, tree: Tree, seed: int,
         runner = build_runner(tree, _counting_factory(leaf_factory(world), counts, runtime),
                               runtime)
     trace = TraceRecorder()
-    result = task._play(world, runner, _CountingRecorder(trace, counts))
+    result = play(world, runner, _CountingRecorder(trace, counts))
     return EpisodeRecord(tree, seed, runtime, task.params, trace, result, dict(counts.counts))

@@ -1,4 +1,4 @@
-"""The ``marine`` task: groups, default action, manual tree, and the episode loop.
+"""The ``marine`` task: groups, default action, manual tree, worlds, episodes.
 
 ``make_task(task_params)`` validates the parameters (:mod:`marine_sim.params`) and returns a
 :class:`MarineTask`, cheap to build (workers rebuild it from the mapping) and satisfying
@@ -11,9 +11,9 @@
 
 An episode builds world ``seed`` (layout, sensor and random-walk streams from
 ``SeedSequence(seed)``; layouts are cached per seed, so repeated seeds skip the roadmap),
-binds the leaves, and every tick period: takes a sonar look, ticks the tree once, and steps
-the physics until the next tick. It ends at ``duration_s`` or as soon as nothing is left to
-earn; then the tree is halted.
+binds the leaves and runs the loop of :func:`marine_sim.episode.play`: every tick period a
+sonar look, one tick of the tree, and physics until the next tick. It ends at
+``duration_s`` or as soon as nothing is left to earn; then the tree is halted.
 """
 
 from __future__ import annotations
@@ -24,12 +24,13 @@ from collections import OrderedDict
 from collections.abc import Mapping
 
 from bt_search.grammar.groups import Group
-from bt_search.runtime.runner import TreeRunner, build_runner
+from bt_search.runtime.runner import build_runner
 from bt_search.tasks.base import EpisodeResult
 from bt_search.tree.model import Tree, parse
 from marine_sim.behaviours import leaf_factory
+from marine_sim.episode import Clock, play
 from marine_sim.params import MarineParams, parse_params
-from marine_sim.trace import Recorder, make_frame
+from marine_sim.trace import Recorder
 from marine_sim.world import Layout, World, streams
 
 GROUPS = (
@@ -83,50 +84,10 @@ class MarineTask:
                 recorder: Recorder | None = None) -> EpisodeResult:
         """Run ``tree`` in world ``seed``; optionally feed a :class:`~marine_sim.trace.Recorder`."""
         world = self.world(seed)
-        result = self._play(world, build_runner(tree, leaf_factory(world), runtime), recorder)
+        result = play(world, build_runner(tree, leaf_factory(world), runtime), recorder)
         if _log.isEnabledFor(logging.DEBUG):
             _log.debug("marine episode seed %d: reward %g, %s", seed, world.reward,
                        {k: v for k, v in result.info.items() if v})
-        return result
-
-    def _play(self, world: World, runner: TreeRunner, recorder: Recorder | None = None,
-              clock: dict[str, float] | None = None) -> EpisodeResult:
-        """The episode loop: ``runner`` (bound to ``world``'s leaves) in a fresh ``world``.
-
-        Shared by :meth:`episode`, :meth:`profile_episode` (with ``clock``: seconds spent in
-        ``"sensing"``, ``"tree"`` and ``"physics"`` are added to it) and
-        :func:`marine_sim.episode_record.record_episode` (which binds tick-counting leaves or
-        a py_trees visitor and counts per frame).
-        """
-        if recorder is not None:
-            recorder.start(world)
-        spt = self.params.steps_per_tick
-        timed = clock is not None
-        perf = time.perf_counter
-        a = b = c = 0.0
-        for _ in range(self.params.n_ticks):
-            if timed:
-                a = perf()
-            world.sense()
-            if timed:
-                b = perf()
-            world.running_action = None
-            runner.tick()
-            if clock is not None:
-                c = perf()
-                clock["sensing"] += b - a
-                clock["tree"] += c - b
-            if recorder is not None:
-                recorder.frame(make_frame(world))
-            if world.finished:
-                break
-            world.step_physics(spt)
-            if clock is not None:
-                clock["physics"] += perf() - c
-        runner.halt()
-        result = EpisodeResult(world.reward, runner.activated(), world.info())
-        if recorder is not None:
-            recorder.end(world, result)
         return result
 
     def render_episode(self, tree: Tree, seed: int, fmt: str = "png", fps: int = 10,
@@ -180,8 +141,8 @@ class MarineTask:
         world = self.world(seed)
         runner = build_runner(tree, leaf_factory(world), runtime)
         t_setup = perf() - t0
-        clock = {"sensing": 0.0, "tree": 0.0, "physics": 0.0}
-        self._play(world, runner, clock=clock)
+        clock = Clock()
+        play(world, runner, clock=clock)
         total = perf() - t0
         ticks, steps = world.ticks, world.steps
         a = perf()
@@ -191,9 +152,9 @@ class MarineTask:
             base.step_physics(self.params.steps_per_tick)
         t_base = perf() - a
         return {"steps": float(steps), "ticks": float(ticks), "seconds": total,
-                "physics_seconds": clock["physics"] + clock["sensing"],
-                "step_seconds": clock["physics"], "sensing_seconds": clock["sensing"],
-                "tree_seconds": clock["tree"], "setup_seconds": t_setup,
+                "physics_seconds": clock.physics + clock.sensing,
+                "step_seconds": clock.physics, "sensing_seconds": clock.sensing,
+                "tree_seconds": clock.tree, "setup_seconds": t_setup,
                 "baseline_seconds": t_base, "reward": world.reward}
 
 

@@ -2,9 +2,9 @@
 
 A :class:`Layout` (roadmap, entity placement) is drawn from the world seed's *layout*
 stream and is immutable, so episodes of the same seed share it. A :class:`World` adds the
-mutable state of one episode. The episode loop (in :mod:`marine_sim.task`) calls, every tick
-period, :meth:`World.sense` (pose, visited waypoints, one sonar look), then ticks the tree,
-then :meth:`World.step_physics` for the steps until the next tick.
+mutable state of one episode. The episode loop (:func:`marine_sim.episode.play`) calls,
+every tick period, :meth:`World.sense` (pose, visited waypoints, one sonar look), then ticks
+the tree, then :meth:`World.step_physics` for the steps until the next tick.
 
 Rewards (each entity counts once, never negative): +3 per target reported (at the surface,
 in comms), +3 per mine disarmed, +3 per object picked up, +2 per object delivered.

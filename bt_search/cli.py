@@ -374,20 +374,23 @@ def cmd_bench(args: argparse.Namespace) -> int:
 
 
 def cmd_render(args: argparse.Namespace) -> int:
+    from bt_search.tasks.renderers import FORMATS, renderer
+
     sc = load_scenario(args.scenario)
     tree, source = load_tree(args.tree)
     sc.check_tree(tree, source)
     fmt = os.path.splitext(args.out)[1].lower().lstrip(".")
-    if fmt not in ("png", "gif"):
+    if fmt not in FORMATS:
         raise UserInputError(f"--out {args.out}: expected a .png or .gif file name")
-    render = getattr(sc.task, "render_episode", None)
-    if render is None:
-        raise UserInputError(f"{sc.source}: task {sc.task_id!r} cannot render episodes")
+    try:
+        render = renderer(sc.task_id)
+    except UserInputError as e:
+        raise UserInputError(f"{sc.source}: {e}") from None
     folder = os.path.dirname(os.path.abspath(args.out))
     if not os.path.isdir(folder):
         raise UserInputError(f"--out {args.out}: folder {folder} does not exist")
     seed = sc.evaluation.seed if args.seed is None else args.seed
-    data = render(tree, seed, fmt, args.fps)
+    data = render(sc.task, tree, seed, fmt, args.fps, "py_trees")
     _write_output(args.out, data)
     return 0
 

@@ -1,15 +1,19 @@
 """marine_sim: the physics-grounded marine target search and response domain.
 
-A pymunk world with a water current (:mod:`~marine_sim.current`), a drifting, crabbing
-vehicle (:mod:`~marine_sim.vehicle`), a PRM roadmap (:mod:`~marine_sim.roadmap`), entities
-as sensor shapes (:mod:`~marine_sim.entities`), a noisy sonar with a Bayesian belief
-(:mod:`~marine_sim.sensors`), the episode's world (:mod:`~marine_sim.world`), the leaf
-logic (:mod:`~marine_sim.behaviours`), traces (:mod:`~marine_sim.trace`) and the ``marine``
-task (:mod:`~marine_sim.task`; parameters in :mod:`~marine_sim.params`)::
+The simulator core: a pymunk world with a water current (:mod:`~marine_sim.current`), a
+drifting, crabbing vehicle (:mod:`~marine_sim.vehicle`), a PRM roadmap
+(:mod:`~marine_sim.roadmap`), entities as sensor shapes (:mod:`~marine_sim.entities`), a noisy
+sonar with a Bayesian belief (:mod:`~marine_sim.sensors`), the episode's world
+(:mod:`~marine_sim.world`), the leaf logic (:mod:`~marine_sim.behaviours`), the episode loop
+(:mod:`~marine_sim.episode`), traces (:mod:`~marine_sim.trace`) and the ``marine`` task
+(:mod:`~marine_sim.task`; parameters in :mod:`~marine_sim.params`)::
 
     from marine_sim import make_task
     task = make_task({"current": {"speed": 0.5}})
     task.episode(task.manual_tree, seed=100000).reward
+
+Pictures of episodes are drawn by the :mod:`marine_sim.render` subpackage (the
+``bt_search.renderers`` entry point ``marine``); the core never imports it.
 """
 
 from marine_sim.params import MarineParams, parse_params

@@ -2,7 +2,7 @@
 
 :func:`play` is the only copy of the loop. :meth:`marine_sim.task.MarineTask.episode` runs it
 plain, :meth:`~marine_sim.task.MarineTask.profile_episode` with a :class:`Clock`, and the
-renderer's episode record (``marine_sim.episode_record``) with a recorder and a runner whose
+renderer's episode record (``marine_sim.render.record``) with a recorder and a runner whose
 leaves count their ticks::
 
     world = task.world(seed)

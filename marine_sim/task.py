@@ -13,7 +13,9 @@ An episode builds world ``seed`` (layout, sensor and random-walk streams from
 ``SeedSequence(seed)``; layouts are cached per seed, so repeated seeds skip the roadmap),
 binds the leaves and runs the loop of :func:`marine_sim.episode.play`: every tick period a
 sonar look, one tick of the tree, and physics until the next tick. It ends at
-``duration_s`` or as soon as nothing is left to earn; then the tree is halted.
+``duration_s`` or as soon as nothing is left to earn; then the tree is halted. Pictures of
+an episode are drawn by ``marine_sim.render`` (the ``bt_search.renderers`` entry point
+``marine``), which this module never imports.
 """
 
 from __future__ import annotations
@@ -89,20 +91,6 @@ class MarineTask:
             _log.debug("marine episode seed %d: reward %g, %s", seed, world.reward,
                        {k: v for k, v in result.info.items() if v})
         return result
-
-    def render_episode(self, tree: Tree, seed: int, fmt: str = "png", fps: int = 10,
-                       runtime: str = "py_trees") -> bytes:
-        """PNG or GIF bytes of one episode (:mod:`marine_sim.render` and
-        :mod:`marine_sim.render_gif`, imported only here)."""
-        if fmt == "png":
-            from marine_sim.render import render_png
-
-            return render_png(self, tree, seed, runtime=runtime)
-        if fmt == "gif":
-            from marine_sim.render_gif import render_gif
-
-            return render_gif(self, tree, seed, runtime=runtime, fps=fps)
-        raise ValueError(f"fmt: expected 'png' or 'gif', got {fmt!r}")
 
     # --- worlds --------------------------------------------------------------------------------
     def layout(self, seed: int) -> Layout:

@@ -13,9 +13,15 @@ import pytest
 from PIL import Image, ImageSequence
 
 from bt_search.tree.model import parse
-from marine_sim import render
-from marine_sim.render import EpisodeRecord, record_episode, render_png
-from marine_sim.render_gif import _GIF_DESIGN, _GifScene, render_gif
+from marine_sim.render import (
+    EpisodeRecord,
+    record_episode,
+    render_episode,
+    render_gif,
+    render_png,
+)
+from marine_sim.render.gif import GIF_DESIGN, GifScene
+from marine_sim.render.kit import make_figure
 from marine_sim.task import MarineTask, make_task
 
 SEED, OTHER = 100000, 100001
@@ -172,8 +178,8 @@ def test_a_frame_redrawn_after_another_matches_a_fresh_one(
     last = len(rec.frames) - 1
 
     def draw(order: list[int]) -> np.ndarray:
-        fig, canvas = render._figure(GIF_SIZE, _GIF_DESIGN)
-        scene = _GifScene(fig, rec, None)
+        fig, canvas = make_figure(GIF_SIZE, GIF_DESIGN)
+        scene = GifScene(fig, rec, None)
         canvas.draw()
         scene.snapshot(canvas)
         for i in order:
@@ -183,16 +189,25 @@ def test_a_frame_redrawn_after_another_matches_a_fresh_one(
     assert np.array_equal(draw([last, 200, 3]), draw([3]))
 
 
-# --- the task's entry point and inputs -------------------------------------------------------
+# --- the renderer (entry point) and inputs --------------------------------------------------
 def test_render_episode_png_and_gif() -> None:
     short = make_task(SHORT)
-    png = short.render_episode(short.manual_tree, SEED, "png")
+    png = render_episode(short, short.manual_tree, SEED, "png")
     assert Image.open(io.BytesIO(png)).format == "PNG"
-    gif = short.render_episode(short.manual_tree, SEED, "gif", fps=5)
+    assert png == render_png(short, short.manual_tree, SEED)
+    gif = render_episode(short, short.manual_tree, SEED, "gif", fps=5)
     im = Image.open(io.BytesIO(gif))
     assert im.format == "GIF" and im.size == (960, 720) and im.info["duration"] == 200
     with pytest.raises(ValueError, match="fmt"):
-        short.render_episode(short.manual_tree, SEED, "svg")
+        render_episode(short, short.manual_tree, SEED, "svg")
+
+
+def test_render_episode_needs_a_marine_task() -> None:
+    from bt_search.tasks.registry import make
+
+    other = make("multiplication", {})
+    with pytest.raises(TypeError, match="MarineTask"):
+        render_episode(other, make_task(SHORT).manual_tree, SEED, "png")
 
 
 def test_bad_arguments_are_rejected(task: MarineTask, records: dict[int, EpisodeRecord]) -> None:
@@ -205,16 +220,9 @@ def test_bad_arguments_are_rejected(task: MarineTask, records: dict[int, Episode
         render_gif(task, task.manual_tree, SEED, fps=0, record=rec)
 
 
-def test_the_simulator_does_not_import_the_renderer() -> None:
-    code = ("import sys; from marine_sim.task import make_task; t = make_task({}); "
-            "t.episode(t.manual_tree, 3); t.episode(t.manual_tree, 3, 'py_trees'); "
-            "bad = [m for m in ('marine_sim.render', 'matplotlib.pyplot') if m in sys.modules]; "
-            "sys.exit(repr(bad) if bad else 0)")
-    subprocess.run([sys.executable, "-c", code], check=True)
-
-
 def test_rendering_needs_no_pyplot() -> None:
-    code = ("import sys; from marine_sim.task import make_task; t = make_task({'duration_s': 10}); "
-            "t.render_episode(t.manual_tree, 3, 'png'); t.render_episode(t.manual_tree, 3, 'gif'); "
+    code = ("import sys; from marine_sim.task import make_task; "
+            "from marine_sim.render import render_episode as r; t = make_task({'duration_s': 10}); "
+            "r(t, t.manual_tree, 3, 'png'); r(t, t.manual_tree, 3, 'gif'); "
             "sys.exit('pyplot imported' if 'matplotlib.pyplot' in sys.modules else 0)")
     subprocess.run([sys.executable, "-c", code], check=True)

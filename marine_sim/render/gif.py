@@ -1,6 +1,6 @@
 """The GIF animation of one marine episode, drawn headless (:func:`render_gif`).
 
-It animates an episode recorded by :func:`marine_sim.episode_record.record_episode`:
+It animates an episode recorded by :func:`marine_sim.render.record.record_episode`:
 vehicle (heading, depth state, sonar range, planned waypoints), its track, the belief (rings
 at the contacts: colour = most likely class, size and opacity = its probability), entity
 states, the running action and the score::
@@ -10,8 +10,8 @@ states, the running action and the score::
 
 Ticks are subsampled to at most ``max_frames`` frames. The background is drawn once and only
 the moving artists are redrawn per frame (Agg blitting); frames share one palette. The map,
-legends, colours and figure set-up are shared with the PNG, from :mod:`marine_sim.render`
-(which re-exports :func:`render_gif`). Laid out for 960 x 720 pixels, scaled to ``size``.
+legends, colours and figure set-up are shared with the PNG, from :mod:`marine_sim.render.kit`.
+Laid out for :data:`GIF_DESIGN` pixels, scaled to ``size``.
 """
 
 from __future__ import annotations
@@ -36,35 +36,35 @@ from matplotlib.transforms import Bbox
 from PIL import Image
 
 from bt_search.tree.model import Tree
-from marine_sim.episode_record import EpisodeRecord, record_episode
 from marine_sim.params import KINDS
-from marine_sim.render import (
-    _DEPTH_COLOR,
-    _EDGE,
-    _FALSE_ALARM_COLOR,
-    _KIND_MARKER,
-    _NO_ACTION_LABEL,
-    _action_handles,
-    _actions_seen,
-    _axes,
-    _check_size,
-    _current_uv,
-    _draw_map,
-    _entity_colors,
-    _entity_handles,
-    _figure,
-    _line,
-    _marker,
-    _stack_legends,
-    _triangle,
+from marine_sim.render.kit import (
+    DEPTH_COLOR,
+    EDGE,
+    FALSE_ALARM_COLOR,
+    KIND_MARKER,
+    NO_ACTION_LABEL,
     action_color,
+    action_handles,
+    actions_seen,
+    axes_at,
+    check_size,
+    current_uv,
+    draw_map,
+    entity_colors,
+    entity_handles,
+    line_handle,
+    make_figure,
+    marker_handle,
+    stack_legends,
+    vehicle_triangle,
 )
+from marine_sim.render.record import EpisodeRecord, record_episode
 from marine_sim.trace import Frame
 
 if TYPE_CHECKING:
     from marine_sim.task import MarineTask
 
-__all__ = ["render_gif"]
+__all__ = ["GIF_DESIGN", "GifScene", "render_gif"]
 
 _log = logging.getLogger(__name__)
 
@@ -72,7 +72,8 @@ _CLASS_COLOR = ("#7f7f7f", "#e7298a", "#e41a1c", "#1b9e77")
 """Belief rings, in :data:`~marine_sim.params.CLASSES` order (nothing, target, mine, object)."""
 _CLASS_LABEL = ("nothing (clutter / empty)", "target", "mine", "object")
 
-_GIF_DESIGN = (960, 720)
+GIF_DESIGN = (960, 720)
+"""The GIF's design size in pixels (also its default size)."""
 _GIF_COLORS = 255  # one index stays free for transparency
 
 
@@ -115,7 +116,7 @@ def _track_lines(frames: Sequence[Frame]) -> dict[str | None, tuple[np.ndarray, 
             for a, (xs, ys, ix) in runs.items()}
 
 
-class _GifScene:
+class GifScene:
     """The animated artists of the GIF and how to set them for one frame.
 
     Per frame only the map is restored and redrawn, plus the time line of the status; the
@@ -133,14 +134,14 @@ class _GifScene:
         side = fh - top_band - bottom
         aspect = p.width / p.height
         mw, mh = (side, side / aspect) if aspect >= 1 else (side * aspect, side)
-        ax = _axes(fig, left, bottom + (side - mh), mw, mh)
+        ax = axes_at(fig, left, bottom + (side - mh), mw, mh)
         self.ax = ax
         name = f"{scenario} · " if scenario else ""
         fig.text(left / fw, 1 - 0.12 / fh,
                  f"{name}seed {rec.seed} · {p.width:g} × {p.height:g} m · tree of "
                  f"{rec.tree.size()} nodes · {rec.runtime}", ha="left", va="top", fontsize=10.5,
                  weight="bold")
-        m = _draw_map(ax, rec, arrows=11, t=0.0, animated_current=not rec.current.steady,
+        m = draw_map(ax, rec, arrows=11, t=0.0, animated_current=not rec.current.steady,
                       key_fontsize=7.5)
         self.map = m
         self.r2 = p.work.match_radius ** 2
@@ -152,7 +153,7 @@ class _GifScene:
             self.tracks.append((line, xy, ix))
         self.true = ax.scatter([], [], s=6, color="black", alpha=0.6, lw=0, zorder=4,
                                animated=True)
-        self.false = ax.scatter([], [], s=18, marker="x", color=_FALSE_ALARM_COLOR, lw=0.9,
+        self.false = ax.scatter([], [], s=18, marker="x", color=FALSE_ALARM_COLOR, lw=0.9,
                                 zorder=4, animated=True)
         self.rings = ax.scatter([], [], s=[], facecolors="none", edgecolors=[], linewidths=1.6,
                                 zorder=4.5, animated=True)
@@ -160,9 +161,9 @@ class _GifScene:
         for kind in KINDS:
             xy = np.array([(x, y) for k, x, y, _ in frames[0].entities if k == kind],
                           dtype=float).reshape(-1, 2)
-            marker, area = _KIND_MARKER[kind]
+            marker, area = KIND_MARKER[kind]
             self.entities[kind] = ax.scatter(xy[:, 0], xy[:, 1], marker=marker, s=area * 0.8,
-                                             c=["white"] * len(xy) or None, edgecolors=_EDGE,
+                                             c=["white"] * len(xy) or None, edgecolors=EDGE,
                                              linewidths=0.7, zorder=5, animated=True)
         self.plan = Line2D([], [], color="0.2", lw=0.9, ls=":", zorder=6, animated=True)
         ax.add_line(self.plan)
@@ -187,26 +188,26 @@ class _GifScene:
         self.time_box = (x0, (y0 - pitch) * dpi, x1, (y0 + 0.05) * dpi)
         self.rest_box = (x0, (y0 - 0.02 - pitch * 5) * dpi, x1, (y0 - pitch) * dpi)
         self.map_box = tuple(float(v) for v in ax.bbox.padded(2).extents)
-        leg_ax = _axes(fig, px, bottom, pw, side - 1.2)
+        leg_ax = axes_at(fig, px, bottom, pw, side - 1.2)
         leg_ax.set_axis_off()
-        kinds, states = _entity_handles()
+        kinds, states = entity_handles()
         rings: list[Artist] = [
-            _marker("o", "none", _CLASS_LABEL[i], size=8, edge=_CLASS_COLOR[i], mew=1.6)
+            marker_handle("o", "none", _CLASS_LABEL[i], size=8, edge=_CLASS_COLOR[i], mew=1.6)
             for i in range(4)]
         rings.append(Patch(facecolor="none", edgecolor="none",
                            label="size, opacity: its probability"))
         vehicle: list[Artist] = [
-            Patch(facecolor=_DEPTH_COLOR["submerged"], label="vehicle, submerged"),
-            Patch(facecolor=_DEPTH_COLOR["diving"], label="diving / surfacing"),
-            Patch(facecolor=_DEPTH_COLOR["at_surface"], label="at the surface"),
-            _line("#08306b", f"sonar range ({p.sensor.max_range:g} m)", lw=0.9, ls="--"),
-            _line("0.2", "planned waypoints", lw=0.9, ls=":"),
-            _marker("o", "black", "detection", size=3, edge="black"),
-            _marker("x", _FALSE_ALARM_COLOR, "false alarm", size=5, edge=_FALSE_ALARM_COLOR)]
-        _stack_legends(leg_ax, [[("Entities", kinds), ("State (fill)", states),
+            Patch(facecolor=DEPTH_COLOR["submerged"], label="vehicle, submerged"),
+            Patch(facecolor=DEPTH_COLOR["diving"], label="diving / surfacing"),
+            Patch(facecolor=DEPTH_COLOR["at_surface"], label="at the surface"),
+            line_handle("#08306b", f"sonar range ({p.sensor.max_range:g} m)", lw=0.9, ls="--"),
+            line_handle("0.2", "planned waypoints", lw=0.9, ls=":"),
+            marker_handle("o", "black", "detection", size=3, edge="black"),
+            marker_handle("x", FALSE_ALARM_COLOR, "false alarm", size=5, edge=FALSE_ALARM_COLOR)]
+        stack_legends(leg_ax, [[("Entities", kinds), ("State (fill)", states),
                                  ("Belief (ring: likeliest)", rings), ("Vehicle", vehicle),
                                  ("Track: running action",
-                                  _action_handles(_actions_seen(frames)))]],
+                                  action_handles(actions_seen(frames)))]],
                        fontsize=7.0, gap_px=5.0)
         self.map_artists: list[Artist] = [
             *(t[0] for t in self.tracks), self.true, self.false, self.rings,
@@ -269,7 +270,7 @@ class _GifScene:
         self.rings.set_offsets(np.array(where, dtype=float).reshape(-1, 2))
         self.rings.set_sizes(np.array(sizes, dtype=float))
         self.rings.set_edgecolor(edges if edges else "none")
-        cols = _entity_colors(f, self.r2)
+        cols = entity_colors(f, self.r2)
         for kind, sc in self.entities.items():
             if cols[kind]:
                 sc.set_facecolor(cols[kind])
@@ -277,14 +278,14 @@ class _GifScene:
                            [f.y] + [w[1] for w in f.waypoints])
         self.sonar.set_center((f.x, f.y))
         self.sonar.set_visible(f.depth_state == "submerged" and rec.params.sensor.max_range > 0)
-        self.vehicle.set_xy(_triangle(f.x, f.y, f.heading, self.L))
-        self.vehicle.set_facecolor(_DEPTH_COLOR.get(f.depth_state, "#08306b"))
+        self.vehicle.set_xy(vehicle_triangle(f.x, f.y, f.heading, self.L))
+        self.vehicle.set_facecolor(DEPTH_COLOR.get(f.depth_state, "#08306b"))
         q = self.map.quiver
         if q is not None and not rec.current.steady:
-            u, v = _current_uv(rec.current, *self.map.grid, f.time)
+            u, v = current_uv(rec.current, *self.map.grid, f.time)
             q.set_UVC(u, v)
         n = _tally(f)
-        action = f.action if f.action is not None else _NO_ACTION_LABEL
+        action = f.action if f.action is not None else NO_ACTION_LABEL
         texts = (f"t = {f.time:.0f} s / {rec.params.duration_s:g} s",
                  f"reward {f.reward:g}",
                  f"action: {action}",
@@ -296,14 +297,14 @@ class _GifScene:
 
 
 def render_gif(task: MarineTask, tree: Tree, seed: int, *, runtime: str = "py_trees",
-               fps: float = 10, max_frames: int = 120, size: tuple[int, int] = _GIF_DESIGN,
+               fps: float = 10, max_frames: int = 120, size: tuple[int, int] = GIF_DESIGN,
                scenario: str | None = None, record: EpisodeRecord | None = None) -> bytes:
     """GIF bytes animating one episode of ``tree`` in world ``seed`` (see the module text).
 
     At most ``max_frames`` frames (ticks evenly subsampled, first and last included), shown
     at ``fps`` frames per second; the last frame is held for 1.5 s.
     """
-    size = _check_size(size)
+    size = check_size(size)
     if isinstance(max_frames, bool) or not isinstance(max_frames, int) or max_frames < 1:
         raise ValueError(f"max_frames: expected a positive integer, got {max_frames!r}")
     if isinstance(fps, bool) or not isinstance(fps, int | float) or not 0 < fps <= 100:
@@ -311,8 +312,8 @@ def render_gif(task: MarineTask, tree: Tree, seed: int, *, runtime: str = "py_tr
     t0 = time.perf_counter()
     rec = record if record is not None else record_episode(task, tree, seed, runtime)
     t1 = time.perf_counter()
-    fig, canvas = _figure(size, _GIF_DESIGN)
-    scene = _GifScene(fig, rec, scenario)
+    fig, canvas = make_figure(size, GIF_DESIGN)
+    scene = GifScene(fig, rec, scenario)
     canvas.draw()  # the static background; animated artists are left out
     scene.snapshot(canvas)
     w, h = canvas.get_width_height()

@@ -2,12 +2,11 @@
 
 :func:`record_episode` runs a tree in world ``seed`` through the episode loop
 :func:`marine_sim.episode.play`, like :meth:`marine_sim.task.MarineTask.episode` (so the
-reward is the same), keeping a
-:class:`~marine_sim.trace.TraceRecorder` trace and counting, for every node path, on how many
-ticks the node was reached: with ``runtime="py_trees"`` by a visitor on the py_trees tree,
-with other runtimes by leaves that note their ticks (a node being reached exactly when its
-leftmost leaf is). The result is an :class:`EpisodeRecord`, which
-:mod:`marine_sim.render` draws::
+reward is the same), keeping a :class:`~marine_sim.trace.TraceRecorder` trace and counting,
+for every node path, on how many ticks the node was reached: with ``runtime="py_trees"`` by
+a visitor on the py_trees tree, with other runtimes by leaves that note their ticks (a node
+being reached exactly when its leftmost leaf is). The result is an :class:`EpisodeRecord`,
+which :mod:`marine_sim.render.png` and :mod:`marine_sim.render.gif` draw::
 
     record = record_episode(task, tree, seed=100000)          # trace + result + tick counts
     record.result.reward, record.frames[-1], record.counts[()]

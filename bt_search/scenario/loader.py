@@ -22,7 +22,6 @@ import json
 import os
 from collections.abc import Mapping
 from dataclasses import dataclass, field
-from functools import cached_property
 from typing import Any
 
 import yaml
@@ -69,11 +68,8 @@ class Scenario:
     evaluation: EvaluationConfig
     raw: Mapping[str, Any] = field(repr=False)
     source: str = "<scenario>"
-
-    @cached_property
-    def task(self) -> Task:
-        """The task, built (once) from ``task_params``."""
-        return build_task(self.task_id, self.task_params, self.source)
+    task: Task = field(repr=False, compare=False, kw_only=True)
+    """The task, built once from ``task_params`` when the scenario is loaded."""
 
     def to_json(self) -> str:
         """Canonical JSON of the scenario as given (what workers rebuild it from)."""
@@ -83,13 +79,15 @@ class Scenario:
         raw = dict(self.raw)
         raw["learning"] = learning.to_dict()
         return Scenario(self.name, self.task_id, self.seed, self.task_params, self.groups,
-                        self.default_action, learning, self.evaluation, raw, self.source)
+                        self.default_action, learning, self.evaluation, raw, self.source,
+                        task=self.task)
 
     def with_seed(self, seed: int) -> Scenario:
         raw = dict(self.raw)
         raw["seed"] = seed
         return Scenario(self.name, self.task_id, seed, self.task_params, self.groups,
-                        self.default_action, self.learning, self.evaluation, raw, self.source)
+                        self.default_action, self.learning, self.evaluation, raw, self.source,
+                        task=self.task)
 
     def check_tree(self, tree: Tree, source: str = "tree") -> None:
         """Every action and condition of ``tree`` is one the scenario's groups offer."""
@@ -191,10 +189,8 @@ def _validate(data: object, source: str) -> Scenario:
             raise ScenarioError(f"default_action: {default!r} is in no group"
                                 f"{did_you_mean(default, in_groups)}; the groups' actions: "
                                 f"{', '.join(in_groups)}")
-    scenario = Scenario(name, task_id, seed, task_params, groups, default, learning, evaluation,
-                        data, source)
-    scenario.__dict__["task"] = task  # prime the cached property
-    return scenario
+    return Scenario(name, task_id, seed, task_params, groups, default, learning, evaluation,
+                    data, source, task=task)
 
 
 def _no_json(value: object) -> str:

@@ -7,11 +7,19 @@ from typing import Any, Protocol
 
 from bt_search.grammar.groups import Group
 from bt_search.search.settings import LearningConfig
+from bt_search.tasks.base import Task
 
 
 class LearningProblem(Protocol):
-    """The task to learn for, the capabilities the grammar is built from, the run seed and
-    the learning settings. :class:`bt_search.scenario.loader.Scenario` is one."""
+    """The task to learn for (its id, parameters and the built task), the capabilities the
+    grammar is built from, the run seed and the learning settings.
+    :class:`bt_search.scenario.loader.Scenario` is one."""
+
+    @property
+    def name(self) -> str: ...
+
+    @property
+    def task(self) -> Task: ...
 
     @property
     def task_id(self) -> str: ...

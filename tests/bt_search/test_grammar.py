@@ -2,9 +2,7 @@
 
 from __future__ import annotations
 
-import subprocess
-import sys
-
+import grimp
 import numpy as np
 import pytest
 from hypothesis import given, settings
@@ -268,8 +266,8 @@ def test_inverse_applications_ignore_context_and_backward_applies_it() -> None:
 
 
 def test_the_grammar_does_not_import_its_rollouts() -> None:
-    code = ("import sys, bt_search.grammar.core; "
-            "print('bt_search.grammar.rollout' in sys.modules)")
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
-                         check=True)
-    assert out.stdout.strip() == "False"
+    graph = grimp.build_graph("bt_search")
+    assert not graph.chain_exists(importer="bt_search.grammar.core",
+                                  imported="bt_search.grammar.rollout")
+    assert graph.chain_exists(importer="bt_search.grammar.rollout",
+                              imported="bt_search.grammar.core")

@@ -10,7 +10,7 @@ import pytest
 from bt_search.errors import ScenarioError
 from bt_search.experiments.search_bench import (
     format_table,
-    run_trials,
+    run_to_target_trials,
     search_benchmark,
     summarise,
 )
@@ -117,7 +117,7 @@ def test_new_learning_settings_are_validated() -> None:
 def test_search_benchmark_rows_and_table() -> None:
     sc = scenario()
     methods = ["random", "mcdags"]
-    trials = run_trials(sc, methods, [0, 1], 400, target=0.625)
+    trials = run_to_target_trials(sc, methods, [0, 1], 400, target=0.625)
     for t in trials:  # a trial stops at the evaluation that reaches the target
         assert t.reached == (t.final_reward >= 0.625)
         assert t.evaluations == (t.evaluations_to_target if t.reached else 400)

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 
-from bt_search.runtime.leaf import LeafFactory, Status
+from bt_search.runtime.leaf import Leaf, LeafFactory, Status
 from bt_search.tree.model import Kind, Path, Tree
 
 _SUCCESS = Status.SUCCESS
@@ -23,12 +23,24 @@ HaltFn = Callable[[], None]
 
 
 class FastRunner:
-    """A compiled tree: ``tick()`` runs it once, ``activated()`` lists the ticked nodes."""
+    """A compiled tree: ``tick()`` runs it once, ``activated()`` lists the ticked nodes.
+
+    Compiling needs no recursion (the leaves are made in pre-order, then the closures from
+    the leaves up); a tick recurses one call per level (at most
+    :data:`~bt_search.tree.model.MAX_DEPTH`).
+    """
 
     def __init__(self, tree: Tree, factory: LeafFactory):
-        self._paths: list[Path] = []
-        self._hit: list[bool] = []
-        self._tick, self._halt = self._compile(tree, (), factory)
+        nodes = list(tree.nodes())
+        self._paths: list[Path] = [p for p, _ in nodes]
+        self._hit: list[bool] = [False] * len(nodes)
+        leaves = [factory(n.kind, n.name) if n.kind.is_leaf else None for _, n in nodes]
+        compiled: dict[Path, tuple[TickFn, HaltFn]] = {}
+        for index in range(len(nodes) - 1, -1, -1):  # every child before its parent
+            path, node = nodes[index]
+            children = [compiled.pop((*path, i)) for i in range(len(node.children))]
+            compiled[path] = self._compile(node, index, leaves[index], children)
+        self._tick, self._halt = compiled[()]
 
     def tick(self) -> Status:
         return self._tick()
@@ -39,14 +51,13 @@ class FastRunner:
     def activated(self) -> frozenset[Path]:
         return frozenset(p for p, h in zip(self._paths, self._hit, strict=True) if h)
 
-    def _compile(self, node: Tree, path: Path, factory: LeafFactory) -> tuple[TickFn, HaltFn]:
-        index = len(self._paths)
-        self._paths.append(path)
-        self._hit.append(False)
+    def _compile(self, node: Tree, index: int, leaf: Leaf | None,
+                 children: list[tuple[TickFn, HaltFn]]) -> tuple[TickFn, HaltFn]:
         hit = self._hit
         kind = node.kind
         if kind is Kind.CONDITION:
-            cond_tick = factory(kind, node.name).tick
+            assert leaf is not None
+            cond_tick = leaf.tick
 
             def tick_condition() -> Status:
                 hit[index] = True
@@ -54,7 +65,7 @@ class FastRunner:
 
             return tick_condition, _no_halt
         if kind is Kind.ACTION:
-            leaf = factory(kind, node.name)
+            assert leaf is not None
             act_tick, act_halt = leaf.tick, leaf.halt
             running = [False]
 
@@ -70,7 +81,6 @@ class FastRunner:
                     act_halt()
 
             return tick_action, halt_action
-        children = [self._compile(c, (*path, i), factory) for i, c in enumerate(node.children)]
         if kind is Kind.NOT:
             child_tick = children[0][0]
 

@@ -56,26 +56,28 @@ class ActivationVisitor(py_trees.visitors.VisitorBase):
 def to_py_trees(
     tree: Tree, factory: LeafFactory
 ) -> tuple[py_trees.behaviour.Behaviour, dict[uuid.UUID, Path]]:
-    """Build fresh py_trees behaviours for ``tree``; also return each behaviour's path."""
-    paths: dict[uuid.UUID, Path] = {}
+    """Build fresh py_trees behaviours for ``tree``; also return each behaviour's path.
 
-    def build(node: Tree, path: Path) -> py_trees.behaviour.Behaviour:
+    No recursion: the leaves are made in pre-order, then every parent after its children.
+    """
+    nodes = list(tree.nodes())
+    built: dict[Path, py_trees.behaviour.Behaviour] = {
+        path: LeafBehaviour(node.name, node.kind, factory(node.kind, node.name))
+        for path, node in nodes if node.kind.is_leaf}
+    for path, node in reversed(nodes):
         kind = node.kind
-        b: py_trees.behaviour.Behaviour
         if kind.is_leaf:
-            b = LeafBehaviour(node.name, kind, factory(kind, node.name))
-        elif kind is Kind.NOT:
-            b = py_trees.decorators.Inverter(name="!", child=build(node.children[0], (*path, 0)))
+            continue
+        children = [built[(*path, i)] for i in range(len(node.children))]
+        b: py_trees.behaviour.Behaviour
+        if kind is Kind.NOT:
+            b = py_trees.decorators.Inverter(name="!", child=children[0])
+        elif kind is Kind.FALLBACK:
+            b = py_trees.composites.Selector(name="?", memory=False, children=children)
         else:
-            children = [build(c, (*path, i)) for i, c in enumerate(node.children)]
-            if kind is Kind.FALLBACK:
-                b = py_trees.composites.Selector(name="?", memory=False, children=children)
-            else:
-                b = py_trees.composites.Sequence(name="->", memory=False, children=children)
-        paths[b.id] = path
-        return b
-
-    return build(tree, ()), paths
+            b = py_trees.composites.Sequence(name="->", memory=False, children=children)
+        built[path] = b
+    return built[()], {b.id: path for path, b in built.items()}
 
 
 class PyTreesRunner:

@@ -1,9 +1,9 @@
-"""BehaviorTree.CPP v4 XML: export, import, and a runner on the real engine.
+"""BehaviorTree.CPP v4 XML: export and import.
 
 :func:`to_btcpp_xml` writes a tree as BehaviorTree.CPP v4 XML (the format robots deploy and
-Groot2 edits), :func:`from_btcpp_xml` reads such XML back, and :class:`BtCppRunner` runs the
-exported XML in the real BehaviorTree.CPP engine through the ``behaviortreepy`` binding (a
-test extra), as a third runtime next to ``fast`` and ``py_trees``.
+Groot2 edits), :func:`from_btcpp_xml` reads such XML back (refusing nesting deeper than
+:data:`~bt_search.tree.model.MAX_DEPTH` levels); the ``btcpp`` runtime
+(:mod:`bt_search.runtime.btcpp`) runs the exported XML in the real engine.
 
 Element choices (checked against BehaviorTree.CPP 4.8.2 by the differential test in
 ``tests/bt_search/test_btcpp.py``):
@@ -34,13 +34,11 @@ behind a kind prefix, ``action.NAME`` or ``condition.NAME``:
 from __future__ import annotations
 
 import re
-from collections.abc import Callable, Iterator
-from dataclasses import dataclass, field
-from xml.parsers import expat
+from collections.abc import Callable
 from xml.sax.saxutils import quoteattr
 
-from bt_search.errors import UserInputError
-from bt_search.tree.model import NAME_PATTERN, Kind, Path, Tree
+from bt_search.tree.model import MAX_DEPTH, NAME_PATTERN, Kind, Path, Tree
+from bt_search.tree.xml_elements import BtCppXmlError, Element, read_elements
 
 __all__ = [
     "ACTION_PREFIX",
@@ -78,25 +76,7 @@ _RESERVED = _BUILTINS | _GENERIC | {"root", "BehaviorTree", "TreeNodesModel", "i
 # attributes that carry no behaviour: the instance name and editor metadata
 _HARMLESS_ATTRS = frozenset({"name", "_description", "_uid", "_fullpath"})
 _NAME_RE = re.compile(rf"^{NAME_PATTERN}$")
-_MAX_DEPTH = 400
-
-
-# --- errors --------------------------------------------------------------------------------
-class BtCppXmlError(UserInputError):
-    """XML that does not describe one of our trees; the message names the element and line."""
-
-    def __init__(self, message: str, line: int | None = None, element: str | None = None,
-                 source: str | None = None):
-        where = f"{source}: " if source else ""
-        if line is not None:
-            where += f"line {line}: "
-        if element is not None:
-            where += f"<{element}>: "
-        super().__init__(where + message)
-        self.line = line
-        self.element = element
-
-
+_TOO_DEEP = f"nesting deeper than {MAX_DEPTH} levels: a tree has at most {MAX_DEPTH}"
 
 
 # --- leaf IDs ------------------------------------------------------------------------------
@@ -130,20 +110,32 @@ def _decode_id(node_id: str) -> tuple[Kind | None, str]:
 
 
 # --- export --------------------------------------------------------------------------------
-def _render_node(node: Tree, path: Path, ids: dict[tuple[Kind, str], str], depth: int,
-                 instance_name: Callable[[Path], str] | None) -> Iterator[str]:
-    pad = "  " * depth
-    kind = node.kind
-    if kind.is_leaf:
-        extra = "" if instance_name is None else f" name={quoteattr(instance_name(path))}"
-        yield f"{pad}<{ids[(kind, node.name)]}{extra}/>"
-        return
-    tag = {Kind.FALLBACK: "ReactiveFallback", Kind.SEQUENCE: "ReactiveSequence"}.get(
-        kind, _INVERTER)
-    yield f"{pad}<{tag}>"
-    for i, child in enumerate(node.children):
-        yield from _render_node(child, (*path, i), ids, depth + 1, instance_name)
-    yield f"{pad}</{tag}>"
+_TAGS = {Kind.FALLBACK: "ReactiveFallback", Kind.SEQUENCE: "ReactiveSequence",
+         Kind.NOT: _INVERTER}
+
+
+def _render_nodes(tree: Tree, ids: dict[tuple[Kind, str], str], indent: int,
+                  instance_name: Callable[[Path], str] | None) -> list[str]:
+    """The tree's elements, one per line, in pre-order (no recursion)."""
+    lines: list[str] = []
+    open_tags: list[tuple[int, str]] = []  # (level, tag) of the elements not yet closed
+    for path, node in tree.nodes():
+        level = len(path)
+        while open_tags and open_tags[-1][0] >= level:
+            lvl, tag = open_tags.pop()
+            lines.append(f"{'  ' * (indent + lvl)}</{tag}>")
+        pad = "  " * (indent + level)
+        kind = node.kind
+        if kind.is_leaf:
+            extra = "" if instance_name is None else f" name={quoteattr(instance_name(path))}"
+            lines.append(f"{pad}<{ids[(kind, node.name)]}{extra}/>")
+        else:
+            lines.append(f"{pad}<{_TAGS[kind]}>")
+            open_tags.append((level, _TAGS[kind]))
+    while open_tags:
+        lvl, tag = open_tags.pop()
+        lines.append(f"{'  ' * (indent + lvl)}</{tag}>")
+    return lines
 
 
 def render_xml(tree: Tree, instance_name: Callable[[Path], str] | None = None) -> str:
@@ -152,7 +144,7 @@ def render_xml(tree: Tree, instance_name: Callable[[Path], str] | None = None) -
         '<?xml version="1.0" encoding="UTF-8"?>',
         f'<root BTCPP_format="4" main_tree_to_execute="{MAIN_TREE_ID}">',
         f'  <BehaviorTree ID="{MAIN_TREE_ID}">',
-        *_render_node(tree, (), ids, 2, instance_name),
+        *_render_nodes(tree, ids, 2, instance_name),
         "  </BehaviorTree>",
         "  <TreeNodesModel>",
     ]
@@ -171,85 +163,23 @@ def to_btcpp_xml(tree: Tree) -> str:
     return render_xml(tree)
 
 
-# --- import: a small element tree built with expat (no DTDs, no entities) -----------------
-@dataclass
-class _Element:
-    tag: str
-    attrs: dict[str, str]
-    line: int
-    children: list[_Element] = field(default_factory=list)
-
-
-def _parse_xml(text: str, source: str | None) -> _Element:
-    parser = expat.ParserCreate()
-    parser.SetParamEntityParsing(expat.XML_PARAM_ENTITY_PARSING_NEVER)
-    stack: list[_Element] = []
-    result: list[_Element] = []
-
-    def fail(message: str, element: str | None = None) -> BtCppXmlError:
-        if element is None and stack:
-            element = stack[-1].tag
-        return BtCppXmlError(message, parser.CurrentLineNumber, element, source)
-
-    def start(tag: str, attrs: dict[str, str]) -> None:
-        element = _Element(tag, dict(attrs), parser.CurrentLineNumber)
-        if stack:
-            stack[-1].children.append(element)
-        else:
-            result.append(element)
-        stack.append(element)
-
-    def end(tag: str) -> None:
-        stack.pop()
-
-    def chars(data: str) -> None:
-        if data.strip():
-            raise fail(f"unexpected text {data.strip()[:40]!r}: only elements are allowed")
-
-    def doctype(*args: object) -> None:
-        raise fail("a DOCTYPE is not allowed (no DTDs or entity declarations)", "!DOCTYPE")
-
-    def entity(*args: object) -> None:
-        raise fail("entity declarations are not allowed", "!ENTITY")
-
-    def external(*args: object) -> int:
-        raise fail("external entities are not allowed", "!ENTITY")
-
-    parser.StartElementHandler = start
-    parser.EndElementHandler = end
-    parser.CharacterDataHandler = chars
-    parser.StartDoctypeDeclHandler = doctype
-    parser.EntityDeclHandler = entity
-    parser.UnparsedEntityDeclHandler = entity
-    parser.ExternalEntityRefHandler = external
-    try:
-        parser.Parse(text, True)
-    except expat.ExpatError as e:
-        inside = f" inside <{stack[-1].tag}> (opened on line {stack[-1].line})" if stack else ""
-        raise BtCppXmlError(
-            f"malformed XML{inside}: {expat.ErrorString(e.code)} (column {e.offset + 1})",
-            e.lineno, None, source) from None
-    if not result:
-        raise BtCppXmlError("no root element", None, None, source)
-    return result[0]
-
-
+# --- import ------------------------------------------------------------------------------
 class _Importer:
     def __init__(self, source: str | None):
         self.source = source
         self.model: dict[str, tuple[str, int]] = {}  # ID -> (declared element, line)
 
-    def error(self, message: str, element: _Element) -> BtCppXmlError:
+    def error(self, message: str, element: Element) -> BtCppXmlError:
         return BtCppXmlError(message, element.line, element.tag, self.source)
 
-    def document(self, root: _Element) -> Tree:
+    def document(self, root: Element) -> Tree:
         if root.tag != "root":
             raise self.error("the document element must be <root BTCPP_format=\"4\">", root)
         fmt = root.attrs.get("BTCPP_format")
         if fmt is not None and fmt != "4":
             raise self.error(f"BTCPP_format={fmt!r} is not supported: expected \"4\"", root)
-        trees: list[_Element] = []
-        models: list[_Element] = []
+        trees: list[Element] = []
+        models: list[Element] = []
         for child in root.children:
             if child.tag == "BehaviorTree":
                 trees.append(child)
@@ -278,9 +208,9 @@ class _Importer:
         if len(tree.children) != 1:
             raise self.error(f"a <BehaviorTree> needs exactly one child, got "
                              f"{len(tree.children)}", tree)
-        return self.node(tree.children[0], 0)
+        return self.tree(tree.children[0])
 
-    def read_model(self, model: _Element) -> None:
+    def read_model(self, model: Element) -> None:
         self.check_attrs(model, set())
         for entry in model.children:
             if entry.tag not in _GENERIC:
@@ -295,7 +225,7 @@ class _Importer:
                                  f"{previous[1]} too", entry)
             self.model[node_id] = (entry.tag, entry.line)
 
-    def check_attrs(self, element: _Element, allowed: set[str]) -> None:
+    def check_attrs(self, element: Element, allowed: set[str]) -> None:
         for key, value in element.attrs.items():
             if key in allowed or key in _HARMLESS_ATTRS:
                 continue
@@ -306,9 +236,32 @@ class _Importer:
             raise self.error(f"attribute {key}={value!r} is {what}, which bt_search trees "
                              "cannot represent", element)
 
-    def node(self, element: _Element, depth: int) -> Tree:
-        if depth > _MAX_DEPTH:
-            raise self.error(f"nesting deeper than {_MAX_DEPTH} levels", element)
+    def tree(self, top: Element) -> Tree:
+        """The tree below ``top``, built children first without recursion."""
+        first = self.node(top)
+        if isinstance(first, Tree):
+            return first
+        # (element, its kind, its remaining children, its children built so far)
+        stack = [(top, first, iter(top.children), list[Tree]())]
+        while True:
+            element, kind, rest, built = stack[-1]
+            for child in rest:
+                node = self.node(child)
+                if isinstance(node, Tree):
+                    built.append(node)
+                else:
+                    stack.append((child, node, iter(child.children), []))
+                    break
+            else:
+                stack.pop()
+                made = self.inverter(element, built[0]) if kind is Kind.NOT else Tree(
+                    kind, "", tuple(built))
+                if not stack:
+                    return made
+                stack[-1][3].append(made)
+
+    def node(self, element: Element) -> Tree | Kind:
+        """A leaf's tree, or the kind of a control node or Inverter (its children to come)."""
         tag = element.tag
         if tag in _GENERIC:
             node_id = element.attrs.get("ID")
@@ -339,17 +292,15 @@ class _Importer:
         if is_leaf:
             return self.leaf(element, node_id, tag if tag in _GENERIC else None)
         if node_id == _INVERTER:
-            return self.inverter(element, depth)
+            if len(element.children) != 1:
+                raise self.error(f"an Inverter needs exactly one child, got "
+                                 f"{len(element.children)}", element)
+            return Kind.NOT
         if not element.children:
             raise self.error(f"{node_id} needs at least one child", element)
-        kind = Kind.FALLBACK if node_id in _FALLBACKS else Kind.SEQUENCE
-        return Tree(kind, "", tuple(self.node(c, depth + 1) for c in element.children))
+        return Kind.FALLBACK if node_id in _FALLBACKS else Kind.SEQUENCE
 
-    def inverter(self, element: _Element, depth: int) -> Tree:
-        if len(element.children) != 1:
-            raise self.error(f"an Inverter needs exactly one child, got "
-                             f"{len(element.children)}", element)
-        child = self.node(element.children[0], depth + 1)
+    def inverter(self, element: Element, child: Tree) -> Tree:
         if child.kind is not Kind.CONDITION:
             what = "an action" if child.kind is Kind.ACTION else "a control node"
             raise self.error(f"an Inverter over {what} (<{element.children[0].tag}> on line "
@@ -357,7 +308,7 @@ class _Importer:
                              "'!' takes exactly one condition", element)
         return Tree(Kind.NOT, "", (child,))
 
-    def leaf(self, element: _Element, node_id: str, generic: str | None) -> Tree:
+    def leaf(self, element: Element, node_id: str, generic: str | None) -> Tree:
         if element.children:
             raise self.error(f"leaf {node_id!r} must not have children", element)
         declared = self.model.get(node_id, (None, 0))[0]
@@ -397,4 +348,4 @@ def from_btcpp_xml(text: str, source: str | None = None) -> Tree:
     raises :class:`BtCppXmlError` naming the element and its line (``source``, a file name,
     is prefixed). DTDs and entities are refused outright.
     """
-    return _Importer(source).document(_parse_xml(text, source))
+    return _Importer(source).document(read_elements(text, source, MAX_DEPTH + 2, _TOO_DEEP))

@@ -11,6 +11,10 @@ canonical text, ``parse(str(t)) == t``; the text is the cache key and the file f
 
 Every node has a stable *path*: the tuple of child indices from the root (``()`` is the
 root). Activation tracking, reconstruction (b') and pictures use paths.
+
+A tree has at most :data:`MAX_DEPTH` levels: the constructors refuse deeper ones
+(``ValueError``) and :func:`parse` names where the text goes too deep (``TreeSyntaxError``);
+every runtime, drawing and export handles any tree within the limit.
 """
 
 from __future__ import annotations
@@ -25,6 +29,10 @@ from bt_search.errors import TreeSyntaxError
 Path = tuple[int, ...]
 
 NAME_PATTERN = r"[A-Za-z0-9_][A-Za-z0-9_.\-]*"
+MAX_DEPTH = 256
+"""The most levels a tree may have (a leaf alone is one level). Every runtime handles it
+within Python's default recursion limit, and its BehaviorTree.CPP XML stays within the
+engine's XML nesting limit (500 elements)."""
 _NAME_RE = re.compile(rf"^{NAME_PATTERN}$")
 
 
@@ -58,6 +66,7 @@ class Tree:
     name: str = ""
     children: tuple[Tree, ...] = ()
     _text: str = field(default="", compare=False)
+    _depth: int = field(default=1, compare=False)
 
     def __post_init__(self) -> None:
         kind = self.kind
@@ -72,6 +81,11 @@ class Tree:
         elif not self.children:
             raise ValueError(f"a {'fallback' if kind is Kind.FALLBACK else 'sequence'} "
                              "needs at least one child")
+        if self.children:
+            depth = 1 + max([c._depth for c in self.children])
+            if depth > MAX_DEPTH:
+                raise ValueError(f"a tree has at most {MAX_DEPTH} levels, this one {depth}")
+            object.__setattr__(self, "_depth", depth)
         object.__setattr__(self, "_text", _format(self))
 
     # --- value semantics -------------------------------------------------------------
@@ -106,11 +120,11 @@ class Tree:
 
     def size(self) -> int:
         """Number of nodes."""
-        return 1 + sum(c.size() for c in self.children)
+        return sum(1 for _ in self.nodes())
 
     def depth(self) -> int:
         """Number of levels (a leaf has depth 1)."""
-        return 1 + max((c.depth() for c in self.children), default=0)
+        return self._depth
 
     def leaf_names(self, kind: Kind) -> set[str]:
         """Names of every action (or condition) in the tree."""
@@ -125,18 +139,39 @@ class Tree:
         kept = set(keep)
         if () not in kept:
             raise ValueError("the root was never activated")
-        return _prune(self, (), kept)
+        return _prune(self, kept)
 
 
-def _prune(node: Tree, path: Path, kept: set[Path]) -> Tree:
-    if not node.children or node.kind is Kind.NOT:
-        return node
-    children = tuple(
-        _prune(c, (*path, i), kept) for i, c in enumerate(node.children) if (*path, i) in kept
-    )
-    if not children:
-        raise ValueError(f"node at {path} was activated but none of its children")
-    return Tree(node.kind, node.name, children)
+def _whole(node: Tree) -> bool:
+    """Kept as it is by pruning: a leaf, or a not-decorator (with its one condition)."""
+    return not node.children or node.kind is Kind.NOT
+
+
+def _prune(root: Tree, kept: set[Path]) -> Tree:
+    if _whole(root):
+        return root
+    # depth-first without recursion: (node, path, its remaining children, kept ones built)
+    stack: list[tuple[Tree, Path, Iterator[tuple[int, Tree]], list[Tree]]] = [
+        (root, (), iter(enumerate(root.children)), [])]
+    while True:
+        node, path, rest, built = stack[-1]
+        for i, child in rest:
+            cpath = (*path, i)
+            if cpath not in kept:
+                continue
+            if _whole(child):
+                built.append(child)
+            else:
+                stack.append((child, cpath, iter(enumerate(child.children)), []))
+                break
+        else:
+            stack.pop()
+            if not built:
+                raise ValueError(f"node at {path} was activated but none of its children")
+            pruned = Tree(node.kind, node.name, tuple(built))
+            if not stack:
+                return pruned
+            stack[-1][3].append(pruned)
 
 
 def _format(node: Tree) -> str:
@@ -209,59 +244,76 @@ _MAX_LEAVES = 100_000
 def parse(text: str, source: str | None = None) -> Tree:
     """Parse tree text (the paper's notation). Errors name the position and the token.
 
-    ``source`` (a file name) is prefixed to error messages.
+    ``source`` (a file name) is prefixed to error messages. Text nesting deeper than
+    :data:`MAX_DEPTH` levels is refused. The parser keeps its own stack (no recursion).
     """
     tokens = _tokens(text)
     if not tokens:
         raise TreeSyntaxError("empty tree text: expected a node such as '? ( ... )'", 0, source)
+    n = len(tokens)
     pos = 0
+    open_nodes: list[tuple[str, int, list[Tree]]] = []  # (operator, its position, children)
 
     def fail(msg: str, at: int | None = None) -> TreeSyntaxError:
         if at is None:
-            at = tokens[pos][2] if pos < len(tokens) else len(text)
+            at = tokens[pos][2] if pos < n else len(text)
         return TreeSyntaxError(msg, at, source)
 
-    def node() -> Tree:
-        nonlocal pos
-        if pos >= len(tokens):
+    while True:
+        if pos >= n:
+            if open_nodes:
+                op, at, _ = open_nodes[-1]
+                raise fail(f"unbalanced brackets: '(' opened after {op!r} at position {at} is "
+                           "never closed")
             raise fail("unexpected end of text: expected a node")
         kind, tok, at = tokens[pos]
         pos += 1
-        if kind == "action" or kind == "condition":
-            leaf = _LEAVES.get(tok)
-            if leaf is None:
-                leaf = action(tok[1:-1]) if kind == "action" else condition(tok[1:-1])
-                if len(_LEAVES) < _MAX_LEAVES:
-                    _LEAVES[tok] = leaf
-            return leaf
-        if kind == "bad":
+        if kind == "close" and open_nodes:
+            op, op_at, children = open_nodes.pop()
+            node = _composite(op, op_at, children, source)
+        elif kind == "action" or kind == "condition":
+            node = _leaf(kind, tok)
+        elif kind == "bad":
             raise fail(f"unexpected token {tok!r}: expected '?', '->', '!', '[action]', "
                        "'(condition)', '(' or ')'", at)
-        if kind != "op":
+        elif kind != "op":
             raise fail(f"unexpected {tok!r}: expected a node ('?', '->', '!', '[action]' or "
                        "'(condition)')", at)
-        if pos >= len(tokens) or tokens[pos][0] != "open":
-            raise fail(f"expected '(' after {tok!r}")
-        pos += 1
-        children = []
-        while pos < len(tokens) and tokens[pos][0] != "close":
-            children.append(node())
-        if pos >= len(tokens):
-            raise fail(f"unbalanced brackets: '(' opened after {tok!r} at position {at} is "
-                       "never closed")
-        pos += 1
-        if tok in ("!", "<!>"):
-            if len(children) != 1 or children[0].kind is not Kind.CONDITION:
-                raise fail("a not-decorator '!' takes exactly one condition child, e.g. "
-                           "'! ( (is_armed) )'", at)
-            return not_(children[0])
-        if not children:
-            raise fail(f"{tok!r} needs at least one child", at)
-        return Tree(Kind(tok), "", tuple(children))
-
-    tree = node()
-    if pos != len(tokens):
+        else:
+            if pos >= n or tokens[pos][0] != "open":
+                raise fail(f"expected '(' after {tok!r}")
+            pos += 1
+            if len(open_nodes) + 1 >= MAX_DEPTH:  # its children would be past the limit
+                raise fail(f"nesting deeper than {MAX_DEPTH} levels: a tree has at most "
+                           f"{MAX_DEPTH}", at)
+            open_nodes.append((tok, at, []))
+            continue
+        if not open_nodes:
+            break
+        open_nodes[-1][2].append(node)
+    if pos != n:
         kind, tok, at = tokens[pos]
         what = "unbalanced brackets: extra ')'" if kind == "close" else f"unexpected {tok!r}"
         raise fail(f"{what} after the end of the tree", at)
-    return tree
+    return node
+
+
+def _leaf(kind: str, tok: str) -> Tree:
+    leaf = _LEAVES.get(tok)
+    if leaf is None:
+        leaf = action(tok[1:-1]) if kind == "action" else condition(tok[1:-1])
+        if len(_LEAVES) < _MAX_LEAVES:
+            _LEAVES[tok] = leaf
+    return leaf
+
+
+def _composite(op: str, at: int, children: list[Tree], source: str | None) -> Tree:
+    """The node an operator and its bracketed children make; errors name the operator."""
+    if op in ("!", "<!>"):
+        if len(children) != 1 or children[0].kind is not Kind.CONDITION:
+            raise TreeSyntaxError("a not-decorator '!' takes exactly one condition child, "
+                                  "e.g. '! ( (is_armed) )'", at, source)
+        return not_(children[0])
+    if not children:
+        raise TreeSyntaxError(f"{op!r} needs at least one child", at, source)
+    return Tree(Kind(op), "", tuple(children))

@@ -1,4 +1,5 @@
-"""Scenario files: the YAML a user hands in, loaded with ``yaml.safe_load`` and validated.
+"""Scenario files: the YAML a user hands in, loaded with ``yaml.safe_load`` semantics and
+validated.
 
 A minimal file is ``name`` and ``task``; everything else has defaults::
 
@@ -13,7 +14,11 @@ A minimal file is ``name`` and ``task``; everything else has defaults::
     evaluation: {episodes: 100, seed: 100000}
 
 Errors name the file, the key path and what is allowed, e.g.
-``scenarios/x.yaml: learning.rounds: expected a positive integer, got -3``.
+``scenarios/x.yaml: learning.rounds: expected a positive integer, got -3``. The reader
+(:class:`ScenarioYamlLoader`, a ``yaml.SafeLoader``) also refuses what ``safe_load`` lets
+through silently or crashes on: a key given twice in one mapping (PyYAML keeps the last),
+nesting deeper than :data:`MAX_YAML_NESTING`, an alias inside what it refers to, and aliases
+that expand past :data:`MAX_YAML_NODES` values.
 """
 
 from __future__ import annotations
@@ -52,6 +57,9 @@ _KEYS = ("name", "description", "task", "seed", "task_params", "groups", "defaul
          "learning", "evaluation")
 _UNSET: Any = object()
 MAX_SCENARIO_BYTES = 1_000_000
+MAX_YAML_NESTING = 64
+MAX_YAML_NODES = 1_000_000
+"""The most values a scenario may hold with every alias expanded."""
 
 
 @dataclass(frozen=True)
@@ -137,15 +145,113 @@ def load_scenario(path: str | os.PathLike[str]) -> Scenario:
     return scenario_from_text(text, source)
 
 
+class ScenarioYamlLoader(yaml.SafeLoader):
+    """``yaml.SafeLoader`` (the same tags and values) that refuses, with a
+    :class:`~bt_search.errors.ScenarioError` naming the key path and the lines, duplicate
+    keys at any depth, deep nesting, recursive aliases and alias bombs."""
+
+    def __init__(self, stream: str):
+        super().__init__(stream)
+        self.nesting = 0
+
+    def compose_node(self, parent: yaml.Node | None, index: int) -> yaml.Node | None:
+        self.nesting += 1
+        try:
+            if self.nesting > MAX_YAML_NESTING:
+                line = self.peek_event().start_mark.line + 1
+                raise ScenarioError(f"line {line}: nesting deeper than {MAX_YAML_NESTING} "
+                                    "levels of lists and mappings")
+            return super().compose_node(parent, index)
+        finally:
+            self.nesting -= 1
+
+    def get_single_node(self) -> yaml.Node | None:
+        node = super().get_single_node()
+        if node is not None:
+            self.check(node)
+        return node
+
+    def check(self, root: yaml.Node) -> None:
+        """Walk the composed document once (each aliased node once), without recursion."""
+        expanded: dict[int, int] = {}  # node id -> values below it, aliases expanded
+        open_ids: set[int] = set()  # the nodes on the way down to the current one
+        stack: list[tuple[yaml.Node, str, bool]] = [(root, "", False)]
+        while stack:
+            node, path, leaving = stack.pop()
+            children = _yaml_children(node)
+            if leaving:
+                open_ids.discard(id(node))
+                size = 1 + sum(expanded[id(c)] for c, _ in children)
+                if size > MAX_YAML_NODES:
+                    raise ScenarioError(f"{path or 'the document'}: aliases expand to more "
+                                        f"than {MAX_YAML_NODES} values")
+                expanded[id(node)] = size
+                continue
+            if id(node) in expanded:
+                continue
+            if id(node) in open_ids:
+                raise ScenarioError(f"{path}: line {node.start_mark.line + 1}: an alias "
+                                    "refers to a list or mapping that contains it")
+            if isinstance(node, yaml.MappingNode):
+                self.check_unique_keys(node, path)
+            open_ids.add(id(node))
+            stack.append((node, path, True))
+            for child, step in reversed(children):
+                stack.append((child, _join(path, step), False))
+
+    def check_unique_keys(self, node: yaml.MappingNode, path: str) -> None:
+        first: dict[object, yaml.Node] = {}
+        for key_node, _ in node.value:
+            if not isinstance(key_node, yaml.ScalarNode) or key_node.tag.endswith(":merge"):
+                continue  # the constructor refuses unhashable keys; merges are not keys
+            key = self.construct_object(key_node)
+            try:
+                earlier = first.setdefault(key, key_node)
+            except TypeError:
+                continue
+            if earlier is not key_node:
+                raise ScenarioError(f"{_join(path, key_node.value)}: key given twice, "
+                                    f"{_where(earlier, key_node)}: keep one")
+
+
+def _where(a: yaml.Node, b: yaml.Node) -> str:
+    la, lb = a.start_mark.line + 1, b.start_mark.line + 1
+    if la != lb:
+        return f"on line {la} and on line {lb}"
+    return f"on line {la}, columns {a.start_mark.column + 1} and {b.start_mark.column + 1}"
+
+
+def _yaml_children(node: yaml.Node) -> list[tuple[yaml.Node, str]]:
+    if isinstance(node, yaml.MappingNode):
+        out: list[tuple[yaml.Node, str]] = []
+        for k, v in node.value:
+            out += [(k, "(key)"), (v, str(k.value) if isinstance(k, yaml.ScalarNode) else "?")]
+        return out
+    if isinstance(node, yaml.SequenceNode):
+        return [(v, f"[{i}]") for i, v in enumerate(node.value)]
+    return []
+
+
+def _join(path: str, step: str) -> str:
+    if step.startswith("[") or not path:
+        return path + step
+    return f"{path}.{step}"
+
+
 def scenario_from_text(text: str, source: str = "<scenario>") -> Scenario:
+    loader = ScenarioYamlLoader(text)
     try:
-        data = yaml.safe_load(text)
+        data = loader.get_single_data()
+    except ScenarioError as e:
+        raise ScenarioError(f"{source}: {e}") from None
     except yaml.MarkedYAMLError as e:
         mark = e.problem_mark
         where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark else ""
         raise ScenarioError(f"{source}: YAML syntax error{where}: {e.problem}") from None
     except yaml.YAMLError as e:
         raise ScenarioError(f"{source}: YAML error: {e}") from None
+    finally:
+        loader.dispose()
     return scenario_from_mapping(data, source)
 
 

@@ -79,3 +79,56 @@ def test_registry_did_you_mean_and_entry_points() -> None:
         registry.factory("marin")
     registry.register("mult2", "bt_search.tasks.multiplication:make_task")
     assert registry.make("mult2", {}).groups[0].name == "all"
+
+
+@pytest.mark.parametrize(
+    ("text", "message"),
+    [
+        ("name: m\ntask: multiplication\nlearning: {rounds: 3}\nlearning: {rounds: 5}\n",
+         "learning: key given twice, on line 3 and on line 4"),
+        ("name: m\ntask: multiplication\nlearning:\n  rounds: 3\n  method: mcdags\n"
+         "  rounds: 4\n", "learning.rounds: key given twice, on line 4 and on line 6"),
+        ("name: m\ntask: multiplication\nlearning: {rounds: 3, rounds: 5}\n",
+         "learning.rounds: key given twice, on line 3, columns 12 and 23"),
+        ("name: m\ntask: multiplication\ngroups:\n  - {name: a, actions: [1]}\n"
+         "  - name: b\n    actions: [2]\n    name: c\n",
+         "groups[1].name: key given twice, on line 5 and on line 7"),
+        ("name: m\nname: n\ntask: multiplication\n", "name: key given twice, on line 1 and on line 2"),
+        # equal once loaded: PyYAML would keep one of them
+        ("name: m\ntask: multiplication\ntask_params: {1: a, 1.0: b}\n",
+         "task_params.1.0: key given twice, on line 3, columns 15 and 21"),
+    ],
+)
+def test_duplicate_keys_are_refused_at_any_depth(text: str, message: str,
+                                                 tmp_path: pathlib.Path) -> None:
+    path = tmp_path / "dup.yaml"
+    path.write_text(text)
+    with pytest.raises(ScenarioError) as e:
+        load_scenario(path)
+    assert str(e.value) == f"{path}: {message}: keep one"
+
+
+def test_merge_keys_may_be_overridden() -> None:
+    sc = scenario_from_text("name: m\ntask: multiplication\ntask_params:\n"
+                            "  <<: {conditions: [0, 1]}\n  conditions: [0, 1, 2]\n")
+    assert sc.task_params == {"conditions": [0, 1, 2]}
+
+
+@pytest.mark.parametrize(
+    ("text", "fragment"),
+    [
+        ("name: m\ntask: multiplication\nlearning: " + "[" * 5000 + "]" * 5000 + "\n",
+         "line 3: nesting deeper than 64 levels"),
+        ("name: m\ntask: multiplication\ntask_params: &p {conditions: *p}\n",
+         "task_params.conditions: line 3: an alias refers to a list or mapping that "
+         "contains it"),
+        ("a: &a [1, 2, 3, 4, 5, 6, 7, 8, 9, 10]\n"  # a list of ten lists of ten ... 10**7
+         + "".join(f"{y}: &{y} [{', '.join([f'*{x}'] * 10)}]\n"
+                   for x, y in zip("abcdef", "bcdefg", strict=True))
+         + "name: m\ntask: multiplication\n", "aliases expand to more than 1000000 values"),
+    ],
+)
+def test_nesting_and_aliases_are_bounded(text: str, fragment: str) -> None:
+    with pytest.raises(ScenarioError) as e:
+        scenario_from_text(text, "bad.yaml")
+    assert str(e.value).startswith("bad.yaml: ") and fragment in str(e.value)

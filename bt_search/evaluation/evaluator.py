@@ -24,6 +24,7 @@ from typing import Any
 
 import numpy as np
 
+from bt_search.evaluation.executors import cancel
 from bt_search.tasks import registry
 from bt_search.tasks.base import Task
 from bt_search.tree.model import Path, parse
@@ -205,6 +206,8 @@ class Evaluator:
                     break
                 except Exception as e:  # a timeout, a killed worker, a broken pool
                     raw = {"failed": True, "error": _summary(e), "rewards": []}
+                    if isinstance(e, TimeoutError):  # given up on: free its worker
+                        cancel(executor, fut)
                     if attempt == 1 and _worker_died(e):
                         log.warning("worker died evaluating %s; retrying once", t)
                         fut = executor.submit(run_episodes, self.spec, t, self.seeds,

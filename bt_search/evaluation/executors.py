@@ -11,12 +11,19 @@
 Work travels as text (the task spec JSON and the tree text), so nothing of the user's is
 pickled. Results are consumed in submission order by the evaluator, so every executor gives
 the same search.
+
+Timeouts: ``process`` kills a hung worker itself. On Dask and Ray the evaluator stops
+waiting and calls :func:`cancel`: Ray kills the worker running the task
+(``ray.cancel(force=True)``) and starts another; Dask releases the task, so a queued one
+never starts, but cannot interrupt one already running (it finishes in the background and
+its result is dropped). ``serial`` cannot stop an evaluation, so it refuses a timeout.
 """
 
 from __future__ import annotations
 
 import contextlib
 import os
+import weakref
 from collections.abc import Callable, Iterator
 from concurrent.futures import Executor, Future
 from typing import Any
@@ -77,18 +84,39 @@ class RayExecutor(Executor):
                 ray.init(num_cpus=workers, include_dashboard=False, log_to_driver=False,
                          _node_ip_address="127.0.0.1")
         self._remote: dict[Callable[..., Any], Any] = {}
+        self._refs: weakref.WeakKeyDictionary[Future[Any], Any] = weakref.WeakKeyDictionary()
 
     def submit(self, fn: Callable[..., Any], /, *args: Any, **kwargs: Any) -> Future[Any]:
         remote = self._remote.get(fn)
         if remote is None:
             remote = self._ray.remote(fn)
             self._remote[fn] = remote
-        fut: Future[Any] = remote.remote(*args, **kwargs).future()
+        ref = remote.remote(*args, **kwargs)
+        fut: Future[Any] = ref.future()
+        self._refs[fut] = ref
         return fut
+
+    def cancel(self, future: Future[Any]) -> None:
+        """Stop the task behind ``future``, killing its worker if it is running."""
+        ref = self._refs.pop(future, None)
+        if ref is not None and not future.done():
+            self._ray.cancel(ref, force=True)
+        future.cancel()
 
     def shutdown(self, wait: bool = True, *, cancel_futures: bool = False) -> None:
         if self._own:
             self._ray.shutdown()
+
+
+def cancel(executor: Executor, future: Future[Any]) -> None:
+    """Stop the work behind ``future`` (an evaluation given up on), so that its worker is
+    free for the next one: the executor's own ``cancel(future)`` if it has one, else
+    ``future.cancel()`` (which on Dask releases the task on the cluster)."""
+    stop = getattr(executor, "cancel", None)
+    if callable(stop):
+        stop(future)
+    else:
+        future.cancel()
 
 
 def _import_extra(module: str, extra: str) -> Any:
@@ -99,15 +127,29 @@ def _import_extra(module: str, extra: str) -> Any:
                              f"pip install 'bt-search[{extra}]'") from None
 
 
+def check_executor(kind: str, timeout: float | None = None) -> None:
+    """Refuse an unknown executor, or a timeout the executor cannot enforce (``serial``);
+    call it before writing anything, :func:`make_executor` calls it too."""
+    if kind not in EXECUTORS:
+        raise UserInputError(f"--executor: unknown executor {kind!r}; allowed: "
+                             f"{', '.join(EXECUTORS)}")
+    if kind == "serial" and timeout is not None:
+        raise UserInputError(
+            f"--executor serial cannot stop an evaluation, so it cannot enforce the timeout of "
+            f"{timeout:g} s (--timeout or learning.evaluation_timeout_s): use --executor "
+            "process (also with --workers 1), or drop the timeout")
+
+
 @contextlib.contextmanager
 def make_executor(kind: str = "process", workers: int | None = None,
                   address: str | None = None,
                   timeout: float | None = None) -> Iterator[Executor | None]:
-    """The executor named ``kind`` for the duration of a ``with`` block."""
+    """The executor named ``kind`` for the duration of a ``with`` block.
+
+    ``timeout`` (seconds per evaluation) is refused for ``serial``, which cannot stop one.
+    """
+    check_executor(kind, timeout)
     workers = workers or default_workers()
-    if kind not in EXECUTORS:
-        raise UserInputError(f"--executor: unknown executor {kind!r}; allowed: "
-                             f"{', '.join(EXECUTORS)}")
     if kind == "serial" or (kind == "process" and workers == 1 and timeout is None):
         yield None
         return

@@ -6,7 +6,13 @@ checkpoint's data: a resumed run replays the search with these results cached, w
 what makes a resumed run identical to an uninterrupted one), ``checkpoint.json`` (where the
 run stands, atomically rewritten at every round end and every ``every`` evaluations),
 ``best.json``, ``best.xml`` (BehaviorTree.CPP v4), ``best-tree.png`` and
-``convergence.png``. Every file but the log is replaced atomically.
+``convergence.png``. Every file but the log is replaced atomically. ``.lock`` is held by
+the run using the folder: a second run there is refused.
+
+Durability (fsync) policy: the log is fsynced at every round end and before every
+checkpoint, so what a checkpoint (and best.json) reports is on disk first; every atomic
+replace also fsyncs the folder. A power cut loses at most the evaluations logged since the
+last checkpoint, which a resumed run recomputes identically (it tolerates a torn last line).
 """
 
 from __future__ import annotations
@@ -18,6 +24,7 @@ from typing import Any
 from bt_search.errors import UserInputError
 from bt_search.evaluation.evaluator import Evaluation
 from bt_search.io.files import (
+    FolderLock,
     JsonlWriter,
     atomic_write_bytes,
     atomic_write_json,
@@ -29,6 +36,7 @@ RUN = "run.json"
 PROGRESS = "progress.jsonl"
 CHECKPOINT = "checkpoint.json"
 BEST = "best.json"
+LOCK = ".lock"
 FORMAT_VERSION = 1
 
 
@@ -41,7 +49,7 @@ def check_new_folder(path: str) -> None:
     if os.path.exists(path):
         if not os.path.isdir(path):
             raise UserInputError(f"--out {path}: exists and is not a folder")
-        if os.listdir(path):
+        if [name for name in os.listdir(path) if name != LOCK]:
             if os.path.exists(os.path.join(path, RUN)):
                 raise UserInputError(f"--out {path}: a run is already there; continue it with "
                                      f"'bt-search learn --resume {path}' or choose another --out")
@@ -69,16 +77,31 @@ class RunFolder:
         self._writer: JsonlWriter | None = None
         self.count = 0
         self.last_round: dict[str, Any] = {}
+        self._lock: FolderLock | None = None
+
+    def lock(self) -> None:
+        """Take the folder's lock (:meth:`start` and :meth:`resume` do): a second run in the
+        same folder is refused in one line. Held until :meth:`release` or until this object
+        is dropped, so it covers the outputs written after the log is closed."""
+        if self._lock is None:
+            self._lock = FolderLock(self.path, LOCK, "another bt-search run")
+
+    def release(self) -> None:
+        if self._lock is not None:
+            self._lock.release()
+            self._lock = None
 
     def start(self) -> None:
         """A new run: create the folder and write run.json."""
         os.makedirs(self.path, exist_ok=True)
+        self.lock()
         atomic_write_json(os.path.join(self.path, RUN), self.run)
         self._writer = JsonlWriter(os.path.join(self.path, PROGRESS), truncate_at=0)
 
     def resume(self) -> list[Evaluation]:
         """An interrupted run: read its log (dropping a torn last line) and return the
         evaluations to preload; the replay's first records are checked, not rewritten."""
+        self.lock()
         records, good = read_jsonl(os.path.join(self.path, PROGRESS))
         self.previous = records
         self._writer = JsonlWriter(os.path.join(self.path, PROGRESS), truncate_at=good)
@@ -104,6 +127,9 @@ class RunFolder:
             self.checkpoint(record, done=False)
 
     def checkpoint(self, record: Mapping[str, Any], done: bool) -> None:
+        """Make the log durable, then record where the run stands (atomically)."""
+        if self._writer is not None:
+            self._writer.sync()
         atomic_write_json(os.path.join(self.path, CHECKPOINT), {
             "evaluations": self.count,
             "round": record.get("round"),

@@ -5,19 +5,15 @@ A fallback is a box with ``?``, a sequence a box with ``→``, a not-decorator a
 is at the top, children left to right in tick order, edges from parent to child. No Graphviz
 binary and no display are needed: everything is drawn on an Agg canvas.
 
-Layout: every node's box is sized from the rendered extent of its label (long names wrap at
-underscores), subtrees are packed side by side as close as their per-level outlines allow
-(a tidy layout: no two boxes of a level closer than a fixed gap, parents centred over their
-first and last child), so the picture grows with the tree and labels never overlap.
+Boxes are sized from their labels (long names wrap at underscores) and packed as a tidy
+layout, so the picture grows with the tree and labels never overlap.
 
 With ``counts`` (node path -> how many ticks reached it, e.g. over an episode) each node
 shows its count below it and is shaded by frequency; nodes never ticked are light grey with a
 dashed outline (the paper's "inactive"). A colour bar at the top explains the shading.
 
-- :func:`tree_png` gives PNG bytes;
-- :func:`tree_figure` gives a :class:`~matplotlib.figure.Figure` sized to the tree;
-- :func:`draw_tree` draws into a given Axes (e.g. beside an episode's map) and returns one
-  :class:`NodeGlyph` per node, so callers can restyle nodes in place (an animation).
+:func:`tree_png` gives PNG bytes, :func:`tree_figure` a Figure sized to the tree, and
+:func:`draw_tree` draws into given Axes, returning one :class:`NodeGlyph` per node.
 """
 
 from __future__ import annotations

@@ -15,10 +15,8 @@ or leave the subtree without enough distinct actions and conditions to finish (s
 derivation can always be completed), or push the word past ``max_length`` symbols (so
 recursive rules terminate; when every option is too long the shortest are kept).
 
-One addition to Table I, ``sg -> -> ( A )`` (``single_action_subtrees``, on by default): as
-printed, Table I derives no subtree at all for a group with one action and no conditions
-(the paper's g5-g7: random walk, shortest path, coverage), yet the paper's learned tree
-(Fig. 3) replaces the default with such a subtree and *No Default* still finds good trees.
+One addition to Table I, ``sg -> -> ( A )`` (``single_action_subtrees``, on by default;
+why: the README's design notes).
 
 Random derivations (rollouts) build on this module: :mod:`bt_search.grammar.rollout`.
 """

@@ -1,27 +1,14 @@
 """Simulated annealing over ordered lists of level-1 subtrees (the paper's Sec. IV-C).
 
 The state is the list of level-1 subtrees of a tree (the default subtree, when there is one,
-stays fixed at the right end). Design choices where the paper leaves room (and why):
-
-- **Start**: the best tree so far, as its reconstructed tree b' (the paper: "initialized
-  with the current overall best-performing behavior tree").
-- **Neighbours**: one of swap two subtrees, remove one, or insert one of the retained
-  shortcut subtrees at a random place, the move drawn uniformly (the paper's three moves;
-  a move that does not apply is redrawn). Neighbours with fewer than ``min_subtrees``
-  subtrees are not proposed, so that a structured-grammar tree keeps the two subtrees
-  Table I derives at least.
-- **Acceptance**: a neighbour at least as good replaces the current state; a worse one with
-  the Metropolis probability ``exp((f' - f) / (T * scale))``, where ``scale`` is the
-  magnitude of the best reward so far, so the temperature is relative and the same schedule
-  suits rewards in [0, 1] and in the tens.
-- **Schedule**: ``T`` cools linearly from ``initial_temperature`` to 0 over the iterations
-  (the simplest schedule that ends greedy).
-- **Return to the best** ("SA returns to the previous best solution if no progress is being
-  made"): after ``patience`` iterations without a new best, the search resumes from the
-  best state.
-
-SA never returns a tree worse than its start. Neighbour moves and the cooling schedule are
-plain callables, replaceable by the caller.
+stays fixed at the right end). It starts from the given state; each iteration proposes a
+neighbour by one of the moves (swap two, remove one, insert a retained shortcut; a move that
+does not apply is redrawn; no neighbour has fewer than ``min_subtrees`` subtrees), accepts
+it if at least as good, else with probability ``exp((f' - f) / (T * scale))`` (``scale``:
+the magnitude of the best reward so far), cools ``T`` by the schedule, and returns to the
+best state after ``patience`` iterations without a new best. It never returns a tree worse
+than its start. Moves and the schedule are plain callables. The choices where the paper
+leaves room, and why: the README's design notes.
 """
 
 from __future__ import annotations

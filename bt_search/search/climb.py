@@ -12,14 +12,8 @@ subtree, when there is one, stays fixed at the right end). The neighbours of a s
 
 The climb takes the first strictly better neighbour in a seeded random order, restarts
 from it (its reconstructed tree b'), and stops at a local optimum (every neighbour
-evaluated, none better) or when its budget of distinct evaluations is spent.
-
-Why it exists (measured on the multiplication task, see the README's design notes): runs
-reach trees that only one exact insertion improves, such as ``-> ( (2) (3) [6] )`` in
-front of ``-> ( (2) [2] )``. Their other neighbours score the same or worse, so MCDAGS has
-no gradient towards it and samples it with probability ~2e-3 per fresh subtree; the whole
-neighbourhood is ~1,200 trees, so enumerating it without repetition finds the one that
-improves. Climbing is a step between search rounds, off unless ``climb_literals > 0``.
+evaluated, none better) or when its budget of distinct evaluations is spent. Climbing runs
+between search rounds, off unless ``climb_literals > 0``; why: the README's design notes.
 """
 
 from __future__ import annotations

@@ -133,7 +133,7 @@ BAD_VALUES = st.one_of(
     st.sampled_from(["nan", ".inf", "-.inf", "NaN", "inf", "1e400", "", "0x10", "∞", "🐟"]),
     st.text(max_size=8), st.lists(st.integers(-3, 3), max_size=3),
     st.dictionaries(st.text(max_size=4), st.integers(-2, 2), max_size=2),
-    st.sampled_from([50, 400, 3000]).map(lambda d: _nested(d)),
+    st.sampled_from([50, 70, 100]).map(lambda d: _nested(d)),  # the loader refuses > 64
 )
 
 

@@ -18,7 +18,8 @@ from bt_search.tasks.base import Task, TaskFactory
 
 ENTRY_POINT_GROUP = "bt_search.tasks"
 
-_BUILT_IN = {"multiplication": "bt_search.tasks.multiplication:make_task"}
+_BUILT_IN = {"multiplication": "bt_search.tasks.multiplication:make_task",
+             "pickplace": "bt_search.tasks.pickplace.task:make_task"}
 _registered: dict[str, str] = {}
 
 

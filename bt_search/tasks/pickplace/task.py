@@ -82,12 +82,15 @@ def _table_text(t: int) -> str:
 
 def manual_tree(scenario: int) -> Tree:
     """The peer's hand-coded designs: scenario 3 from its README, scenario 2 from its
-    tests; scenario 1 is scenario 3's restricted to cube 0."""
+    tests; scenario 1 is scenario 3's restricted to cube 0 (its one-child sequence merged
+    into the root: the simplified grammar derives no composite with one child)."""
     if scenario == 2:
         tables = " ".join(_table_text(t) for t in range(3))
         return from_peer(f"f( task_done? s( up localise f( have_block? s( {tables} ) ) "
                          "move_place down place ) )")
-    cubes = " ".join(_cube_text(i) for i in ((0,) if scenario == 1 else (0, 1, 2)))
+    if scenario == 1:
+        return from_peer(f"f( task_done? {_cube_text(0)[3:-2]} )")
+    cubes = " ".join(_cube_text(i) for i in (0, 1, 2))
     return from_peer(f"f( task_done? s( {cubes} ) )")
 
 
@@ -96,10 +99,11 @@ class PickPlaceTask:
 
     def __init__(self, scenario: int = 1, *, deterministic: bool = True, noise: bool = True,
                  max_ticks: int = 60, max_fails: int = 5, successes: int = 2,
-                 weights: Weights = Weights(), probabilities: Probabilities = Probabilities()):
+                 weights: Weights | None = None, probabilities: Probabilities | None = None):
         self.scenario, self.deterministic, self.noise = scenario, deterministic, noise
         self.max_ticks, self.max_fails, self.successes = max_ticks, max_fails, successes
-        self.weights, self.probabilities = weights, probabilities
+        self.weights = weights or Weights()
+        self.probabilities = probabilities or Probabilities()
         self._groups = scenario_groups(scenario)
         self._manual = manual_tree(scenario)
 
@@ -165,8 +169,9 @@ def _dataclass_params(value: object, where: str, cls: Any, probability: bool) ->
     given = check_mapping(value, where)
     names = [f.name for f in fields(cls)]
     check_keys(given, names, where)
-    bounds = {"minimum": 0.0, "maximum": 1.0} if probability else {}
-    return cls(**{k: check_number(v, f"{where}.{k}", **bounds) for k, v in given.items()})
+    high = 1.0 if probability else None
+    return cls(**{k: check_number(v, f"{where}.{k}", minimum=0.0, maximum=high)
+                  for k, v in given.items()})
 
 
 def make_task(params: Mapping[str, object]) -> PickPlaceTask:
@@ -177,7 +182,7 @@ def make_task(params: Mapping[str, object]) -> PickPlaceTask:
     - ``noise``: draw the sensor noise (default true); false puts each draw at the middle
       of its interval;
     - ``max_ticks`` (60), ``max_fails`` (5), ``successes`` (2): when an episode ends;
-    - ``weights``: cost weights, any of ``length`` (0.5), ``depth`` (0), ``time`` (0.1),
+    - ``weights``: cost weights (numbers >= 0), any of ``length`` (0.5), ``depth`` (0), ``time`` (0.1),
       ``failure`` (0), ``task_completion`` (300), ``subtask`` (100), ``pick`` (50),
       ``cube_distance`` (10), ``localisation`` (1), ``robot_cube_distance`` (2),
       ``robot_distance`` (0), ``min_robot_cube_distance`` (0), ``min_cube_distance`` (0);

@@ -17,6 +17,7 @@ from bt_search.grammar.groups import Group
 from bt_search.runtime.leaf import Leaf, LeafFactory, Status
 from bt_search.runtime.runner import build_runner
 from bt_search.scenario.loader import Scenario, load_scenario
+from bt_search.scenario.schema import scenario_schema
 from bt_search.search.learner import Learner
 from bt_search.search.settings import LearningConfig
 from bt_search.search.stopping import StopSwitch
@@ -55,4 +56,5 @@ __all__ = [
     "make_grammar",
     "parse",
     "resume",
+    "scenario_schema",
 ]

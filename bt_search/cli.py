@@ -68,6 +68,19 @@ def cmd_validate(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_schema(args: argparse.Namespace) -> int:
+    """Print the JSON Schema of scenario files (all tasks, or ``--task``'s)."""
+    from bt_search.errors import UnknownTaskError
+    from bt_search.scenario.schema import scenario_schema
+
+    try:
+        schema = scenario_schema(args.task)
+    except UnknownTaskError as e:
+        raise UserInputError(f"schema --task: {e}") from None
+    print(json.dumps(schema, indent=2))
+    return 0
+
+
 def cmd_show(args: argparse.Namespace) -> int:
     tree, _ = load_tree(args.tree)
     if args.scenario:
@@ -251,6 +264,11 @@ def build_parser() -> argparse.ArgumentParser:
     v = sub.add_parser("validate", help="check scenario files")
     v.add_argument("scenarios", nargs="+", metavar="SCENARIO")
     v.set_defaults(func=cmd_validate)
+
+    sch = sub.add_parser("schema", help="print the JSON Schema of scenario files (for editors)")
+    sch.add_argument("--task", metavar="ID", help="only this task's scenarios (task_params "
+                     "included); default: every registered task, chosen by 'task'")
+    sch.set_defaults(func=cmd_schema)
 
     s = sub.add_parser("show", help="print or draw a tree")
     s.add_argument("tree", metavar="TREE", help="tree text, or a file (.txt, .xml, best.json)")

@@ -31,30 +31,23 @@ from typing import Any
 
 import yaml
 
-from bt_search.checks import (
-    check_int,
-    check_keys,
-    check_mapping,
-    check_str,
-    did_you_mean,
-    show,
-    type_name,
-)
+from bt_search.checks import check_str, did_you_mean, show, type_name
 from bt_search.errors import GrammarError, ScenarioError, UnknownTaskError, UserInputError
 from bt_search.grammar.groups import Group
-from bt_search.search.settings import (
-    EvaluationConfig,
-    LearningConfig,
-    evaluation_from_mapping,
-    learning_from_mapping,
+from bt_search.scenario.top_level import (
+    GROUP_KEYS,
+    SCENARIO_KEYS,
+    UNSET,
+    read_group,
+    read_top_level,
 )
+from bt_search.search.settings import EvaluationConfig, LearningConfig
+from bt_search.sections import Section
 from bt_search.tasks import registry
 from bt_search.tasks.base import Task
 from bt_search.tree.model import Kind, Tree
 
-_KEYS = ("name", "description", "task", "seed", "task_params", "groups", "default_action",
-         "learning", "evaluation")
-_UNSET: Any = object()
+_EMPTY_IF_FALSE = ("task_params", "learning", "evaluation")
 MAX_SCENARIO_BYTES = 1_000_000
 MAX_YAML_NESTING = 64
 MAX_YAML_NODES = 1_000_000
@@ -269,22 +262,13 @@ def _validate(data: object, source: str) -> Scenario:
         raise ScenarioError(f"expected a mapping with at least 'name' and 'task' at the top, "
                             f"got {type_name(data)}")
     data = dict(json.loads(json.dumps(data, default=_no_json)))  # plain JSON types only
-    check_keys(data, _KEYS, "")
-    for key in ("name", "task"):
-        if key not in data:
-            raise ScenarioError(f"{key}: required key is missing")
-    name = check_str(data["name"], "name")
-    if "description" in data:
-        check_str(data["description"], "description")
-    task_id = check_str(data["task"], "task")
-    seed = check_int(data.get("seed", 0), "seed", minimum=0, maximum=2**32 - 1)
-    task_params = check_mapping(data.get("task_params") or {}, "task_params")
-    learning = learning_from_mapping(data.get("learning") or {}, "learning")
-    evaluation = evaluation_from_mapping(data.get("evaluation") or {}, "evaluation")
-    task = build_task(task_id, task_params, source)
-    groups = _groups(data.get("groups", _UNSET), task)
-    default = data.get("default_action", _UNSET)
-    if default is _UNSET:
+    # A false-like task_params, learning or evaluation (0, "", []) has always meant empty.
+    view = {k: None if k in _EMPTY_IF_FALSE and not v else v for k, v in data.items()}
+    top = read_top_level(Section(view, "", SCENARIO_KEYS))
+    task = build_task(top.task_id, top.task_params, source)
+    groups = _groups(top.groups, task)
+    default = top.default_action
+    if default is UNSET:
         default = task.default_action
     elif default is not None:
         if isinstance(default, int) and not isinstance(default, bool):
@@ -295,8 +279,8 @@ def _validate(data: object, source: str) -> Scenario:
             raise ScenarioError(f"default_action: {default!r} is in no group"
                                 f"{did_you_mean(default, in_groups)}; the groups' actions: "
                                 f"{', '.join(in_groups)}")
-    return Scenario(name, task_id, seed, task_params, groups, default, learning, evaluation,
-                    data, source, task=task)
+    return Scenario(top.name, top.task_id, top.seed, top.task_params, groups, default,
+                    top.learning, top.evaluation, data, source, task=task)
 
 
 def _no_json(value: object) -> str:
@@ -305,7 +289,7 @@ def _no_json(value: object) -> str:
 
 
 def _groups(value: object, task: Task) -> tuple[Group, ...]:
-    if value is _UNSET or value is None:
+    if value is UNSET or value is None:
         return task.groups
     offered_actions = {a for g in task.groups for a in g.actions}
     offered_conditions = {c for g in task.groups for c in g.conditions}
@@ -315,17 +299,11 @@ def _groups(value: object, task: Task) -> tuple[Group, ...]:
     seen_names: set[str] = set()
     for i, item in enumerate(value):
         where = f"groups[{i}]"
-        g = check_mapping(item, where)
-        check_keys(g, ("name", "actions", "conditions"), where)
-        name = check_str(g.get("name", f"g{i + 1}"), f"{where}.name")
-        if name in seen_names:
-            raise ScenarioError(f"{where}.name: duplicate group name {name!r}")
-        seen_names.add(name)
-        actions = _names(g.get("actions"), f"{where}.actions", offered_actions, "action",
-                         required=True)
-        conditions = _names(g.get("conditions") or [], f"{where}.conditions",
-                            offered_conditions, "condition", required=False)
-        out.append(Group(name, actions, conditions))
+        name, actions, conditions = read_group(Section(item, where, GROUP_KEYS), i, seen_names)
+        out.append(Group(name, _names(actions, f"{where}.actions", offered_actions, "action",
+                                      required=True),
+                         _names(conditions or [], f"{where}.conditions", offered_conditions,
+                                "condition", required=False)))
     return tuple(out)
 
 

@@ -15,20 +15,12 @@ Method and backprop names are checked against their one table
 
 from __future__ import annotations
 
-from collections.abc import Mapping
 from dataclasses import asdict, dataclass, fields
 from typing import Any
 
-from bt_search.checks import (
-    check_bool,
-    check_int,
-    check_keys,
-    check_mapping,
-    check_number,
-    check_str,
-)
 from bt_search.search.dag import BACKPROP_RULES
 from bt_search.search.methods import METHODS
+from bt_search.sections import Section
 
 
 @dataclass(frozen=True)
@@ -85,79 +77,99 @@ class EvaluationConfig:
         return asdict(self)
 
 
+LEARNING_KEYS = tuple(f.name for f in fields(LearningConfig))
+"""The keys of a scenario's ``learning`` mapping."""
+EVALUATION_KEYS = tuple(f.name for f in fields(EvaluationConfig))
+"""The keys of a scenario's ``evaluation`` mapping."""
+
+
 def learning_from_mapping(value: object, where: str = "learning") -> LearningConfig:
-    data = check_mapping(value, where)
-    check_keys(data, [f.name for f in fields(LearningConfig)], where)
-    d = LearningConfig()
-    get = data.get
-
-    def pos_int(key: str, default: int, maximum: int = 10_000_000) -> int:
-        return check_int(get(key, default), f"{where}.{key}", minimum=1, maximum=maximum)
-
-    def opt(key: str) -> Any:
-        return get(key)
-
-    max_eval = opt("max_evaluations")
-    max_sec = opt("max_seconds")
-    timeout = opt("evaluation_timeout_s")
-    return LearningConfig(
-        method=check_str(get("method", d.method), f"{where}.method", METHODS),
-        rounds=pos_int("rounds", d.rounds, 100_000),
-        samples_per_round=pos_int("samples_per_round", d.samples_per_round),
-        episodes_per_evaluation=pos_int("episodes_per_evaluation", d.episodes_per_evaluation,
-                                        10_000),
-        uct_c=check_number(get("uct_c", d.uct_c), f"{where}.uct_c", minimum=0.0),
-        initial_mcdags_rounds=check_int(get("initial_mcdags_rounds", d.initial_mcdags_rounds),
-                                        f"{where}.initial_mcdags_rounds", minimum=0),
-        backward_depth=check_int(get("backward_depth", d.backward_depth),
-                                 f"{where}.backward_depth", minimum=0, maximum=10),
-        backward_max=check_int(get("backward_max", d.backward_max), f"{where}.backward_max",
-                               minimum=0),
-        backprop=check_str(get("backprop", d.backprop), f"{where}.backprop", BACKPROP_RULES),
-        sa_iterations=pos_int("sa_iterations", d.sa_iterations),
-        sa_initial_temperature=check_number(get("sa_initial_temperature",
-                                                d.sa_initial_temperature),
-                                            f"{where}.sa_initial_temperature", minimum=0.0),
-        sa_patience=pos_int("sa_patience", d.sa_patience),
-        max_length=check_int(get("max_length", d.max_length), f"{where}.max_length",
-                             minimum=8, maximum=10_000),
-        shortcut_weight=check_number(get("shortcut_weight", d.shortcut_weight),
-                                     f"{where}.shortcut_weight", minimum=0.0, maximum=1.0),
-        length_bias=check_number(get("length_bias", d.length_bias), f"{where}.length_bias",
-                                 minimum=0.0, maximum=10.0),
-        guarded_weight=check_number(get("guarded_weight", d.guarded_weight),
-                                    f"{where}.guarded_weight", minimum=0.0, maximum=1.0),
-        incumbent_weight=check_number(get("incumbent_weight", d.incumbent_weight),
-                                      f"{where}.incumbent_weight", minimum=0.0, maximum=1.0),
-        climb_literals=check_int(get("climb_literals", d.climb_literals),
-                                 f"{where}.climb_literals", minimum=0, maximum=4),
-        climb_evaluations=pos_int("climb_evaluations", d.climb_evaluations),
-        max_shortcuts=check_int(get("max_shortcuts", d.max_shortcuts), f"{where}.max_shortcuts",
-                                minimum=0, maximum=100_000),
-        shortcut_reset=check_int(get("shortcut_reset", d.shortcut_reset),
-                                 f"{where}.shortcut_reset", minimum=0, maximum=100_000),
-        max_evaluations=None if max_eval is None else check_int(
-            max_eval, f"{where}.max_evaluations", minimum=1, maximum=10**9),
-        max_seconds=None if max_sec is None else check_number(
-            max_sec, f"{where}.max_seconds", minimum=0.0, exclusive_minimum=True),
-        batch_size=check_int(get("batch_size", d.batch_size), f"{where}.batch_size",
-                             minimum=1, maximum=4096),
-        evaluation_timeout_s=None if timeout is None else check_number(
-            timeout, f"{where}.evaluation_timeout_s", minimum=0.0, exclusive_minimum=True),
-        fail_fast=check_bool(get("fail_fast", d.fail_fast), f"{where}.fail_fast"),
-        validation_episodes=check_int(get("validation_episodes", d.validation_episodes),
-                                      f"{where}.validation_episodes", minimum=0,
-                                      maximum=100_000),
-        validation_candidates=pos_int("validation_candidates", d.validation_candidates, 1000),
-    )
+    """The ``learning`` mapping ``value`` (at key path ``where``), validated."""
+    return read_learning(Section(value, where, LEARNING_KEYS))
 
 
 def evaluation_from_mapping(value: object, where: str = "evaluation") -> EvaluationConfig:
-    data: Mapping[str, Any] = check_mapping(value, where)
-    check_keys(data, [f.name for f in fields(EvaluationConfig)], where)
+    """The ``evaluation`` mapping ``value`` (at key path ``where``), validated."""
+    return read_evaluation(Section(value, where, EVALUATION_KEYS))
+
+
+def read_learning(s: Section) -> LearningConfig:
+    """:class:`LearningConfig` from the section ``s`` (its schema in describe mode)."""
+    d = LearningConfig()
+    pos = 10_000_000
+    return LearningConfig(
+        method=s.choice("method", d.method, METHODS, doc="the learner: the paper's method "
+                        "(mcdags-sa) or one of its comparison methods"),
+        rounds=s.count("rounds", d.rounds, 1, 100_000, doc="rounds of Algorithm 1"),
+        samples_per_round=s.count("samples_per_round", d.samples_per_round, 1, pos,
+                                  doc="rollouts (evaluations) per MCDAGS round"),
+        episodes_per_evaluation=s.count(
+            "episodes_per_evaluation", d.episodes_per_evaluation, 1, 10_000,
+            doc="training worlds whose mean return is one evaluation f(b)"),
+        uct_c=s.num("uct_c", d.uct_c, minimum=0.0, doc="UCT exploration constant"),
+        initial_mcdags_rounds=s.count("initial_mcdags_rounds", d.initial_mcdags_rounds, 0, None,
+                                      doc="rounds that are all MCDAGS before alternating "
+                                      "with SA"),
+        backward_depth=s.count("backward_depth", d.backward_depth, 0, 10,
+                               doc="steps back that backward edges are searched"),
+        backward_max=s.count("backward_max", d.backward_max, 0, None,
+                             doc="most ancestor words backward edges are searched for"),
+        backprop=s.choice("backprop", d.backprop, BACKPROP_RULES,
+                          doc="which ancestors' visit counts a rollout increases"),
+        sa_iterations=s.count("sa_iterations", d.sa_iterations, 1, pos,
+                              doc="simulated annealing iterations per SA round"),
+        sa_initial_temperature=s.num("sa_initial_temperature", d.sa_initial_temperature,
+                                     minimum=0.0, doc="SA starting temperature (linear "
+                                     "cooling)"),
+        sa_patience=s.count("sa_patience", d.sa_patience, 1, pos,
+                            doc="SA iterations without progress before returning to the best"),
+        max_length=s.count("max_length", d.max_length, 8, 10_000,
+                           doc="longest word (symbols) a rollout may derive"),
+        shortcut_weight=s.num("shortcut_weight", d.shortcut_weight, minimum=0.0, maximum=1.0,
+                              doc="probability a rollout step applies a shortcut"),
+        length_bias=s.num("length_bias", d.length_bias, minimum=0.0, maximum=10.0,
+                          doc="rollout preference for short subtrees (0: uniform)"),
+        guarded_weight=s.num("guarded_weight", d.guarded_weight, minimum=0.0, maximum=1.0,
+                             doc="probability a fresh subtree starts with a condition"),
+        incumbent_weight=s.num("incumbent_weight", d.incumbent_weight, minimum=0.0,
+                               maximum=1.0, doc="probability a rollout ends the root's list "
+                               "with the best tree's remaining subtrees"),
+        climb_literals=s.count("climb_literals", d.climb_literals, 0, 4,
+                               doc="hill climbing between rounds: most conditions of an "
+                               "inserted rule (0: off)"),
+        climb_evaluations=s.count("climb_evaluations", d.climb_evaluations, 1, pos,
+                                  doc="most evaluations of one hill climb"),
+        max_shortcuts=s.count("max_shortcuts", d.max_shortcuts, 0, 100_000,
+                              doc="most shortcuts retained"),
+        shortcut_reset=s.count("shortcut_reset", d.shortcut_reset, 0, 100_000,
+                               doc="rounds without progress before the retained shortcuts "
+                               "are cleared"),
+        max_evaluations=s.count_or_none("max_evaluations", minimum=1, maximum=10**9,
+                                        doc="stop after this many distinct evaluations "
+                                        "(null: no limit)"),
+        max_seconds=s.num_or_none("max_seconds", minimum=0.0, positive=True,
+                                  doc="stop after this many seconds (null: no limit)"),
+        batch_size=s.count("batch_size", d.batch_size, 1, 4096,
+                           doc="evaluations in flight at once (the result depends on this, "
+                           "not on the workers)"),
+        evaluation_timeout_s=s.num_or_none("evaluation_timeout_s", minimum=0.0, positive=True,
+                                           doc="seconds before an evaluation is killed and "
+                                           "scored as failed (null: never)"),
+        fail_fast=s.flag("fail_fast", d.fail_fast,
+                         doc="stop at the first failed evaluation instead of scoring it"),
+        validation_episodes=s.count("validation_episodes", d.validation_episodes, 0, 100_000,
+                                    doc="validation worlds the final tree is chosen on "
+                                    "(0: the search's best)"),
+        validation_candidates=s.count("validation_candidates", d.validation_candidates, 1,
+                                      1000, doc="best trees scored on the validation worlds"),
+    )
+
+
+def read_evaluation(s: Section) -> EvaluationConfig:
+    """:class:`EvaluationConfig` from the section ``s`` (its schema in describe mode)."""
     d = EvaluationConfig()
     return EvaluationConfig(
-        episodes=check_int(data.get("episodes", d.episodes), f"{where}.episodes", minimum=1,
-                           maximum=1_000_000),
-        seed=check_int(data.get("seed", d.seed), f"{where}.seed", minimum=0),
+        episodes=s.count("episodes", d.episodes, 1, 1_000_000,
+                         doc="held-out worlds a tree is evaluated on"),
+        seed=s.count("seed", d.seed, 0, None, doc="the first held-out world's seed"),
     )

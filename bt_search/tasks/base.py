@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
-from typing import Protocol, runtime_checkable
+from typing import Any, Protocol, runtime_checkable
 
 from bt_search.grammar.groups import Group
 from bt_search.tree.model import Path, Tree
@@ -43,3 +43,9 @@ class Task(Protocol):
 
 TaskFactory = Callable[[Mapping[str, object]], Task]
 """Builds a task from the scenario's ``task_params`` (validated by the factory)."""
+
+ParamsSchema = Callable[[], Mapping[str, Any]]
+"""Optional, beside a factory: returns the JSON Schema (draft 2020-12) of the task's
+``task_params``, made from the same reader the factory validates with (e.g.
+:func:`bt_search.sections.describe`); registered like the factory (see
+:mod:`bt_search.tasks.registry`)."""

@@ -13,27 +13,16 @@ import itertools
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass
+from typing import Any
 
-from bt_search.checks import check_int, check_keys
-from bt_search.errors import ScenarioError
 from bt_search.grammar.groups import Group
 from bt_search.runtime.leaf import Leaf, Status
 from bt_search.runtime.runner import build_runner
+from bt_search.sections import Section, describe
 from bt_search.tasks.base import EpisodeResult
 from bt_search.tree.model import Kind, Tree, parse
 
 _PARAMS = ("conditions", "actions")
-
-
-def _int_list(value: object, where: str, default: tuple[int, ...]) -> tuple[int, ...]:
-    if value is None:
-        return default
-    if not isinstance(value, list) or not value:
-        raise ScenarioError(f"{where}: expected a non-empty list of integers >= 0, got {value!r}")
-    out = tuple(check_int(v, f"{where}[{i}]", minimum=0) for i, v in enumerate(value))
-    if len(set(out)) != len(out):
-        raise ScenarioError(f"{where}: duplicate entries in {list(out)}")
-    return out
 
 
 @dataclass
@@ -121,11 +110,18 @@ class MultiplicationTask:
                              {"correct": float(correct), "cases": float(len(self._subsets))})
 
 
+def read_params(s: Section) -> tuple[tuple[int, ...], tuple[int, ...]]:
+    """The conditions and actions from the ``task_params`` section ``s``."""
+    return (s.int_list("conditions", (0, 1, 2, 3), doc="the condition numbers"),
+            s.int_list("actions", (0, 1, 2, 3, 4, 5, 6), doc="the action numbers"))
+
+
 def make_task(params: Mapping[str, object]) -> MultiplicationTask:
     """Factory for the registry. ``task_params``: ``conditions`` (default [0, 1, 2, 3]) and
     ``actions`` (default [0, 1, ..., 6]), lists of distinct non-negative integers."""
-    check_keys(params, _PARAMS, "task_params")
-    return MultiplicationTask(
-        _int_list(params.get("conditions"), "task_params.conditions", (0, 1, 2, 3)),
-        _int_list(params.get("actions"), "task_params.actions", (0, 1, 2, 3, 4, 5, 6)),
-    )
+    return MultiplicationTask(*read_params(Section(params, "task_params", _PARAMS)))
+
+
+def params_schema() -> dict[str, Any]:
+    """The JSON Schema of ``task_params`` (:func:`read_params` in describe mode)."""
+    return describe(read_params, "task_params", _PARAMS)

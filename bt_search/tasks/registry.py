@@ -4,6 +4,11 @@ Built in: ``multiplication``. Other packages register tasks through the
 ``[project.entry-points."bt_search.tasks"]`` table of their pyproject.toml (marine_sim
 registers ``marine`` that way), so a third-party simulator plugs in the same way. The
 target is a :data:`~bt_search.tasks.base.TaskFactory`: ``factory(task_params) -> Task``.
+
+A task may also say what its ``task_params`` look like, for ``bt-search schema``: a
+:data:`~bt_search.tasks.base.ParamsSchema` registered under the task's id in the
+``[project.entry-points."bt_search.task_schemas"]`` table (marine_sim:
+``marine = "marine_sim.params.marine:params_schema"``) or through :func:`register`.
 """
 
 from __future__ import annotations
@@ -11,22 +16,30 @@ from __future__ import annotations
 import importlib
 from collections.abc import Mapping
 from importlib.metadata import entry_points
+from typing import Any
 
 from bt_search.checks import did_you_mean
 from bt_search.errors import UnknownTaskError
-from bt_search.tasks.base import Task, TaskFactory
+from bt_search.tasks.base import ParamsSchema, Task, TaskFactory
 
 ENTRY_POINT_GROUP = "bt_search.tasks"
+SCHEMA_ENTRY_POINT_GROUP = "bt_search.task_schemas"
 
 _BUILT_IN = {"multiplication": "bt_search.tasks.multiplication:make_task"}
+_BUILT_IN_SCHEMAS = {"multiplication": "bt_search.tasks.multiplication:params_schema"}
 _registered: dict[str, str] = {}
+_registered_schemas: dict[str, str] = {}
 
 
-def register(task_id: str, target: str) -> None:
-    """Register ``task_id`` to the factory named by ``"module:attr"`` (imported on first use)."""
-    if ":" not in target:
-        raise ValueError(f"expected 'module:attr', got {target!r}")
+def register(task_id: str, target: str, schema: str | None = None) -> None:
+    """Register ``task_id`` to the factory named by ``"module:attr"`` (imported on first use),
+    and optionally its :data:`~bt_search.tasks.base.ParamsSchema` named the same way."""
+    for name in (target, schema):
+        if name is not None and ":" not in name:
+            raise ValueError(f"expected 'module:attr', got {name!r}")
     _registered[task_id] = target
+    if schema is not None:
+        _registered_schemas[task_id] = schema
 
 
 def task_ids() -> dict[str, str]:
@@ -46,10 +59,26 @@ def factory(task_id: str) -> TaskFactory:
             f"unknown task {task_id!r}{did_you_mean(task_id, known)}; known tasks: "
             f"{', '.join(sorted(known))}"
         )
-    module_name, _, attr = known[task_id].partition(":")
-    module = importlib.import_module(module_name)
-    made: TaskFactory = getattr(module, attr)
+    made: TaskFactory = _load(known[task_id])
     return made
+
+
+def params_schema(task_id: str) -> dict[str, Any] | None:
+    """The JSON Schema of task ``task_id``'s ``task_params`` (None: the task gives none)."""
+    factory(task_id)  # an unknown id gets the same error as when building the task
+    found = dict(_BUILT_IN_SCHEMAS)
+    for ep in entry_points(group=SCHEMA_ENTRY_POINT_GROUP):
+        found[ep.name] = ep.value
+    found.update(_registered_schemas)
+    if task_id not in found:
+        return None
+    describe: ParamsSchema = _load(found[task_id])
+    return dict(describe())
+
+
+def _load(target: str) -> Any:
+    module_name, _, attr = target.partition(":")
+    return getattr(importlib.import_module(module_name), attr)
 
 
 def make(task_id: str, params: Mapping[str, object] | None = None) -> Task:

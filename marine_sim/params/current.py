@@ -5,8 +5,6 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from bt_search.checks import show, type_name
-from bt_search.errors import ScenarioError
 from marine_sim.params.reader import Section
 
 __all__ = ["CurrentParams", "Vortex", "read_current"]
@@ -40,20 +38,13 @@ class CurrentParams:
                 + sum(abs(v.speed) for v in self.vortices))
 
 
-def _vortices(value: object, where: str) -> tuple[Vortex, ...]:
-    if value is None:
-        return ()
-    if not isinstance(value, list):
-        raise ScenarioError(f"{where}: expected a list of {{x, y, radius, speed}}, got "
-                            f"{type_name(value)} {show(value)}")
+def _vortices(s: Section) -> tuple[Vortex, ...]:
+    keys = ("x", "y", "radius", "speed")
     out = []
-    for i, item in enumerate(value):
-        s = Section(item, f"{where}[{i}]", ("x", "y", "radius", "speed"))
-        for key in ("x", "y", "radius", "speed"):
-            if key not in s.data:
-                raise ScenarioError(f"{s.path(key)}: missing (a vortex needs x, y, radius, speed)")
-        out.append(Vortex(s.num("x", 0.0, minimum=None), s.num("y", 0.0, minimum=None),
-                          s.positive("radius", 1.0), s.num("speed", 0.0, minimum=None)))
+    for item in s.items("vortices", keys, what="{x, y, radius, speed}"):
+        item.require(*keys, message="missing (a vortex needs x, y, radius, speed)")
+        out.append(Vortex(item.num("x", 0.0, minimum=None), item.num("y", 0.0, minimum=None),
+                          item.positive("radius", 1.0), item.num("speed", 0.0, minimum=None)))
     return tuple(out)
 
 
@@ -66,7 +57,7 @@ def read_current(root: Section) -> CurrentParams:
         speed=s.num("speed", d.speed),
         direction_deg=s.num("direction_deg", d.direction_deg, minimum=None),
         shear=s.num("shear", d.shear, minimum=None),
-        vortices=_vortices(s.data.get("vortices"), s.path("vortices")),
+        vortices=_vortices(s),
         tidal_period_s=s.num("tidal_period_s", d.tidal_period_s),
         tidal_amplitude=s.prob("tidal_amplitude", d.tidal_amplitude),
         tidal_phase_deg=s.num("tidal_phase_deg", d.tidal_phase_deg, minimum=None),

@@ -8,8 +8,10 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
+from typing import Any
 
 from bt_search.errors import ScenarioError
+from bt_search.sections import describe
 from marine_sim.params.current import CurrentParams, read_current
 from marine_sim.params.layout import (
     EntityParams,
@@ -19,12 +21,12 @@ from marine_sim.params.layout import (
     read_roadmap,
     read_zone,
 )
-from marine_sim.params.reader import ROOT, Section
+from marine_sim.params.reader import ROOT, Section, key_docs
 from marine_sim.params.sonar import BeliefParams, SensorParams, read_belief, read_sensor
 from marine_sim.params.vehicle import VehicleParams, read_vehicle
 from marine_sim.params.work import WorkParams, read_work
 
-__all__ = ["MarineParams", "parse_params"]
+__all__ = ["MarineParams", "params_schema", "parse_params", "read_params"]
 
 
 _COMMS, _BASE, _DROP_OFF = Zone(60.0, 540.0, 100.0), Zone(300.0, 30.0), Zone(540.0, 60.0, 20.0)
@@ -73,7 +75,20 @@ _TOP_KEYS = ("area", "duration_s", "physics_dt_s", "tick_period_s", "current", "
 
 def parse_params(task_params: Mapping[str, object] | None) -> MarineParams:
     """Validate ``task_params`` and build :class:`MarineParams`; errors name the key path."""
-    root = Section(dict(task_params) if task_params is not None else None, ROOT, _TOP_KEYS)
+    return read_params(Section(dict(task_params) if task_params is not None else None, ROOT,
+                               _TOP_KEYS))
+
+
+def params_schema() -> dict[str, Any]:
+    """The JSON Schema of ``task_params``: :func:`read_params` run in describe mode, with
+    the descriptions of the key listing in :mod:`marine_sim.params`."""
+    import marine_sim.params
+
+    return describe(read_params, ROOT, _TOP_KEYS, docs=key_docs(marine_sim.params.__doc__ or ""))
+
+
+def read_params(root: Section) -> MarineParams:
+    """:class:`MarineParams` read from the ``task_params`` section ``root``."""
     d = MarineParams()
     area = root.section("area", ("width", "height"))
     width, height = area.positive("width", d.width), area.positive("height", d.height)

@@ -1,82 +1,60 @@
 """Reading one mapping of ``task_params``: typed values with defaults, errors naming the key.
 
-Every section parser of :mod:`marine_sim.params` reads through a :class:`Section`::
+Every section parser of :mod:`marine_sim.params` reads through a :class:`Section` (the
+reader of :mod:`bt_search.sections`, re-exported here)::
 
     s = Section(task_params.get("vehicle"), "task_params.vehicle", ("mass", "max_speed"))
     s.positive("mass", 150.0)      # ScenarioError "task_params.vehicle.mass: ..." if bad
+
+Run in describe mode, the same parsers give the JSON Schema of ``task_params``
+(:func:`marine_sim.params.marine.params_schema`), its descriptions taken by
+:func:`key_docs` from the key listing in :mod:`marine_sim.params`' docstring.
 """
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
-from typing import Any
+import re
 
-from bt_search.checks import check_int, check_keys, check_mapping, check_number, check_probability
-from bt_search.errors import ScenarioError
+from bt_search.sections import Section, distribution
 
-__all__ = ["ROOT", "Section", "distribution"]
+__all__ = ["ROOT", "Section", "distribution", "key_docs"]
 
 ROOT = "task_params"
 """The key path of the whole mapping, at the start of every error message."""
 
-
-class Section:
-    """One mapping at key path ``where`` (None: empty), rejecting keys not in ``allowed``.
-
-    Each getter returns the default when the key is absent and raises
-    :class:`~bt_search.errors.ScenarioError` naming ``where.key`` when the value is bad.
-    """
-
-    def __init__(self, value: object, where: str, allowed: Sequence[str]):
-        self.where = where
-        self.data: Mapping[str, Any] = {} if value is None else check_mapping(value, where)
-        check_keys(self.data, allowed, where)
-
-    def path(self, key: str) -> str:
-        """The key path of ``key`` in this section."""
-        return f"{self.where}.{key}"
-
-    def has(self, key: str) -> bool:
-        return key in self.data
-
-    def num(self, key: str, default: float, *, minimum: float | None = 0.0,
-            maximum: float | None = None, positive: bool = False) -> float:
-        """A number in ``[minimum, maximum]`` (None: unbounded; ``positive``: > minimum)."""
-        if key not in self.data:
-            return default
-        return float(check_number(self.data[key], self.path(key), minimum=minimum,
-                                  maximum=maximum, exclusive_minimum=positive))
-
-    def positive(self, key: str, default: float) -> float:
-        """A number > 0."""
-        return self.num(key, default, minimum=0.0, positive=True)
-
-    def prob(self, key: str, default: float) -> float:
-        """A probability in [0, 1]."""
-        if key not in self.data:
-            return default
-        return check_probability(self.data[key], self.path(key))
-
-    def count(self, key: str, default: int, minimum: int = 0, maximum: int = 10_000) -> int:
-        """An integer in ``[minimum, maximum]``."""
-        if key not in self.data:
-            return default
-        return check_int(self.data[key], self.path(key), minimum=minimum, maximum=maximum)
-
-    def section(self, key: str, allowed: Sequence[str]) -> Section:
-        """The mapping under ``key`` (empty when absent)."""
-        return Section(self.data.get(key), self.path(key), allowed)
+_KEY_LINE = re.compile(r"^( {4,})([a-z_0-9]+):(.*)$")
+_MORE_LINE = re.compile(r"^ +#(.*)$")
+_INLINE_KEY = re.compile(r"([a-z_0-9]+):")
 
 
-def distribution(value: object, where: str, names: Sequence[str]) -> tuple[float, ...]:
-    """A mapping giving a probability for every one of ``names`` (no more, no fewer), summing
-    to 1; the probabilities in ``names`` order."""
-    section = Section(value, where, names)
-    missing = [n for n in names if n not in section.data]
-    if missing:
-        raise ScenarioError(f"{where}: missing {', '.join(missing)}: give a probability for each "
-                            f"of {', '.join(names)}")
-    probs = tuple(section.prob(n, 0.0) for n in names)
-    if abs(sum(probs) - 1.0) > 1e-6:
-        raise ScenarioError(f"{where}: probabilities must sum to 1, got {sum(probs):.6g}")
-    return probs
+def key_docs(listing: str, root: str = ROOT) -> dict[str, str]:
+    """Key path -> the comment documenting it, from a listing of keys like::
+
+        current:
+          speed:   0.3        # uniform drift (m/s)
+                              #   continued on the next line
+
+    (four spaces in at the top, two more per level). Keys of an inline mapping
+    (``area: {width: 600}``) are listed with an empty comment."""
+    docs: dict[str, str] = {}
+    stack: list[str] = []
+    last = ""
+    for line in listing.splitlines():
+        more = _MORE_LINE.match(line)
+        if more and last:
+            docs[last] = f"{docs[last]} {more.group(1).strip()}".strip()
+            continue
+        found = _KEY_LINE.match(line)
+        if not found:
+            last = ""
+            continue
+        depth = (len(found.group(1)) - 4) // 2
+        del stack[depth:]
+        stack.append(found.group(2))
+        value, _, comment = found.group(3).partition("#")
+        last = ".".join([root, *stack])
+        docs[last] = " ".join(comment.split())
+        if value.strip().startswith("{"):
+            for inner in _INLINE_KEY.findall(value):
+                docs.setdefault(f"{last}.{inner}", "")
+    return docs

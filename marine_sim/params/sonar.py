@@ -7,7 +7,7 @@ from dataclasses import dataclass, field
 
 from bt_search.errors import ScenarioError
 from marine_sim.params.kinds import CLASSES, KINDS, LABELS
-from marine_sim.params.reader import Section, distribution
+from marine_sim.params.reader import Section
 
 __all__ = ["BeliefParams", "SensorParams", "read_belief", "read_sensor"]
 
@@ -59,8 +59,7 @@ def read_sensor(root: Section) -> SensorParams:
     rows = list(d.confusion)
     c = s.section("confusion", KINDS)
     for k, kind in enumerate(KINDS):
-        if kind in c.data:
-            rows[k] = distribution(c.data[kind], c.path(kind), LABELS)
+        rows[k] = c.distribution(kind, LABELS, rows[k])
     return SensorParams(
         max_range=s.num("max_range", d.max_range),
         r0=s.positive("r0", d.r0),
@@ -76,10 +75,8 @@ def read_belief(root: Section) -> BeliefParams:
     """The ``belief`` section of ``root``; ``likely`` may not exceed ``found``."""
     d = BeliefParams()
     s = root.section("belief", ("found", "likely", "prior", "clutter_share", "gate", "drop"))
-    prior = d.prior
-    if s.has("prior"):
-        p = distribution(s.data["prior"], s.path("prior"), CLASSES)
-        prior = (p[0], p[1], p[2], p[3])
+    p = s.distribution("prior", CLASSES, d.prior)
+    prior = (p[0], p[1], p[2], p[3])
     b = BeliefParams(found=s.prob("found", d.found), likely=s.prob("likely", d.likely),
                      prior=prior, clutter_share=s.prob("clutter_share", d.clutter_share),
                      gate=s.num("gate", d.gate), drop=s.prob("drop", d.drop))

@@ -2,12 +2,15 @@
 
 from __future__ import annotations
 
+import dataclasses
 import pathlib
 
 import pytest
 
 from bt_search.errors import ScenarioError, UnknownTaskError
 from bt_search.scenario.loader import load_scenario, scenario_from_text
+from bt_search.search.dag import BACKPROP_RULES
+from bt_search.search.settings import EvaluationConfig, LearningConfig
 from bt_search.tasks import registry
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
@@ -132,3 +135,21 @@ def test_nesting_and_aliases_are_bounded(text: str, fragment: str) -> None:
     with pytest.raises(ScenarioError) as e:
         scenario_from_text(text, "bad.yaml")
     assert str(e.value).startswith("bad.yaml: ") and fragment in str(e.value)
+
+
+@pytest.mark.parametrize("empty", ["null", "{}", "0", "''", "[]", "false"])
+def test_a_false_like_section_still_means_empty(empty: str) -> None:
+    sc = scenario_from_text(f"name: m\ntask: multiplication\ntask_params: {empty}\n"
+                            f"learning: {empty}\nevaluation: {empty}\n")
+    assert sc.learning == LearningConfig() and sc.evaluation == EvaluationConfig()
+    assert sc.task_params == {}
+
+
+def test_learning_schema_lists_every_learning_field() -> None:
+    from bt_search.scenario.schema import scenario_schema
+
+    learning = scenario_schema("multiplication")["properties"]["learning"]
+    assert list(learning["properties"]) == [f.name for f in dataclasses.fields(LearningConfig)]
+    assert {k: p.get("default") for k, p in learning["properties"].items()} == \
+        LearningConfig().to_dict()
+    assert learning["properties"]["backprop"]["enum"] == list(BACKPROP_RULES)

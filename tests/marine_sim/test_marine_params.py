@@ -3,8 +3,10 @@
 from __future__ import annotations
 
 import math
+from collections.abc import Iterator
 
 import pytest
+import yaml
 
 from bt_search.errors import ScenarioError
 from marine_sim.params import MarineParams, parse_params
@@ -130,3 +132,36 @@ def test_extreme_but_valid_physics_runs() -> None:
                       "roadmap": {"waypoints": 1, "k_nearest": 1}})
     r = task.episode(task.manual_tree, 5)
     assert _finite(dict(r.info))
+
+
+def _schema_keys(schema: dict, path: str) -> Iterator[tuple[str, dict]]:
+    for key, prop in schema.get("properties", {}).items():
+        yield f"{path}.{key}", prop
+        yield from _schema_keys(prop, f"{path}.{key}")
+
+
+def test_the_params_schema_and_the_key_listing_agree() -> None:
+    """Every key ``parse_params`` reads is in the documented listing of marine_sim.params
+    (with its default), and nothing else is; the schema's descriptions come from it."""
+    import marine_sim.params
+    from marine_sim.params.marine import params_schema
+    from marine_sim.params.reader import key_docs
+
+    schema = params_schema()
+    docs = key_docs(marine_sim.params.__doc__ or "")
+    keys = dict(_schema_keys(schema, "task_params"))
+    assert set(keys) == set(docs)
+    listing = yaml.safe_load("\n".join(
+        line.split("#")[0] for line in (marine_sim.params.__doc__ or "").splitlines()
+        if line.startswith("    ")))
+    for path, prop in keys.items():
+        documented: object = listing
+        for step in path.split(".")[1:]:
+            documented = documented.get(step) if isinstance(documented, dict) else None
+        if "default" in prop and not isinstance(documented, dict):
+            assert documented == prop["default"], path
+        if docs[path]:
+            assert prop["description"].startswith(docs[path]), path
+    speed = schema["properties"]["current"]["properties"]["speed"]
+    assert speed == {"description": "uniform drift (m/s)", "type": "number", "minimum": 0,
+                     "default": 0.3}

@@ -36,7 +36,8 @@ from bt_search.checks import (
 )
 from bt_search.errors import ScenarioError
 
-__all__ = ["DIALECT", "DescribedFloat", "DescribedInt", "Section", "describe", "join_path"]
+__all__ = ["DIALECT", "DescribedFloat", "DescribedInt", "Section", "describe", "distribution",
+           "join_path"]
 
 DIALECT = "https://json-schema.org/draft/2020-12/schema"
 """The JSON Schema dialect of every schema made here."""

@@ -28,18 +28,18 @@ SCHEMA_ENTRY_POINT_GROUP = "bt_search.task_schemas"
 _BUILT_IN = {"multiplication": "bt_search.tasks.multiplication:make_task"}
 _BUILT_IN_SCHEMAS = {"multiplication": "bt_search.tasks.multiplication:params_schema"}
 _registered: dict[str, str] = {}
-_registered_schemas: dict[str, str] = {}
+_registered_schemas: dict[str, str | None] = {}
 
 
 def register(task_id: str, target: str, schema: str | None = None) -> None:
     """Register ``task_id`` to the factory named by ``"module:attr"`` (imported on first use),
-    and optionally its :data:`~bt_search.tasks.base.ParamsSchema` named the same way."""
+    and its :data:`~bt_search.tasks.base.ParamsSchema` named the same way (None: none, even
+    if an entry point gave the id one)."""
     for name in (target, schema):
         if name is not None and ":" not in name:
             raise ValueError(f"expected 'module:attr', got {name!r}")
     _registered[task_id] = target
-    if schema is not None:
-        _registered_schemas[task_id] = schema
+    _registered_schemas[task_id] = schema
 
 
 def task_ids() -> dict[str, str]:
@@ -66,13 +66,14 @@ def factory(task_id: str) -> TaskFactory:
 def params_schema(task_id: str) -> dict[str, Any] | None:
     """The JSON Schema of task ``task_id``'s ``task_params`` (None: the task gives none)."""
     factory(task_id)  # an unknown id gets the same error as when building the task
-    found = dict(_BUILT_IN_SCHEMAS)
+    found: dict[str, str | None] = dict(_BUILT_IN_SCHEMAS)
     for ep in entry_points(group=SCHEMA_ENTRY_POINT_GROUP):
         found[ep.name] = ep.value
     found.update(_registered_schemas)
-    if task_id not in found:
+    target = found.get(task_id)
+    if target is None:
         return None
-    describe: ParamsSchema = _load(found[task_id])
+    describe: ParamsSchema = _load(target)
     return dict(describe())
 
 

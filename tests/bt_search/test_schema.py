@@ -167,7 +167,7 @@ def test_schema_command_prints_a_valid_draft_2020_12_schema(
         capsys: pytest.CaptureFixture[str]) -> None:
     assert cli.main(["schema"]) == 0
     printed = json.loads(capsys.readouterr().out)
-    assert printed == SCHEMA
+    assert printed == scenario_schema()  # other tests may have registered tasks since
     assert printed["$schema"] == "https://json-schema.org/draft/2020-12/schema"
     jsonschema.Draft202012Validator.check_schema(printed)
     assert cli.main(["schema", "--task", "marine"]) == 0
@@ -304,6 +304,10 @@ def test_a_task_without_a_schema_hook_takes_any_task_params() -> None:
     registry.register("mult-schema", "bt_search.tasks.multiplication:make_task",
                       "bt_search.tasks.multiplication:params_schema")
     assert "task_params.mult-schema" in scenario_schema("mult-schema")["$defs"]
+    assert registry.params_schema("mult-no-schema") is None
+    marine = dict(SCHEMA["$defs"]["task_params.marine"])
+    assert marine.pop("description") == "task_params of the task 'marine'"
+    assert registry.params_schema("marine") == marine
 
 
 def edge_values(schema: dict[str, Any]) -> list[Any]:

@@ -27,7 +27,8 @@ SCHEMA_ENTRY_POINT_GROUP = "bt_search.task_schemas"
 
 _BUILT_IN = {"multiplication": "bt_search.tasks.multiplication:make_task",
              "pickplace": "bt_search.tasks.pickplace.task:make_task"}
-_BUILT_IN_SCHEMAS = {"multiplication": "bt_search.tasks.multiplication:params_schema"}
+_BUILT_IN_SCHEMAS = {"multiplication": "bt_search.tasks.multiplication:params_schema",
+                     "pickplace": "bt_search.tasks.pickplace.task:params_schema"}
 _registered: dict[str, str] = {}
 _registered_schemas: dict[str, str | None] = {}
 

@@ -17,10 +17,10 @@ from typing import Any
 
 import numpy as np
 
-from bt_search.checks import check_bool, check_int, check_keys, check_mapping, check_number
 from bt_search.grammar.groups import Group
 from bt_search.runtime.leaf import Leaf, Status
 from bt_search.runtime.runner import build_runner
+from bt_search.sections import Section, describe
 from bt_search.tasks.base import EpisodeResult
 from bt_search.tasks.pickplace.cost import Weights, cost_terms
 from bt_search.tasks.pickplace.leaves import make_leaf
@@ -165,42 +165,41 @@ class PickPlaceTask:
         return EpisodeResult(-totals["cost"], activated, totals)
 
 
-def _dataclass_params(value: object, where: str, cls: Any, probability: bool) -> Any:
-    given = check_mapping(value, where)
-    names = [f.name for f in fields(cls)]
-    check_keys(given, names, where)
-    high = 1.0 if probability else None
-    return cls(**{k: check_number(v, f"{where}.{k}", minimum=0.0, maximum=high)
-                  for k, v in given.items()})
+def _numbers(s: Section, cls: Any, probability: bool) -> Any:
+    """A dataclass of numbers >= 0 (probabilities: in [0, 1]) read from section ``s``."""
+    read = s.prob if probability else (lambda k, d, doc: s.num(k, d, doc=doc))
+    return cls(**{f.name: read(f.name, float(f.default), doc=f"default {f.default:g}")
+                  for f in fields(cls)})
+
+
+def read_params(s: Section) -> PickPlaceTask:
+    """The task from the ``task_params`` section ``s`` (the peer's defaults)."""
+    return PickPlaceTask(
+        s.count("scenario", 1, 1, 3, doc="1: one cube, fixed; 2: one cube at one of three "
+                "places; 3: three cubes"),
+        deterministic=s.flag("deterministic", True,
+                             doc="no failures drawn; false uses 'probabilities'"),
+        noise=s.flag("noise", True, doc="draw the sensor noise; false puts each draw at the "
+                     "middle of its interval"),
+        max_ticks=s.count("max_ticks", 60, 1, None, doc="ticks before an episode ends"),
+        max_fails=s.count("max_fails", 5, 1, None, doc="root failures that end an episode"),
+        successes=s.count("successes", 2, 1, None,
+                          doc="root successes in a row that end an episode"),
+        weights=_numbers(s.section("weights", [f.name for f in fields(Weights)],
+                                   doc="cost weights (numbers >= 0)"), Weights, False),
+        probabilities=_numbers(s.section("probabilities",
+                                         [f.name for f in fields(Probabilities)],
+                                         doc="failure probabilities of the stochastic mode"),
+                               Probabilities, True),
+    )
+
+
+def params_schema() -> dict[str, Any]:
+    """The JSON Schema of ``task_params`` (:func:`read_params` in describe mode)."""
+    return describe(read_params, "task_params", PARAMS)
 
 
 def make_task(params: Mapping[str, object]) -> PickPlaceTask:
-    """Factory for the registry. ``task_params`` (defaults are the peer's):
-
-    - ``scenario``: 1, 2 or 3 (default 1);
-    - ``deterministic``: no failures drawn (default true); false uses ``probabilities``;
-    - ``noise``: draw the sensor noise (default true); false puts each draw at the middle
-      of its interval;
-    - ``max_ticks`` (60), ``max_fails`` (5), ``successes`` (2): when an episode ends;
-    - ``weights``: cost weights (numbers >= 0), any of ``length`` (0.5), ``depth`` (0), ``time`` (0.1),
-      ``failure`` (0), ``task_completion`` (300), ``subtask`` (100), ``pick`` (50),
-      ``cube_distance`` (10), ``localisation`` (1), ``robot_cube_distance`` (2),
-      ``robot_distance`` (0), ``min_robot_cube_distance`` (0), ``min_cube_distance`` (0);
-    - ``probabilities``: failure probabilities, any of ``pick`` (0.2), ``place`` (0.1),
-      ``localise`` (0.2), ``drop`` (0.05), ``lost`` (0.1).
-    """
-    check_keys(params, PARAMS, "task_params")
-    where = "task_params."
-    return PickPlaceTask(
-        check_int(params.get("scenario", 1), where + "scenario", minimum=1, maximum=3),
-        deterministic=check_bool(params.get("deterministic", True), where + "deterministic"),
-        noise=check_bool(params.get("noise", True), where + "noise"),
-        max_ticks=check_int(params.get("max_ticks", 60), where + "max_ticks", minimum=1),
-        max_fails=check_int(params.get("max_fails", 5), where + "max_fails", minimum=1),
-        successes=check_int(params.get("successes", 2), where + "successes", minimum=1),
-        weights=_dataclass_params(params.get("weights", {}), where + "weights", Weights,
-                                  probability=False),
-        probabilities=_dataclass_params(params.get("probabilities", {}),
-                                        where + "probabilities", Probabilities,
-                                        probability=True),
-    )
+    """Factory for the registry; the keys, defaults and bounds are :func:`read_params`'s
+    (``bt-search schema --task pickplace`` lists them)."""
+    return read_params(Section(params, "task_params", PARAMS))

@@ -168,7 +168,9 @@ class PickPlaceTask:
 def _numbers(s: Section, cls: Any, probability: bool) -> Any:
     """A dataclass of numbers >= 0 (probabilities: in [0, 1]) read from section ``s``."""
     read = s.prob if probability else (lambda k, d, doc: s.num(k, d, doc=doc))
-    return cls(**{f.name: read(f.name, float(f.default), doc=f"default {f.default:g}")
+    defaults = cls()
+    return cls(**{f.name: read(f.name, getattr(defaults, f.name),
+                               doc=f"default {getattr(defaults, f.name):g}")
                   for f in fields(cls)})
 
 

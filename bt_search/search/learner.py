@@ -60,6 +60,8 @@ from bt_search.grammar.core import Grammar, make_grammar
 from bt_search.grammar.rollout import RolloutPolicy
 from bt_search.search.annealing import anneal, state_of
 from bt_search.search.climb import climb, small_rules
+from bt_search.search.gp import GeneticSearch
+from bt_search.search.gp_methods import GP_SEARCHES, make_genetic_search
 from bt_search.search.mcdags import DagSearch
 from bt_search.search.methods import METHODS
 from bt_search.search.problem import LearningProblem
@@ -168,6 +170,7 @@ class Learner:
         shortcuts: list[Tree] = []
         grammar = self.base_grammar
         persistent: DagSearch | None = None
+        genetic: GeneticSearch | None = None  # the GP methods' population, kept across rounds
         root_seq = np.random.SeedSequence([self.scenario.seed, 0x5EA])
         for i in range(1, cfg.rounds + 1):
             self.round = i
@@ -182,6 +185,12 @@ class Learner:
                 self.phase = "random"
                 result = random_search(grammar, rng, cfg.samples_per_round, self.evaluate,
                                        cfg.batch_size, self.rollout)
+                round_best = (result.best_tree, result.best_reward)
+            elif st.search in GP_SEARCHES:
+                self.phase = st.search
+                genetic = genetic or make_genetic_search(st.search, grammar, cfg, rng,
+                                                         self.rollout)
+                result = genetic.run(cfg.samples_per_round, self.evaluate, cfg.batch_size)
                 round_best = (result.best_tree, result.best_reward)
             else:
                 self.phase = st.search

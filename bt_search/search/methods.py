@@ -30,6 +30,10 @@ METHODS: dict[str, MethodSettings] = {
     "no-restarts": MethodSettings("structured", "mcdags", False, restarts=False),
     "random": MethodSettings("structured", "random", False, climbing=False),
     "random-climb": MethodSettings("structured", "random", False, paper=False),
+    # genetic programming (bt_search.search.gp): one population across the rounds
+    "gp": MethodSettings("structured", "gp", False, restarts=False, climbing=False, paper=False),
+    "gp-structured": MethodSettings("structured", "gp-structured", False, restarts=False,
+                                    climbing=False, paper=False),
 }
 """Every method by name, in the order tables and plots list them."""
 

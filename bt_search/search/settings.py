@@ -27,6 +27,7 @@ from bt_search.checks import (
     check_number,
     check_str,
 )
+from bt_search.errors import ScenarioError
 from bt_search.search.dag import BACKPROP_RULES
 from bt_search.search.methods import METHODS
 
@@ -63,6 +64,14 @@ class LearningConfig:
     fail_fast: bool = False
     validation_episodes: int = 0
     validation_candidates: int = 10
+    gp_population: int = 30
+    gp_elite_fraction: float = 0.1
+    gp_crossover: float = 0.4
+    gp_mutation_add: float = 0.5
+    gp_mutation_delete: float = 0.2
+    gp_initial_length: int = 4
+    gp_crossover_offspring: int = 2
+    gp_mutation_offspring: int = 4
 
     def replace(self, **changes: Any) -> LearningConfig:
         """A copy with some fields changed (``None`` values are ignored), validated."""
@@ -149,7 +158,27 @@ def learning_from_mapping(value: object, where: str = "learning") -> LearningCon
                                       f"{where}.validation_episodes", minimum=0,
                                       maximum=100_000),
         validation_candidates=pos_int("validation_candidates", d.validation_candidates, 1000),
+        **gp_settings(get, where),
     )
+
+
+def gp_settings(get: Any, where: str) -> dict[str, Any]:
+    """The ``gp_*`` keys (methods ``gp``, ``gp-structured``; defaults: the peer's GP), checked;
+    ``gp_mutation_add + gp_mutation_delete`` is at most 1 (the rest is replacement)."""
+    d = LearningConfig()
+    out: dict[str, Any] = {}
+    for key in ("gp_elite_fraction", "gp_crossover", "gp_mutation_add", "gp_mutation_delete"):
+        out[key] = check_number(get(key, getattr(d, key)), f"{where}.{key}", minimum=0.0,
+                                maximum=1.0)
+    for key, low, high in (("gp_population", 2, 100_000), ("gp_initial_length", 1, 1000),
+                           ("gp_crossover_offspring", 0, 100), ("gp_mutation_offspring", 0, 100)):
+        out[key] = check_int(get(key, getattr(d, key)), f"{where}.{key}", minimum=low,
+                             maximum=high)
+    if out["gp_mutation_add"] + out["gp_mutation_delete"] > 1.0:
+        limit, got = 1.0 - out["gp_mutation_add"], out["gp_mutation_delete"]
+        raise ScenarioError(f"{where}.gp_mutation_delete: expected at most 1 - gp_mutation_add "
+                            f"= {limit:g}, got {got:g}")
+    return out
 
 
 def evaluation_from_mapping(value: object, where: str = "evaluation") -> EvaluationConfig:

@@ -148,7 +148,8 @@ def test_search_benchmark_is_deterministic_across_workers() -> None:
 
 
 def test_the_method_table_is_the_one_the_settings_and_the_paper_list_use() -> None:
-    assert PAPER_METHODS == tuple(m for m in METHODS if m != "random-climb")
+    extras = ("random-climb", "gp", "gp-structured")
+    assert PAPER_METHODS == tuple(m for m in METHODS if m not in extras)
     for m in METHODS:
         assert learning_from_mapping({"method": m}).method == m
     with pytest.raises(ScenarioError, match=r"learning\.method"):

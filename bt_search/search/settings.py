@@ -18,6 +18,7 @@ from __future__ import annotations
 from dataclasses import asdict, dataclass, fields
 from typing import Any
 
+from bt_search.errors import ScenarioError
 from bt_search.search.dag import BACKPROP_RULES
 from bt_search.search.methods import METHODS
 from bt_search.sections import Section
@@ -55,6 +56,14 @@ class LearningConfig:
     fail_fast: bool = False
     validation_episodes: int = 0
     validation_candidates: int = 10
+    gp_population: int = 30
+    gp_elite_fraction: float = 0.1
+    gp_crossover: float = 0.4
+    gp_mutation_add: float = 0.5
+    gp_mutation_delete: float = 0.2
+    gp_initial_length: int = 4
+    gp_crossover_offspring: int = 2
+    gp_mutation_offspring: int = 4
 
     def replace(self, **changes: Any) -> LearningConfig:
         """A copy with some fields changed (``None`` values are ignored), validated."""
@@ -86,6 +95,31 @@ EVALUATION_KEYS = tuple(f.name for f in fields(EvaluationConfig))
 def learning_from_mapping(value: object, where: str = "learning") -> LearningConfig:
     """The ``learning`` mapping ``value`` (at key path ``where``), validated."""
     return read_learning(Section(value, where, LEARNING_KEYS))
+
+
+def gp_settings(s: Section) -> dict[str, Any]:
+    """The ``gp_*`` keys (methods ``gp``, ``gp-structured``; defaults: the peer's GP), checked;
+    ``gp_mutation_add + gp_mutation_delete`` is at most 1 (the rest is replacement)."""
+    d = LearningConfig()
+    docs = {"gp_elite_fraction": "share of the population kept as elites",
+            "gp_crossover": "share of offspring made by crossover (the rest by mutation)",
+            "gp_mutation_add": "probability that a mutation adds a node",
+            "gp_mutation_delete": "probability that a mutation deletes a node (else: replace)",
+            "gp_population": "GP population size",
+            "gp_initial_length": "length of the initial individuals",
+            "gp_crossover_offspring": "crossover children per parent pair",
+            "gp_mutation_offspring": "mutation children per parent"}
+    out: dict[str, Any] = {}
+    for key in ("gp_elite_fraction", "gp_crossover", "gp_mutation_add", "gp_mutation_delete"):
+        out[key] = s.prob(key, getattr(d, key), doc=docs[key])
+    for key, low, high in (("gp_population", 2, 100_000), ("gp_initial_length", 1, 1000),
+                           ("gp_crossover_offspring", 0, 100), ("gp_mutation_offspring", 0, 100)):
+        out[key] = s.count(key, getattr(d, key), low, high, doc=docs[key])
+    if out["gp_mutation_add"] + out["gp_mutation_delete"] > 1.0:
+        limit, got = 1.0 - out["gp_mutation_add"], out["gp_mutation_delete"]
+        raise ScenarioError(f"{s.path('gp_mutation_delete')}: expected at most "
+                            f"1 - gp_mutation_add = {limit:g}, got {got:g}")
+    return out
 
 
 def evaluation_from_mapping(value: object, where: str = "evaluation") -> EvaluationConfig:
@@ -162,6 +196,7 @@ def read_learning(s: Section) -> LearningConfig:
                                     "(0: the search's best)"),
         validation_candidates=s.count("validation_candidates", d.validation_candidates, 1,
                                       1000, doc="best trees scored on the validation worlds"),
+        **gp_settings(s),
     )
 
 

@@ -20,9 +20,10 @@ from bt_search.evaluation.executors import make_executor
 from bt_search.evaluation.stats import ratio
 from bt_search.io.run_folder import FORMAT_VERSION, RunFolder, check_new_folder, read_run
 from bt_search.io.run_outputs import write_run_outputs
+from bt_search.io.scenario_files import load_scenario_arg
 from bt_search.io.tree_files import load_tree
 from bt_search.runtime.runner import RUNTIMES
-from bt_search.scenario.loader import Scenario, load_scenario, scenario_from_mapping
+from bt_search.scenario.loader import Scenario, scenario_from_mapping
 from bt_search.search.learner import Learner
 from bt_search.search.settings import evaluation_from_mapping, learning_from_mapping
 from bt_search.search.stopping import StopSwitch
@@ -30,7 +31,7 @@ from bt_search.search.summary import RunResult, summarise_run
 from bt_search.tree.model import Tree
 
 ScenarioLike = Scenario | str | os.PathLike[str]
-"""A scenario, or the path of a scenario file."""
+"""A scenario, the path of a scenario file, or a shipped scenario's name (``"marine"``)."""
 
 ProgressHook = Callable[[Mapping[str, Any], int], None]
 """Called after every distinct evaluation with its progress-log record and the number of
@@ -38,8 +39,9 @@ evaluations the run plans (its budget, or rounds × samples per round)."""
 
 
 def as_scenario(scenario: ScenarioLike) -> Scenario:
-    """``scenario`` itself, or the scenario file it names, loaded and validated."""
-    return scenario if isinstance(scenario, Scenario) else load_scenario(scenario)
+    """``scenario`` itself, or the scenario file it names (a path, or a shipped scenario's
+    name: :mod:`bt_search.io.scenario_files`), loaded and validated."""
+    return scenario if isinstance(scenario, Scenario) else load_scenario_arg(scenario)
 
 
 def configure(scenario: ScenarioLike, *, seed: int | None = None,

@@ -21,13 +21,14 @@ from bt_search import __version__, api
 from bt_search.errors import BtSearchError, UserInputError
 from bt_search.evaluation.executors import EXECUTORS, default_workers
 from bt_search.io.files import atomic_write_bytes
+from bt_search.io.scenario_files import scenario_path, shipped_scenarios
 from bt_search.io.tree_files import TREE_FORMATS, format_tree, load_tree
 from bt_search.runtime.runner import RUNTIMES
-from bt_search.scenario.loader import load_scenario
 from bt_search.search.methods import METHODS, PAPER_METHODS
 from bt_search.search.stopping import StopSwitch
 
-DEFAULT_SCENARIO = "scenarios/marine.yaml"
+DEFAULT_SCENARIO = "marine"
+"""The scenario ``learn`` and ``bench`` use when none is given (a shipped one, by name)."""
 
 
 # --- argument types -----------------------------------------------------------------------
@@ -60,10 +61,10 @@ class _Parser(argparse.ArgumentParser):
 
 # --- commands -----------------------------------------------------------------------------
 def cmd_validate(args: argparse.Namespace) -> int:
-    for path in args.scenarios:
-        sc = load_scenario(path)
+    for path in args.scenarios or sorted(shipped_scenarios().values()):
+        sc = api.as_scenario(path)
         groups = ", ".join(f"{g.name}({len(g.actions)}a/{len(g.conditions)}c)" for g in sc.groups)
-        print(f"ok: {path}: {sc.name!r}, task {sc.task_id}, groups {groups}, default "
+        print(f"ok: {sc.source}: {sc.name!r}, task {sc.task_id}, groups {groups}, default "
               f"{sc.default_action}, method {sc.learning.method}")
     return 0
 
@@ -71,7 +72,7 @@ def cmd_validate(args: argparse.Namespace) -> int:
 def cmd_show(args: argparse.Namespace) -> int:
     tree, _ = load_tree(args.tree)
     if args.scenario:
-        load_scenario(args.scenario).check_tree(tree, args.tree)
+        api.as_scenario(args.scenario).check_tree(tree, args.tree)
     fmt = args.format
     if args.out and args.out.lower().endswith(".png") and fmt == "text":
         fmt = "png"
@@ -177,6 +178,7 @@ def cmd_bench(args: argparse.Namespace) -> int:
         return _search_bench(args)
     from bt_search.experiments.bench import run_bench
 
+    args.scenario = scenario_path(args.scenario)
     figures = run_bench(args)
     if args.json:
         print(json.dumps(figures, indent=2, sort_keys=True))
@@ -189,7 +191,7 @@ def cmd_bench(args: argparse.Namespace) -> int:
 def cmd_render(args: argparse.Namespace) -> int:
     from bt_search.tasks.renderers import FORMATS, renderer
 
-    sc = load_scenario(args.scenario)
+    sc = api.as_scenario(args.scenario)
     tree, source = load_tree(args.tree)
     sc.check_tree(tree, source)
     fmt = os.path.splitext(args.out)[1].lower().lstrip(".")
@@ -223,7 +225,7 @@ def _search_bench(args: argparse.Namespace) -> int:
     from bt_search.experiments.experiment import check_methods
     from bt_search.experiments.search_bench import format_table, run_to_target_trials, summarise
 
-    sc = load_scenario(args.scenario)
+    sc = api.as_scenario(args.scenario)
     methods = check_methods(args.methods)
     trials = run_to_target_trials(sc, methods, range(args.seeds), args.max_evaluations,
                                   args.workers or default_workers(), args.target)
@@ -249,7 +251,8 @@ def build_parser() -> argparse.ArgumentParser:
     sub = p.add_subparsers(dest="command", parser_class=_Parser, required=True)
 
     v = sub.add_parser("validate", help="check scenario files")
-    v.add_argument("scenarios", nargs="+", metavar="SCENARIO")
+    v.add_argument("scenarios", nargs="*", metavar="SCENARIO",
+                   help="scenario files or names (default: every shipped scenario)")
     v.set_defaults(func=cmd_validate)
 
     s = sub.add_parser("show", help="print or draw a tree")
@@ -272,7 +275,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     ln = sub.add_parser("learn", help="learn a tree for a scenario")
     ln.add_argument("scenario", nargs="?", metavar="SCENARIO",
-                    help=f"scenario file (default {DEFAULT_SCENARIO})")
+                    help=f"scenario file or shipped name (default {DEFAULT_SCENARIO})")
     ln.add_argument("--method", choices=METHODS)
     ln.add_argument("--seed", type=_non_negative_int)
     ln.add_argument("--rounds", type=_positive_int)

@@ -30,13 +30,13 @@ learning: {method: mcdags-sa, rounds: 12, samples_per_round: 6, episodes_per_eva
            validation_episodes: 3, validation_candidates: 3}
 """
 
-NO_CLIMB = (ROOT / "scenarios" / "multiplication.yaml").read_text().replace(
+NO_CLIMB = (ROOT / "bt_search" / "scenarios" / "multiplication.yaml").read_text().replace(
     "climb_literals: 2", "climb_literals: 0")
 
 CASES = [
-    ("multiplication-scenario", (ROOT / "scenarios" / "multiplication.yaml").read_text(),
+    ("multiplication-scenario", (ROOT / "bt_search" / "scenarios" / "multiplication.yaml").read_text(),
      ["--samples-per-round", "100", "--max-evaluations", "700"]),
-    ("multiplication-random-climb", (ROOT / "scenarios" / "multiplication.yaml").read_text(),
+    ("multiplication-random-climb", (ROOT / "bt_search" / "scenarios" / "multiplication.yaml").read_text(),
      ["--method", "random-climb", "--samples-per-round", "100", "--max-evaluations", "500"]),
     *[(f"multiplication-{m}", NO_CLIMB,
        ["--method", m, "--rounds", "14", "--samples-per-round", "20",

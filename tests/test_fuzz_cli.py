@@ -26,11 +26,12 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from bt_search.cli import main
+from bt_search.io.scenario_files import shipped_scenarios
 from bt_search.tree.btcpp_xml import to_btcpp_xml
 from bt_search.tree.model import parse
 
 ROOT = Path(__file__).resolve().parents[1]
-SCENARIOS = sorted((ROOT / "scenarios").glob("*.yaml"))
+SCENARIOS = sorted(Path(p) for p in shipped_scenarios().values())
 SHORT = 40
 LONG = int(os.environ.get("FUZZ_EXAMPLES", "2000"))
 MANUAL = ("? ( -> ( (target_found) ? ( (in_comms) [go_to_comms] ) [report] ) -> ( (mine_found) "

@@ -44,7 +44,8 @@ from bt_search.evaluation.stats import ratio
 from bt_search.experiments.report import EXPERIMENT, trial_folder, write_summary
 from bt_search.io.files import atomic_write_json, read_versioned_json
 from bt_search.io.run_folder import BEST, FORMAT_VERSION, PROGRESS, RUN, ResumeMismatch, RunFolder
-from bt_search.scenario.loader import Scenario, load_scenario, scenario_from_mapping
+from bt_search.io.scenario_files import load_scenario_arg
+from bt_search.scenario.loader import Scenario, scenario_from_mapping
 from bt_search.search.learner import Learner
 from bt_search.search.methods import METHODS
 from bt_search.search.summary import summarise_run
@@ -192,7 +193,7 @@ def run_experiment(scenario_path: str, methods: Sequence[str], trials: int, out:
         spec = _read_spec(spec_path, out)
         ran, skipped = 0, 0
     else:
-        sc = load_scenario(scenario_path)
+        sc = load_scenario_arg(scenario_path)
         spec = _spec(sc, max_evaluations, heldout_episodes)
         spec = _merge_spec(spec_path, spec, methods, trials, out)
         ran, skipped = _run_trials(spec, methods, trials, out, workers or default_workers())

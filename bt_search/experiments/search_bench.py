@@ -3,7 +3,7 @@
 :func:`search_benchmark` runs one learner per (method, seed) under a budget of distinct
 evaluations and summarises each method in one row; :func:`format_table` renders the rows
 as a Markdown table. ``bt-search bench SCENARIO --search`` calls these (the README's figures:
-``bt-search bench scenarios/multiplication.yaml --search --seeds 10 --max-evaluations 50000
+``bt-search bench multiplication --search --seeds 10 --max-evaluations 50000
 --methods ...`` with the paper's 8 methods and ``random-climb``).
 
 How a trial runs:

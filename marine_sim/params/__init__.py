@@ -12,7 +12,7 @@ in degrees where the key says ``_deg``. The world spans ``[0, width] x [0, heigh
 ``x`` east and ``y`` north; directions are measured counter-clockwise from east (the
 mathematical convention) and name where the water flows *to*.
 
-Every key, with its default (the defaults are the scenario ``scenarios/marine.yaml``)::
+Every key, with its default (the defaults are the scenario ``marine_sim/scenarios/marine.yaml``)::
 
     area:            {width: 600, height: 600}          # m
     duration_s:      900          # episode length (s); it also ends when nothing is left to do

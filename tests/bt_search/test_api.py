@@ -24,7 +24,7 @@ from bt_search import (
 from marine_sim.task import MANUAL_TREE_TEXT
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
-MULT = str(ROOT / "scenarios" / "multiplication.yaml")
+MULT = str(ROOT / "bt_search" / "scenarios" / "multiplication.yaml")
 GOLDEN = ROOT / "tests" / "golden"
 GOOD_TREE = "? ( -> ( (0) [0] ) -> ( [1] ) )"
 
@@ -112,7 +112,7 @@ def test_evaluate_a_tree_in_any_form(tmp_path: pathlib.Path) -> None:
 
 
 def test_evaluate_normalises_by_the_manual_design_on_the_same_worlds() -> None:
-    res = evaluate(str(ROOT / "scenarios" / "marine.yaml"), MANUAL_TREE_TEXT, episodes=2,
+    res = evaluate(str(ROOT / "marine_sim" / "scenarios" / "marine.yaml"), MANUAL_TREE_TEXT, episodes=2,
                    seed=7, runtime="fast")
     assert res.episodes == 2 and res.seed == 7 and len(res.rewards) == 2
     assert res.manual_mean == res.mean and res.manual_sem == res.sem

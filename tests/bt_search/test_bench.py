@@ -14,7 +14,7 @@ ROOT = pathlib.Path(__file__).resolve().parents[2]
 
 def test_bench_quick_json_on_multiplication() -> None:
     res = subprocess.run([sys.executable, "-m", "bt_search", "bench",
-                          str(ROOT / "scenarios" / "multiplication.yaml"), "--quick", "--json"],
+                          str(ROOT / "bt_search" / "scenarios" / "multiplication.yaml"), "--quick", "--json"],
                          capture_output=True, text=True, timeout=600, check=False,
                          env=dict(os.environ, PYTHONPATH=str(ROOT)))
     assert res.returncode == 0, res.stderr
@@ -27,7 +27,7 @@ def test_bench_quick_json_on_multiplication() -> None:
 
 def _bench(*args: str) -> subprocess.CompletedProcess[str]:
     return subprocess.run([sys.executable, "-m", "bt_search", "bench",
-                           str(ROOT / "scenarios" / "multiplication.yaml"), *args],
+                           str(ROOT / "bt_search" / "scenarios" / "multiplication.yaml"), *args],
                           capture_output=True, text=True, timeout=600, check=False,
                           env=dict(os.environ, PYTHONPATH=str(ROOT)))
 

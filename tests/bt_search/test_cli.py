@@ -14,8 +14,10 @@ import sys
 
 import pytest
 
+from bt_search.io.scenario_files import shipped_scenarios
+
 ROOT = pathlib.Path(__file__).resolve().parents[2]
-MULT = str(ROOT / "scenarios" / "multiplication.yaml")
+MULT = str(ROOT / "bt_search" / "scenarios" / "multiplication.yaml")
 GOOD_TREE = "? ( -> ( (0) [0] ) -> ( [1] ) )"
 
 
@@ -181,10 +183,13 @@ def test_show_formats_and_evaluate_json() -> None:
 
 
 def test_validate_every_scenario() -> None:
-    files = sorted(str(p) for p in (ROOT / "scenarios").glob("*.yaml"))
+    files = sorted(shipped_scenarios().values())
+    assert len(files) >= 4
     res = run("validate", *files)
     assert res.returncode == 0, res.stderr
     assert res.stdout.count("ok: ") == len(files)
+    by_default = run("validate")  # no argument: every shipped scenario, by name
+    assert by_default.returncode == 0 and by_default.stdout.count("ok: ") == len(files)
 
 
 def test_show_png_and_experiment_through_the_command_line(tmp_path: pathlib.Path) -> None:

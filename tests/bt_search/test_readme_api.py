@@ -23,7 +23,6 @@ def api_example() -> str:
 
 def test_readme_python_api_example_runs(tmp_path: pathlib.Path,
                                         monkeypatch: pytest.MonkeyPatch) -> None:
-    (tmp_path / "scenarios").symlink_to(ROOT / "scenarios")
     monkeypatch.chdir(tmp_path)
     out = io.StringIO()
     with contextlib.redirect_stdout(out):

@@ -7,11 +7,12 @@ import pathlib
 import pytest
 
 from bt_search.errors import ScenarioError, UnknownTaskError
+from bt_search.io.scenario_files import shipped_scenarios
 from bt_search.scenario.loader import load_scenario, scenario_from_text
 from bt_search.tasks import registry
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
-SCENARIOS = sorted((ROOT / "scenarios").glob("*.yaml"))
+SCENARIOS = sorted(pathlib.Path(p) for p in shipped_scenarios().values())
 
 
 @pytest.mark.parametrize("path", SCENARIOS, ids=lambda p: p.name)

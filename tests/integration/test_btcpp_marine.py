@@ -16,7 +16,7 @@ ROOT = pathlib.Path(__file__).resolve().parents[2]
 
 @pytest.fixture(scope="module")
 def task():  # type: ignore[no-untyped-def]
-    with open(ROOT / "scenarios" / "marine.yaml", encoding="utf-8") as f:
+    with open(ROOT / "marine_sim" / "scenarios" / "marine.yaml", encoding="utf-8") as f:
         params = yaml.safe_load(f)["task_params"]
     return make_task(params)
 

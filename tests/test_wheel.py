@@ -1,0 +1,33 @@
+"""The built wheel carries the scenario files: installed into a fresh venv, ``bt-search``
+finds ``marine`` by name from an empty folder (about 20 s: a build and an install)."""
+
+from __future__ import annotations
+
+import os
+import pathlib
+import subprocess
+import sys
+
+ROOT = pathlib.Path(__file__).resolve().parents[1]
+
+
+def test_wheel_installs_and_finds_shipped_scenarios_by_name(tmp_path: pathlib.Path) -> None:
+    wheels, venv, empty = tmp_path / "wheels", tmp_path / "venv", tmp_path / "empty"
+    empty.mkdir()
+    env = {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH", "VIRTUAL_ENV")}
+    subprocess.run([sys.executable, "-m", "pip", "wheel", "-q", "--no-deps", "-w",
+                    str(wheels), str(ROOT)], check=True, env=env, timeout=600)
+    (wheel,) = wheels.glob("bt_search-*.whl")
+    subprocess.run([sys.executable, "-m", "venv", str(venv)], check=True, timeout=300)
+    subprocess.run([str(venv / "bin" / "pip"), "install", "-q", str(wheel)], check=True,
+                   env=env, timeout=900)
+    res = subprocess.run([str(venv / "bin" / "bt-search"), "validate", "marine"],
+                         cwd=empty, env=env, capture_output=True, text=True, timeout=300)
+    assert res.returncode == 0, res.stderr
+    installed = str(venv.resolve())
+    assert res.stdout.startswith(f"ok: {installed}") and "marine_sim/scenarios/marine.yaml" \
+        in res.stdout, res.stdout
+    res = subprocess.run([str(venv / "bin" / "bt-search"), "validate"], cwd=empty, env=env,
+                         capture_output=True, text=True, timeout=300)
+    assert res.returncode == 0 and res.stdout.count("ok: ") >= 4, res.stderr
+    assert os.listdir(empty) == []

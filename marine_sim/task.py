@@ -56,6 +56,13 @@ MANUAL_TREE_TEXT = (
 )
 """The authors' manual design (paper Fig. 2)."""
 
+LEARNING_DEFAULTS: Mapping[str, object] = {
+    "rounds": 20, "samples_per_round": 200, "episodes_per_evaluation": 8,
+    "sa_iterations": 200, "validation_episodes": 64}
+"""The ``learning`` keys a marine scenario gets when it leaves them out: the settings the
+README's headline was measured with (``marine_sim/scenarios/marine.yaml``), but
+``batch_size`` (8 there), which stays bt_search's default of 1."""
+
 _LAYOUT_CACHE = 256
 _log = logging.getLogger(__name__)
 
@@ -81,6 +88,11 @@ class MarineTask:
     def manual_tree(self) -> Tree:
         """The authors' manual design (:data:`MANUAL_TREE_TEXT`)."""
         return self._manual
+
+    @property
+    def learning_defaults(self) -> Mapping[str, object]:
+        """The optional hook of :func:`bt_search.tasks.base.learning_defaults`."""
+        return LEARNING_DEFAULTS
 
     def episode(self, tree: Tree, seed: int, runtime: str = "fast",
                 recorder: Recorder | None = None) -> EpisodeResult:

@@ -49,7 +49,7 @@ from bt_search.search.settings import (
     learning_from_mapping,
 )
 from bt_search.tasks import registry
-from bt_search.tasks.base import Task
+from bt_search.tasks.base import Task, learning_defaults
 from bt_search.tree.model import Kind, Tree
 
 _KEYS = ("name", "description", "task", "seed", "task_params", "groups", "default_action",
@@ -279,9 +279,10 @@ def _validate(data: object, source: str) -> Scenario:
     task_id = check_str(data["task"], "task")
     seed = check_int(data.get("seed", 0), "seed", minimum=0, maximum=2**32 - 1)
     task_params = check_mapping(data.get("task_params") or {}, "task_params")
-    learning = learning_from_mapping(data.get("learning") or {}, "learning")
+    given = check_mapping(data.get("learning") or {}, "learning")
     evaluation = evaluation_from_mapping(data.get("evaluation") or {}, "evaluation")
     task = build_task(task_id, task_params, source)
+    learning = learning_from_mapping({**learning_defaults(task), **given}, "learning")
     groups = _groups(data.get("groups", _UNSET), task)
     default = data.get("default_action", _UNSET)
     if default is _UNSET:

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
-from typing import Protocol, runtime_checkable
+from typing import Any, Protocol, runtime_checkable
 
 from bt_search.grammar.groups import Group
 from bt_search.tree.model import Path, Tree
@@ -43,3 +43,12 @@ class Task(Protocol):
 
 TaskFactory = Callable[[Mapping[str, object]], Task]
 """Builds a task from the scenario's ``task_params`` (validated by the factory)."""
+
+
+def learning_defaults(task: object) -> Mapping[str, Any]:
+    """A task's own defaults for the scenario's ``learning`` keys: the optional
+    ``learning_defaults`` attribute of the task (a mapping of ``learning`` keys), applied to
+    every key the scenario's ``learning`` block leaves out, before bt_search's defaults.
+    Empty for a task without one (multiplication)."""
+    found = getattr(task, "learning_defaults", None)
+    return dict(found) if isinstance(found, Mapping) else {}

@@ -1,0 +1,28 @@
+"""A task's own learning defaults (the optional ``learning_defaults`` hook): a marine
+scenario that leaves ``learning`` out learns with the settings of the README's headline."""
+
+from __future__ import annotations
+
+from bt_search.io.scenario_files import load_scenario_arg
+from bt_search.scenario.loader import scenario_from_text
+from bt_search.search.settings import LearningConfig
+from bt_search.tasks.base import learning_defaults
+
+
+def test_a_minimal_marine_scenario_gets_the_headline_settings() -> None:
+    minimal = scenario_from_text("name: m\ntask: marine\n").learning
+    shipped = load_scenario_arg("marine").learning
+    for key in ("rounds", "samples_per_round", "episodes_per_evaluation", "sa_iterations",
+                "validation_episodes", "validation_candidates", "method"):
+        assert getattr(minimal, key) == getattr(shipped, key), key
+    assert (minimal.rounds, minimal.samples_per_round, minimal.episodes_per_evaluation,
+            minimal.validation_episodes) == (20, 200, 8, 64)
+    assert minimal.batch_size == 1 and shipped.batch_size == 8  # the one documented gap
+
+
+def test_given_keys_win_and_other_tasks_keep_bt_search_defaults() -> None:
+    sc = scenario_from_text("name: m\ntask: marine\nlearning: {rounds: 3}\n").learning
+    assert sc.rounds == 3 and sc.samples_per_round == 200
+    mult = scenario_from_text("name: m\ntask: multiplication\n").learning
+    assert mult == LearningConfig()
+    assert learning_defaults(object()) == {}

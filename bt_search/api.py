@@ -15,10 +15,19 @@ from dataclasses import dataclass
 from typing import Any
 
 from bt_search.checks import check_str
+from bt_search.errors import UserInputError
 from bt_search.evaluation.evaluator import held_out
 from bt_search.evaluation.executors import make_executor
 from bt_search.evaluation.stats import ratio
-from bt_search.io.run_folder import FORMAT_VERSION, RunFolder, check_new_folder, read_run
+from bt_search.io.files import read_jsonl
+from bt_search.io.progress import RunProgress
+from bt_search.io.run_folder import (
+    FORMAT_VERSION,
+    PROGRESS,
+    RunFolder,
+    check_new_folder,
+    read_run,
+)
 from bt_search.io.run_outputs import write_run_outputs
 from bt_search.io.scenario_files import load_scenario_arg
 from bt_search.io.tree_files import load_tree
@@ -34,8 +43,10 @@ ScenarioLike = Scenario | str | os.PathLike[str]
 """A scenario, the path of a scenario file, or a shipped scenario's name (``"marine"``)."""
 
 ProgressHook = Callable[[Mapping[str, Any], int], None]
-"""Called after every distinct evaluation with its progress-log record and the number of
-evaluations the run plans (its budget, or rounds × samples per round)."""
+"""Called after every distinct evaluation with its progress-log record and the most
+evaluations the run may make (its budget, or rounds × samples per round: a bound, since
+repeated samples are not evaluated again). The record also holds ``done``, the estimated
+share of the run done (:class:`~bt_search.io.progress.RunProgress`), and ``rounds``."""
 
 
 def as_scenario(scenario: ScenarioLike) -> Scenario:
@@ -83,24 +94,60 @@ def learn(scenario: ScenarioLike, *, out: str | os.PathLike[str] | None = None,
                   stop or StopSwitch(), catch_signals)
 
 
+RESUME_SETTINGS = ("rounds", "max_evaluations", "max_seconds", "evaluation_timeout_s",
+                   "fail_fast")
+"""The ``learning`` keys :func:`resume` may change: the budget and failure handling. The
+others would change the search that the run's log replays."""
+
+
 def resume(folder: str | os.PathLike[str], *, executor: str = "serial",
            workers: int | None = None, address: str | None = None,
            progress: ProgressHook | None = None, stop: StopSwitch | None = None,
-           catch_signals: bool = False) -> RunResult:
-    """Continue the interrupted (or stopped) run in ``folder``, as :func:`learn` wrote it,
-    with the scenario and runtime it was started with; the result is the one an
-    uninterrupted run gives. Other arguments as in :func:`learn`."""
+           catch_signals: bool = False, **settings: Any) -> RunResult:
+    """Continue the interrupted (or stopped, or finished) run in ``folder``, as
+    :func:`learn` wrote it, with the scenario and runtime it was started with; the result
+    is the one an uninterrupted run gives. Other arguments as in :func:`learn`.
+
+    ``settings`` (:data:`RESUME_SETTINGS` only; None values are ignored) change the budget
+    from now on, recorded in ``run.json``: e.g. ``max_evaluations=5000`` extends a run that
+    stopped at its budget. A run extended so (``rounds``, ``max_evaluations``) ends exactly
+    as one started with the larger budget; with ``max_seconds`` it cannot (a wall-clock
+    budget), nor where ``evaluation_timeout_s`` makes other evaluations time out. The time
+    already spent searching (``checkpoint.json``'s ``seconds``) counts towards
+    ``max_seconds``; replaying the log does not.
+    """
     path = os.fspath(folder)
     run = read_run(path)
     sc = scenario_from_mapping(run["scenario"], run.get("source", "run.json"))
+    changes = {k: v for k, v in settings.items() if v is not None}
+    if changes:
+        sc = _extended(sc, path, changes)
+        run = {**run, "scenario": dict(sc.raw)}
     return _drive(sc, run, path, True, executor, workers, address, progress,
-                  stop or StopSwitch(), catch_signals)
+                  stop or StopSwitch(), catch_signals, rewrite_run=bool(changes))
+
+
+def _extended(sc: Scenario, path: str, changes: Mapping[str, Any]) -> Scenario:
+    """``sc`` with the budget ``changes`` of a resume, checked against the run's log."""
+    for key in changes:
+        if key not in RESUME_SETTINGS:
+            raise UserInputError(
+                f"--resume {path}: learning.{key} cannot change when resuming (the run's "
+                f"log replays its search); a resume can change: {', '.join(RESUME_SETTINGS)}; "
+                "for other settings start a new run")
+    learning = learning_from_mapping({**sc.learning.to_dict(), **changes}, "learning")
+    made = len(read_jsonl(os.path.join(path, PROGRESS))[0])
+    if learning.max_evaluations is not None and learning.max_evaluations < made:
+        raise UserInputError(f"--resume {path}: learning.max_evaluations: {made} evaluations "
+                             f"are made already; expected at least {made}, got "
+                             f"{learning.max_evaluations}")
+    return sc.with_learning(learning)
 
 
 def _drive(sc: Scenario, run: Mapping[str, Any], out: str | None, resuming: bool,
            executor: str, workers: int | None, address: str | None,
            progress: ProgressHook | None, stop: StopSwitch,
-           catch_signals: bool) -> RunResult:
+           catch_signals: bool, rewrite_run: bool = False) -> RunResult:
     """Run the learner (into the folder ``out`` when given), summarise, write the outputs."""
     cfg = sc.learning
     total = cfg.max_evaluations or cfg.rounds * cfg.samples_per_round
@@ -108,22 +155,33 @@ def _drive(sc: Scenario, run: Mapping[str, Any], out: str | None, resuming: bool
     with make_executor(executor, workers, address, cfg.evaluation_timeout_s) as ex:
         folder = None if out is None else RunFolder(out, run)
         preload = []
+        spent = 0.0
         if folder is not None:
             if resuming:
                 preload = folder.resume()
+                spent = folder.spent_seconds()
+                if rewrite_run:
+                    folder.write_run(run)
             else:
                 folder.start()
+
+        estimate = RunProgress(cfg.rounds, cfg.samples_per_round, cfg.max_evaluations,
+                               cfg.max_seconds, spent)
 
         def on_evaluation(record: dict[str, Any]) -> None:
             if folder is not None:
                 folder.on_evaluation(record)
             stop.on_evaluation(record)
             if progress is not None:
-                progress(record, total)
+                progress({**record, "done": estimate.update(record), "rounds": cfg.rounds},
+                         total)
 
         learner = Learner(sc, executor=ex, runtime=run.get("runtime", "fast"), preload=preload,
                           on_evaluation=on_evaluation,
-                          on_round=None if folder is None else folder.on_round)
+                          on_round=None if folder is None else folder.on_round,
+                          spent_seconds=spent)
+        if folder is not None:
+            folder.clock = learner.elapsed_seconds
         stop.attach(learner)
         with stop.catching_signals() if catch_signals else contextlib.nullcontext():
             try:
@@ -131,12 +189,13 @@ def _drive(sc: Scenario, run: Mapping[str, Any], out: str | None, resuming: bool
             finally:
                 if folder is not None:
                     folder.close()
-            answer = summarise_run(learner, result)
+            searched = learner.elapsed_seconds()
+            answer = summarise_run(learner, result, stop)
             if folder is not None:
                 answer = dataclasses.replace(answer, folder=out)
                 write_run_outputs(folder, sc, answer)
                 folder.checkpoint({"round": result.rounds, "best_reward": result.best_reward},
-                                  done=result.stopped != "interrupted")
+                                  done=result.stopped != "interrupted", seconds=searched)
     return answer
 
 

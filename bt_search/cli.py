@@ -14,13 +14,15 @@ import logging
 import os
 import sys
 import time
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Sequence
 from typing import Any
 
 from bt_search import __version__, api
 from bt_search.errors import BtSearchError, UserInputError
 from bt_search.evaluation.executors import EXECUTORS, default_workers
 from bt_search.io.files import atomic_write_bytes
+from bt_search.io.progress import ProgressBar
+from bt_search.io.run_text import summary_lines
 from bt_search.io.scenario_files import scenario_path, shipped_scenarios
 from bt_search.io.tree_files import TREE_FORMATS, format_tree, load_tree
 from bt_search.runtime.runner import RUNTIMES
@@ -108,6 +110,7 @@ def _learning_flags(args: argparse.Namespace) -> dict[str, Any]:
              "max_evaluations": args.max_evaluations, "max_seconds": args.max_seconds,
              "episodes_per_evaluation": args.episodes_per_evaluation,
              "batch_size": args.batch_size, "evaluation_timeout_s": args.timeout,
+             "validation_episodes": args.validation_episodes,
              "fail_fast": True if args.fail_fast else None}
     return {k: v for k, v in flags.items() if v is not None}
 
@@ -115,15 +118,19 @@ def _learning_flags(args: argparse.Namespace) -> dict[str, Any]:
 def cmd_learn(args: argparse.Namespace) -> int:
     if args.resume and args.scenario:
         raise UserInputError("learn: give either SCENARIO or --resume DIR, not both")
-    stop = StopSwitch()
-    bar = _ProgressBar(enabled=not args.quiet and sys.stderr.isatty())
+    if args.resume and (args.seed is not None or args.out):
+        flag = "--seed" if args.seed is not None else "--out"
+        raise UserInputError(f"learn --resume: {flag} cannot change when resuming (the run "
+                             f"in {args.resume} keeps its own); start a new run instead")
+    bar = ProgressBar(enabled=not args.quiet and sys.stderr.isatty())
+    stop = StopSwitch(notify=None if args.quiet else bar.notify)
     common = {"executor": args.executor, "workers": args.workers, "address": args.address,
-             "progress": bar, "stop": stop, "catch_signals": True}
+              "progress": bar, "stop": stop, "catch_signals": True}
     started = time.monotonic()
     try:
         if args.resume:
             out = args.resume
-            result = api.resume(out, **common)
+            result = api.resume(out, **common, **_learning_flags(args))
         else:
             sc = api.configure(args.scenario or DEFAULT_SCENARIO, seed=args.seed,
                                **_learning_flags(args))
@@ -132,12 +139,16 @@ def cmd_learn(args: argparse.Namespace) -> int:
             result = api.learn(sc, out=out, runtime=args.runtime, **common)
     finally:
         bar.close()
-    best = result.to_dict()
+    seconds = time.monotonic() - started
     if not args.quiet:
-        summary = {k: best[k] for k in ("tree", "reward", "normalized_reward", "evaluations",
-                                        "stopped")}
-        summary.update(out=out, seconds=round(time.monotonic() - started, 3))
-        print(json.dumps(summary, indent=2))
+        if args.json or not sys.stdout.isatty():
+            best = result.to_dict()
+            summary = {k: best[k] for k in ("tree", "reward", "normalized_reward",
+                                            "evaluations", "stopped")}
+            summary.update(out=out, seconds=round(seconds, 3))
+            print(json.dumps(summary, indent=2))
+        else:
+            print("\n".join(summary_lines(result, seconds)))
     if stop.failures:
         first = stop.failures[0]
         sys.stderr.write(f"warning: {len(stop.failures)} evaluations failed (scored "
@@ -146,31 +157,11 @@ def cmd_learn(args: argparse.Namespace) -> int:
             sys.stderr.write("error: stopped at the first failed evaluation (fail_fast)\n")
             return 1
     if stop.signal:
+        if not args.quiet:
+            sys.stderr.write(f"stopped by signal {stop.signal}: the best tree so far is in "
+                             f"{out}; continue with: bt-search learn --resume {out}\n")
         return 128 + stop.signal
     return 0
-
-
-class _ProgressBar:
-    """A tqdm bar over a run's evaluations (an ``api.ProgressHook``), made at the first one."""
-
-    def __init__(self, enabled: bool):
-        self.enabled = enabled
-        self.bar: Any = None
-
-    def __call__(self, record: Mapping[str, Any], total: int) -> None:
-        if not self.enabled:
-            return
-        if self.bar is None:
-            from tqdm import tqdm
-
-            self.bar = tqdm(total=total, unit="eval", dynamic_ncols=True, smoothing=0.05)
-        self.bar.update(1)
-        self.bar.set_postfix_str(f"round {record['round']} {record['phase']} best "
-                                 f"{record['best_reward']:.4g}", refresh=False)
-
-    def close(self) -> None:
-        if self.bar is not None:
-            self.bar.close()
 
 
 def cmd_bench(args: argparse.Namespace) -> int:
@@ -292,12 +283,18 @@ def build_parser() -> argparse.ArgumentParser:
                     help="stop at the first evaluation that fails (default: score it as failed "
                     "and go on)")
     ln.add_argument("--out", help="output folder (default runs/NAME-METHOD-seedS)")
-    ln.add_argument("--resume", metavar="DIR", help="continue the interrupted run in DIR")
+    ln.add_argument("--resume", metavar="DIR", help="continue the run in DIR (interrupted, "
+                    "or finished: with a larger --max-evaluations, --rounds or "
+                    "--max-seconds it goes on to the new budget)")
     ln.add_argument("--executor", choices=EXECUTORS, default="process")
     ln.add_argument("--workers", type=_positive_int)
     ln.add_argument("--address", help="Dask scheduler or Ray cluster address")
     ln.add_argument("--runtime", choices=RUNTIMES, default="fast")
+    ln.add_argument("--validation-episodes", type=_non_negative_int,
+                    help="worlds the final choice among the top trees is made on (0: none)")
     ln.add_argument("--quiet", action="store_true", help="no progress bar or summary")
+    ln.add_argument("--json", action="store_true", help="print the summary as JSON (also "
+                    "when stdout is not a terminal)")
     ln.set_defaults(func=cmd_learn)
 
     r = sub.add_parser("render", help="render an episode to PNG or GIF (headless)")

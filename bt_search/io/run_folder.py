@@ -17,8 +17,9 @@ last checkpoint, which a resumed run recomputes identically (it tolerates a torn
 
 from __future__ import annotations
 
+import json
 import os
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from typing import Any
 
 from bt_search.errors import UserInputError
@@ -78,6 +79,8 @@ class RunFolder:
         self.count = 0
         self.last_round: dict[str, Any] = {}
         self._lock: FolderLock | None = None
+        self.clock: Callable[[], float] | None = None
+        """The run's search time so far (``Learner.elapsed_seconds``), kept in checkpoints."""
 
     def lock(self) -> None:
         """Take the folder's lock (:meth:`start` and :meth:`resume` do): a second run in the
@@ -107,6 +110,22 @@ class RunFolder:
         self._writer = JsonlWriter(os.path.join(self.path, PROGRESS), truncate_at=good)
         return [Evaluation.from_record(r) for r in records]
 
+    def write_run(self, run: Mapping[str, Any]) -> None:
+        """Replace ``run.json`` (a resume that changes the budget records the new one)."""
+        self.run = dict(run)
+        atomic_write_json(os.path.join(self.path, RUN), self.run)
+
+    def spent_seconds(self) -> float:
+        """The search time the last checkpoint recorded (0 when none did: a run from
+        before checkpoints kept it, or one killed before its first checkpoint)."""
+        try:
+            with open(os.path.join(self.path, CHECKPOINT), encoding="utf-8") as f:
+                data = json.load(f)
+        except (OSError, ValueError):
+            return 0.0
+        seconds = data.get("seconds") if isinstance(data, dict) else None
+        return float(seconds) if isinstance(seconds, int | float) and seconds > 0 else 0.0
+
     def on_evaluation(self, record: dict[str, Any]) -> None:
         self.count += 1
         if self.count <= len(self.previous):
@@ -126,16 +145,20 @@ class RunFolder:
         if self.count >= len(self.previous):
             self.checkpoint(record, done=False)
 
-    def checkpoint(self, record: Mapping[str, Any], done: bool) -> None:
-        """Make the log durable, then record where the run stands (atomically)."""
+    def checkpoint(self, record: Mapping[str, Any], done: bool,
+                   seconds: float | None = None) -> None:
+        """Make the log durable, then record where the run stands (atomically): with the
+        search time so far, ``seconds`` or the :attr:`clock`'s, which a resume counts
+        towards ``max_seconds``."""
         if self._writer is not None:
             self._writer.sync()
-        atomic_write_json(os.path.join(self.path, CHECKPOINT), {
-            "evaluations": self.count,
-            "round": record.get("round"),
-            "best_reward": record.get("best_reward"),
-            "done": done,
-        })
+        if seconds is None and self.clock is not None:
+            seconds = self.clock()
+        state = {"evaluations": self.count, "round": record.get("round"),
+                 "best_reward": record.get("best_reward"), "done": done}
+        if seconds is not None:
+            state["seconds"] = round(seconds, 3)
+        atomic_write_json(os.path.join(self.path, CHECKPOINT), state)
 
     def close(self) -> None:
         if self._writer is not None:

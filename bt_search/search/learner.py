@@ -90,7 +90,9 @@ class Learner:
     def __init__(self, scenario: LearningProblem, *, executor: Executor | None = None,
                  runtime: str = "fast", preload: Iterable[Evaluation] = (),
                  on_evaluation: Callable[[Record], None] | None = None,
-                 on_round: Callable[[Record], None] | None = None):
+                 on_round: Callable[[Record], None] | None = None,
+                 spent_seconds: float = 0.0):
+        preload = list(preload)
         self.scenario = scenario
         self.config: LearningConfig = scenario.learning
         self.settings = METHODS[self.config.method]
@@ -107,6 +109,10 @@ class Learner:
         self.phase = ""
         self.count = 0
         self._started = 0.0
+        # resuming: the time earlier sessions searched counts towards max_seconds, and the
+        # replay of the preloaded evaluations does not (the clock restarts after it)
+        self.spent_seconds = spent_seconds
+        self._replayed = len(preload)
         self._stopped = ""
         self.base_grammar = self._grammar()
         cfg = self.config
@@ -132,7 +138,8 @@ class Learner:
         if self.stop_requested:
             self._stopped = "interrupted"
             return []
-        if cfg.max_seconds is not None and time.monotonic() - self._started > cfg.max_seconds:
+        if (cfg.max_seconds is not None and self.count >= self._replayed
+                and self.elapsed_seconds() > cfg.max_seconds):
             self._stopped = "time"
             return []
         cut = len(texts)
@@ -148,8 +155,15 @@ class Learner:
                     fresh.add(t)
         return self.evaluator.evaluate_many(list(texts[:cut]), self._record)
 
+    def elapsed_seconds(self) -> float:
+        """The run's search time so far: ``spent_seconds`` plus this session's, the replay
+        of a resumed run's log excluded."""
+        return self.spent_seconds + time.monotonic() - self._started
+
     def _record(self, ev: Evaluation) -> None:
         self.count += 1
+        if self.count == self._replayed:
+            self._started = time.monotonic()
         if ev.reward > self.best_reward:
             self.best_reward, self.best_tree = ev.reward, ev.tree
         if self.on_evaluation is not None:

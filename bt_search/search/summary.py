@@ -17,6 +17,7 @@ from typing import Any
 from bt_search.evaluation.stats import ratio
 from bt_search.search.learner import Learner, LearnResult
 from bt_search.search.selection import select
+from bt_search.search.stopping import SkipFinalChoice, StopSwitch
 from bt_search.tree.model import Tree, parse
 
 
@@ -30,7 +31,10 @@ class RunResult:
     0) its training reward over the manual design's; None without a manual design.
     ``search_best_tree``/``search_best_reward``: the search's raw best (the answer itself
     when no validation choice was made). ``validated`` says whether one was made; only then
-    are the ``validation_*`` fields set. ``folder``: the run folder, when one was written.
+    are the ``validation_*`` fields set. ``final_choice_skipped``: the final choice was due
+    but skipped on request (a second Ctrl-C), so the answer is the search's best.
+    ``folder``: the run folder, when one was written; ``source``: the scenario's file;
+    ``task_id``: its task.
     """
 
     tree: str | None
@@ -53,14 +57,18 @@ class RunResult:
     validation_candidates: tuple[tuple[str, float, float], ...] = ()
     manual_validation_reward: float | None = None
     folder: str | None = None
+    final_choice_skipped: bool = False
+    source: str = ""
+    task_id: str = ""
 
     def parsed(self) -> Tree | None:
         """The answer as a :class:`~bt_search.tree.model.Tree` (None when there is none)."""
         return None if self.tree is None else parse(self.tree)
 
     def to_dict(self) -> dict[str, Any]:
-        """The run's ``best.json``: the fields above but ``validated`` and ``folder``; the
-        ``search_best_*`` and ``validation_*`` keys only when a validation choice was made."""
+        """The run's ``best.json``: the fields above but ``validated``, ``folder``,
+        ``source`` and ``task_id``; the ``search_best_*`` and ``validation_*`` keys only
+        when a validation choice was made, ``final_choice: "skipped"`` only when it was."""
         out: dict[str, Any] = {
             "tree": self.tree, "reward": self.reward, "method": self.method, "seed": self.seed,
             "scenario": self.scenario, "evaluations": self.evaluations, "rounds": self.rounds,
@@ -76,25 +84,41 @@ class RunResult:
                        validation_candidates=[list(c) for c in self.validation_candidates])
             if self.manual_validation_reward is not None:
                 out["manual_validation_reward"] = self.manual_validation_reward
+        if self.final_choice_skipped:
+            out["final_choice"] = "skipped"
         return out
 
 
-def summarise_run(learner: Learner, result: LearnResult) -> RunResult:
+def summarise_run(learner: Learner, result: LearnResult,
+                  stop: StopSwitch | None = None) -> RunResult:
     """The answer of ``learner``'s finished run ``result``. With validation, the top
     candidates and the manual design are scored on the learner's executor and runtime; the
     manual design is also scored on the training worlds (a cache entry, not a logged
-    evaluation). Deterministic given the run."""
+    evaluation). Deterministic given the run. With ``stop``, the final choice is announced
+    (with an estimate of its time) and a skip request abandons it: the answer is then the
+    search's best, ``final_choice_skipped``."""
     sc, cfg = learner.scenario, learner.config
     manual = sc.task.manual_tree
     pool = dict(learner.evaluator.cache)  # what the search evaluated
     manual_ref = learner.evaluator.evaluate(str(manual)) if manual is not None else None
     tree, reward = result.best_tree, result.best_reward
     validation: dict[str, Any] = {}
+    skipped = False
     if cfg.validation_episodes and result.best_tree is not None:
-        sel = select(pool, sc.task_id, sc.task_params, sc.seed, learner.seeds,
-                     cfg.validation_episodes, cfg.validation_candidates,
-                     learner.evaluator.executor, learner.evaluator.runtime,
-                     reference=None if manual is None else str(manual))
+        trees = min(cfg.validation_candidates, len(pool)) + (manual is not None)
+        evaluator = learner.evaluator
+        per_episode = evaluator.seconds / max(1, evaluator.distinct * len(learner.seeds))
+        try:
+            with (stop or StopSwitch()).final_choice(
+                    candidates=trees - (manual is not None), manual=manual is not None,
+                    episodes=cfg.validation_episodes,
+                    seconds=per_episode * trees * cfg.validation_episodes):
+                sel = select(pool, sc.task_id, sc.task_params, sc.seed, learner.seeds,
+                             cfg.validation_episodes, cfg.validation_candidates,
+                             evaluator.executor, evaluator.runtime,
+                             reference=None if manual is None else str(manual))
+        except SkipFinalChoice:
+            sel, skipped = None, True
         if sel is not None:
             tree, reward = sel.tree, sel.training_reward
             validation = {"validated": True, "validation_reward": sel.validation_reward,
@@ -113,5 +137,6 @@ def summarise_run(learner: Learner, result: LearnResult) -> RunResult:
         training_seeds=tuple(learner.seeds), reconstructed=ev.reconstructed if ev else None,
         manual_reward=None if manual_ref is None else manual_ref.reward,
         normalized_reward=normalized, search_best_tree=result.best_tree,
-        search_best_reward=result.best_reward, **validation)
+        search_best_reward=result.best_reward, final_choice_skipped=skipped,
+        source=getattr(sc, "source", ""), task_id=sc.task_id, **validation)
 

@@ -148,3 +148,72 @@ def test_interrupt_leaves_no_worker_processes(tmp_path: pathlib.Path) -> None:
         with open(f"/proc/{pid}/stat") as f:
             assert f.read().rsplit(")", 1)[1].split()[0] == "Z", f"worker {pid} still running"
     assert json.loads((out / "best.json").read_text())["stopped"] == "interrupted"
+
+
+# --- resuming with a new budget (issue 15 item 7) -------------------------------------------
+def _files(out: pathlib.Path) -> tuple[bytes, dict[str, object]]:
+    return (out / "progress.jsonl").read_bytes(), json.loads((out / "best.json").read_text())
+
+
+def test_a_run_extended_on_resume_equals_one_started_with_the_larger_budget(
+        tmp_path: pathlib.Path) -> None:
+    from bt_search.api import learn, resume
+
+    small = learn(MULT, out=tmp_path / "ext", max_evaluations=300, samples_per_round=80)
+    assert small.evaluations == 300 and small.stopped == "budget"
+    extended = resume(tmp_path / "ext", max_evaluations=900)
+    fresh = learn(MULT, out=tmp_path / "fresh", max_evaluations=900, samples_per_round=80)
+    assert extended.evaluations == fresh.evaluations == 900
+    assert _files(tmp_path / "ext") == _files(tmp_path / "fresh")
+    run = json.loads((tmp_path / "ext" / "run.json").read_text())
+    assert run["scenario"]["learning"]["max_evaluations"] == 900  # a later resume keeps it
+    # more rounds: the same law
+    learn(MULT, out=tmp_path / "r2", rounds=2, samples_per_round=60)
+    resume(tmp_path / "r2", rounds=4)
+    learn(MULT, out=tmp_path / "r4", rounds=4, samples_per_round=60)
+    assert _files(tmp_path / "r2") == _files(tmp_path / "r4")
+
+
+def test_resume_refuses_settings_that_change_the_search_and_a_smaller_budget(
+        tmp_path: pathlib.Path) -> None:
+    out = tmp_path / "run"
+    subprocess.run(cmd("learn", MULT, "--out", str(out), "--max-evaluations", "200",
+                       "--executor", "serial", "--quiet"), check=True, env=env(), timeout=300)
+    before = {p.name: p.read_bytes() for p in out.iterdir()}
+    for flags, message in (
+            (["--method", "mcdags"], f"error: --resume {out}: learning.method cannot change "
+             "when resuming (the run's log replays its search); a resume can change: rounds, "
+             "max_evaluations, max_seconds, evaluation_timeout_s, fail_fast; for other "
+             "settings start a new run"),
+            (["--max-evaluations", "100"], f"error: --resume {out}: learning.max_evaluations: "
+             "200 evaluations are made already; expected at least 200, got 100"),
+            (["--seed", "4"], f"error: learn --resume: --seed cannot change when resuming "
+             f"(the run in {out} keeps its own); start a new run instead")):
+        res = subprocess.run(cmd("learn", "--resume", str(out), *flags, "--quiet"),
+                             capture_output=True, text=True, env=env(), timeout=300)
+        assert res.returncode == 2 and res.stderr == message + "\n", res.stderr
+        assert {p.name: p.read_bytes() for p in out.iterdir()} == before  # nothing written
+    res = subprocess.run(cmd("learn", "--resume", str(out), "--max-evaluations", "260",
+                             "--executor", "serial", "--json"),
+                         capture_output=True, text=True, env=env(), timeout=300)
+    assert res.returncode == 0, res.stderr
+    assert json.loads(res.stdout)["evaluations"] == 260
+
+
+def test_max_seconds_counts_the_time_already_spent_and_never_cuts_the_replay(
+        tmp_path: pathlib.Path) -> None:
+    from bt_search.api import learn, resume
+
+    out = tmp_path / "run"
+    learn(MULT, out=out, max_evaluations=150, max_seconds=3600)
+    checkpoint = json.loads((out / "checkpoint.json").read_text())
+    assert 0 < checkpoint["seconds"] < 3600  # the search time is recorded
+    checkpoint["seconds"] = 3599.5  # as if the run had searched for almost an hour
+    (out / "checkpoint.json").write_text(json.dumps(checkpoint))
+    again = resume(out, max_evaluations=5000)  # its log replays whole; then 0.5 s remain
+    assert again.evaluations >= 150
+    checkpoint["seconds"] = 4000.0
+    (out / "checkpoint.json").write_text(json.dumps(checkpoint))
+    made = log_lines(out)
+    over = resume(out, max_evaluations=10_000)
+    assert over.stopped == "time" and over.evaluations == made  # replayed, nothing new

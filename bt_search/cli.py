@@ -25,6 +25,7 @@ from bt_search.io.progress import ProgressBar
 from bt_search.io.run_text import summary_lines
 from bt_search.io.scenario_files import scenario_path, shipped_scenarios
 from bt_search.io.tree_files import TREE_FORMATS, format_tree, load_tree
+from bt_search.io.trial_watch import TrialsView
 from bt_search.runtime.runner import RUNTIMES
 from bt_search.search.methods import METHODS, PAPER_METHODS
 from bt_search.search.stopping import StopSwitch
@@ -204,10 +205,22 @@ def cmd_render(args: argparse.Namespace) -> int:
 def cmd_experiment(args: argparse.Namespace) -> int:
     from bt_search.experiments.experiment import run_experiment
 
-    summary = run_experiment(args.scenario, args.methods.split(","), args.trials, args.out,
-                             max_evaluations=args.max_evaluations, workers=args.workers,
-                             plot_only=args.plot_only, heldout_episodes=args.heldout_episodes)
+    view = TrialsView(terminal=sys.stderr.isatty())
+    try:
+        summary = run_experiment(args.scenario, args.methods.split(","), args.trials, args.out,
+                                 max_evaluations=args.max_evaluations, workers=args.workers,
+                                 plot_only=args.plot_only,
+                                 heldout_episodes=args.heldout_episodes,
+                                 progress=None if args.plot_only else view, catch_signals=True)
+    finally:
+        view.close()
     print(json.dumps(summary, indent=2, sort_keys=True, default=str))
+    if summary.get("interrupted"):
+        missing = len(summary.get("missing", []))
+        sys.stderr.write(f"stopped by signal {summary['interrupted']}: {summary['ran']} trials "
+                         f"finished now, {missing} not; run the same command again to go on "
+                         "(finished trials are kept, unfinished ones resume from their logs)\n")
+        return 128 + int(summary["interrupted"])
     return 0
 
 

@@ -27,24 +27,29 @@ per experiment. The tables and the plot are :mod:`bt_search.experiments.report`'
 
 from __future__ import annotations
 
+import contextlib
 import json
 import logging
 import os
+import signal
 import time
-from collections.abc import Mapping, Sequence
-from concurrent.futures import Executor, Future, ProcessPoolExecutor, as_completed
+from collections.abc import Callable, Iterator, Mapping, Sequence
+from concurrent.futures import Executor, Future, as_completed
 from dataclasses import dataclass
+from types import FrameType
 from typing import Any
 
 from bt_search.checks import did_you_mean
 from bt_search.errors import BtSearchError, UserInputError
 from bt_search.evaluation.evaluator import held_out
-from bt_search.evaluation.executors import default_workers
+from bt_search.evaluation.executors import PebbleExecutor, default_workers
 from bt_search.evaluation.stats import ratio
 from bt_search.experiments.report import EXPERIMENT, trial_folder, write_summary
 from bt_search.io.files import atomic_write_json, read_versioned_json
+from bt_search.io.progress import RunProgress
 from bt_search.io.run_folder import BEST, FORMAT_VERSION, PROGRESS, RUN, ResumeMismatch, RunFolder
 from bt_search.io.scenario_files import load_scenario_arg
+from bt_search.io.trial_watch import TrialsSnapshot, TrialWatch, WatchedTrial
 from bt_search.scenario.loader import Scenario, scenario_from_mapping
 from bt_search.search.learner import Learner
 from bt_search.search.methods import METHODS
@@ -173,15 +178,23 @@ def _check_count(value: object, name: str, optional: bool = True) -> int | None:
 # --- the experiment -------------------------------------------------------------------------
 def run_experiment(scenario_path: str, methods: Sequence[str], trials: int, out: str, *,
                    max_evaluations: int | None = None, workers: int | None = None,
-                   plot_only: bool = False, heldout_episodes: int | None = None
-                   ) -> dict[str, Any]:
-    """Run ``trials`` trials of each of ``methods`` on the scenario into ``out`` (see the
-    module docstring), then write the tables and the convergence plot. Returns a summary:
-    ``out``, ``scenario``, ``ran``/``skipped`` (trial counts), ``missing`` (trials without a
-    ``best.json``), ``methods`` (the per-method rows of ``results.csv``) and ``files``.
+                   plot_only: bool = False, heldout_episodes: int | None = None,
+                   progress: Callable[[TrialsSnapshot], None] | None = None,
+                   catch_signals: bool = False) -> dict[str, Any]:
+    """Run ``trials`` trials of each of ``methods`` on the scenario (a file or a shipped
+    name) into ``out`` (see the module docstring), then write the tables and the
+    convergence plot. Returns a summary: ``out``, ``scenario``, ``ran``/``skipped`` (trials
+    finished now / before), ``missing`` (trials without a ``best.json``), ``methods`` (the
+    per-method rows of ``results.csv``), ``files`` and ``interrupted`` (the signal that
+    stopped it, or 0).
 
     ``methods`` may also be one comma-separated string. ``workers`` defaults to the CPU
-    count; ``heldout_episodes`` to the scenario's ``evaluation.episodes``.
+    count; ``heldout_episodes`` to the scenario's ``evaluation.episodes``. ``progress``
+    receives a :class:`~bt_search.io.trial_watch.TrialsSnapshot` twice a second (from
+    another thread). With ``catch_signals`` (main thread only), the first SIGINT/SIGTERM
+    stops the trials in flight at once and writes the tables of the finished ones: running
+    the same experiment again skips those and resumes the others from their logs; a second
+    signal ends the process at once.
     """
     methods = check_methods(methods)
     _check_count(trials, "trials", optional=False)
@@ -191,14 +204,16 @@ def run_experiment(scenario_path: str, methods: Sequence[str], trials: int, out:
     spec_path = os.path.join(out, EXPERIMENT)
     if plot_only:
         spec = _read_spec(spec_path, out)
-        ran, skipped = 0, 0
+        ran, skipped, interrupted = 0, 0, 0
     else:
         sc = load_scenario_arg(scenario_path)
         spec = _spec(sc, max_evaluations, heldout_episodes)
         spec = _merge_spec(spec_path, spec, methods, trials, out)
-        ran, skipped = _run_trials(spec, methods, trials, out, workers or default_workers())
+        ran, skipped, interrupted = _run_trials(spec, methods, trials, out,
+                                                workers or default_workers(), progress,
+                                                catch_signals)
     summary = write_summary(out, spec, methods, trials)
-    summary.update({"ran": ran, "skipped": skipped})
+    summary.update({"ran": ran, "skipped": skipped, "interrupted": interrupted})
     return summary
 
 
@@ -249,8 +264,49 @@ def _merge_spec(path: str, spec: dict[str, Any], methods: list[str], trials: int
     return spec
 
 
+class Interrupted(BaseException):
+    """SIGINT/SIGTERM during the trials (raised by the handler of :func:`_first_signal`)."""
+
+    def __init__(self, signum: int):
+        super().__init__(signum)
+        self.signum = signum
+
+
+@contextlib.contextmanager
+def _first_signal(active: bool) -> Iterator[None]:
+    """Within the block, the first SIGINT/SIGTERM raises :class:`Interrupted`, and a second
+    one ends the process as usual (KeyboardInterrupt, or death by SIGTERM)."""
+    if not active:
+        yield
+        return
+
+    def handler(signum: int, frame: FrameType | None) -> None:
+        signal.signal(signal.SIGINT, signal.default_int_handler)
+        signal.signal(signal.SIGTERM, signal.SIG_DFL)
+        raise Interrupted(signum)
+
+    previous = {sig: signal.signal(sig, handler) for sig in (signal.SIGINT, signal.SIGTERM)}
+    try:
+        yield
+    finally:
+        for sig, old in previous.items():
+            signal.signal(sig, old)
+
+
+def _watched(jobs: Sequence[TrialJob]) -> list[WatchedTrial]:
+    out = []
+    for job in jobs:
+        cfg = job.scenario().learning
+        out.append(WatchedTrial(job.method, job.trial, job.folder, RunProgress(
+            cfg.rounds, cfg.samples_per_round, cfg.max_evaluations, cfg.max_seconds)))
+    return out
+
+
 def _run_trials(spec: dict[str, Any], methods: list[str], trials: int, out: str,
-                workers: int) -> tuple[int, int]:
+                workers: int, progress: Callable[[TrialsSnapshot], None] | None = None,
+                catch_signals: bool = False) -> tuple[int, int, int]:
+    """Run the trials still missing; returns how many ran, were skipped, and the signal
+    that stopped them (0 if none: then all ran)."""
     pending: list[tuple[str, int]] = []
     skipped = 0
     for k in range(trials):  # trial 0 of every method first: partial results stay balanced
@@ -262,28 +318,42 @@ def _run_trials(spec: dict[str, Any], methods: list[str], trials: int, out: str,
     if skipped:
         log.info("%d trials already finished; skipped", skipped)
     if not pending:
-        return 0, skipped
+        return 0, skipped, 0
     sc = scenario_from_mapping(spec["scenario"], spec["source"])
     n = min(workers, len(pending))
-    pool: Executor | None = ProcessPoolExecutor(max_workers=n) if n > 1 else None
+    # workers ignore SIGINT; the first signal here stops them all at once (their logs are
+    # on disk: those trials resume from them)
+    pool: Executor | None = PebbleExecutor(n) if n > 1 else None
+    interrupted = 0
+    failures: list[tuple[TrialJob, str]] = []
+    jobs: list[TrialJob] = []
     try:
-        manual = _manual_heldout(spec, sc, pool)
-        atomic_write_json(os.path.join(out, EXPERIMENT), spec)
-        jobs = [TrialJob(json.dumps(spec["scenario"], sort_keys=True), spec["source"], m, k,
-                         trial_folder(out, m, k), spec["max_evaluations"],
-                         int(spec["heldout_episodes"]), int(spec["heldout_seed"]), manual)
-                for m, k in pending]
-        for job in jobs:
-            os.makedirs(job.folder, exist_ok=True)
-        failures = _execute(jobs, pool)
+        with _first_signal(catch_signals):
+            manual = _manual_heldout(spec, sc, pool)
+            atomic_write_json(os.path.join(out, EXPERIMENT), spec)
+            jobs = [TrialJob(json.dumps(spec["scenario"], sort_keys=True), spec["source"], m,
+                             k, trial_folder(out, m, k), spec["max_evaluations"],
+                             int(spec["heldout_episodes"]), int(spec["heldout_seed"]), manual)
+                    for m, k in pending]
+            for job in jobs:
+                os.makedirs(job.folder, exist_ok=True)
+            watch = None if progress is None else TrialWatch(_watched(jobs), skipped,
+                                                             progress)
+            with watch or contextlib.nullcontext():
+                failures = _execute(jobs, pool)
+    except Interrupted as e:
+        interrupted = e.signum
     finally:
-        if pool is not None:
-            pool.shutdown(wait=True, cancel_futures=True)
+        if pool is not None:  # stops the workers, with any trial still running
+            pool.shutdown(wait=False, cancel_futures=True)
+    if interrupted:
+        ran = sum(os.path.exists(os.path.join(j.folder, BEST)) for j in jobs)
+        return ran, skipped, interrupted
     if failures:
         first = failures[0]
         raise BtSearchError(f"{len(failures)} of {len(pending)} trials failed; first: "
                             f"{first[0].method} trial {first[0].trial}: {first[1]}")
-    return len(pending), skipped
+    return len(pending), skipped, 0
 
 
 def _manual_heldout(spec: dict[str, Any], sc: Scenario,

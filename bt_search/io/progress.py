@@ -103,3 +103,4 @@ class ProgressBar:
             self.bar.close()
             self.bar = None
             self.enabled = False
+

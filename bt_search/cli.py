@@ -168,7 +168,7 @@ def cmd_learn(args: argparse.Namespace) -> int:
 def cmd_bench(args: argparse.Namespace) -> int:
     if args.search:
         return _search_bench(args)
-    from bt_search.experiments.bench import run_bench
+    from bt_search.experiments.bench import run_bench, target_lines
 
     args.scenario = scenario_path(args.scenario)
     figures = run_bench(args)
@@ -177,6 +177,9 @@ def cmd_bench(args: argparse.Namespace) -> int:
     else:
         for key, value in figures.items():
             print(f"{key}: {value}")
+        print("targets (README, Results):")
+        for line in target_lines(figures):
+            print(f"  {line}")
     return 0
 
 

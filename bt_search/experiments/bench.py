@@ -142,9 +142,18 @@ def executor_overhead_ms(ex: Executor, n: int) -> float:
     return (time.perf_counter() - t0) / n * 1000
 
 
+def _quiet_clusters() -> None:
+    """Keep Dask's INFO lines (a local cluster logs dozens) and Ray's off the benchmark's output, in
+    this process and in the worker processes it starts."""
+    os.environ.setdefault("DASK_LOGGING__DISTRIBUTED", "warning")
+    for name in ("distributed", "dask", "ray"):
+        logging.getLogger(name).setLevel(logging.WARNING)
+
+
 def executor_figures(quick: bool, workers: int) -> dict[str, Any]:
     out: dict[str, Any] = {}
     n = 200 if quick else 1000
+    _quiet_clusters()
     for kind in ("process", "dask", "ray"):
         try:
             with make_executor(kind, workers) as ex:
@@ -189,6 +198,28 @@ def memory_figures(scenario_path: str, quick: bool) -> dict[str, Any]:
         peak = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss
     return {"peak_rss_mb": round(max(peak, before) / 1024, 1),
             "learn_evaluations_measured": int(budget), "learn_seconds_measured": round(seconds, 2)}
+
+
+TARGETS: dict[str, tuple[str, float]] = {
+    "runtime_speedup": (">=", 20.0), "episode_over_physics": ("<=", 2.0),
+    "executor_overhead_ms_process": ("<", 1.0), "parallel_speedup": (">=", 1.8)}
+"""The project's speed targets (the README's Results): figure -> (comparison, bound)."""
+
+
+def target_lines(figures: dict[str, Any]) -> list[str]:
+    """One line per target: the figure, the target and whether it is met (or not measured:
+    ``parallel_speedup`` needs 2 cores, ``episode_over_physics`` a task that profiles)."""
+    compare = {">=": float.__ge__, "<=": float.__le__, "<": float.__lt__}
+    lines = []
+    for key, (op, bound) in TARGETS.items():
+        value = figures.get(key)
+        if not isinstance(value, int | float):
+            verdict = "not measured here"
+        else:
+            verdict = "met" if compare[op](float(value), bound) else "MISSED"
+        lines.append(f"{key}: {value if value is not None else '-'} (target {op} {bound:g}: "
+                     f"{verdict})")
+    return lines
 
 
 def run_bench(args: argparse.Namespace) -> dict[str, Any]:

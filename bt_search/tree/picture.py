@@ -10,7 +10,8 @@ layout, so the picture grows with the tree and labels never overlap.
 
 With ``counts`` (node path -> how many ticks reached it, e.g. over an episode) each node
 shows its count below it and is shaded by frequency; nodes never ticked are light grey with a
-dashed outline (the paper's "inactive"). A colour bar at the top explains the shading.
+dashed outline (the paper's "inactive"). A colour bar at the top explains the shading, and
+a key at the bottom the shapes (:mod:`bt_search.tree.picture_key`).
 
 :func:`tree_png` gives PNG bytes, :func:`tree_figure` a Figure sized to the tree, and
 :func:`draw_tree` draws into given Axes, returning one :class:`NodeGlyph` per node.
@@ -27,20 +28,30 @@ from typing import Any
 
 from matplotlib.axes import Axes
 from matplotlib.backends.backend_agg import FigureCanvasAgg
-from matplotlib.cm import ScalarMappable
 from matplotlib.colors import Colormap, LinearSegmentedColormap, LogNorm, Normalize
 from matplotlib.figure import Figure
-from matplotlib.patches import Ellipse, Patch, Polygon, Rectangle
+from matplotlib.patches import Patch
 from matplotlib.text import Text
 
 from bt_search.tree.model import Kind, Path, Tree
+from bt_search.tree.picture_key import (
+    FONT_FAMILY,
+    GLYPH,
+    KEY_HEIGHT,
+    KEY_WIDTH,
+    NEVER_EDGE,
+    NEVER_FACE,
+    NEVER_TEXT,
+    draw_colour_key,
+    draw_shape_key,
+    format_count,
+    node_shape,
+)
 
 __all__ = ["NodeGlyph", "TreeLayout", "draw_tree", "layout_tree", "tree_figure", "tree_png"]
 
 log = logging.getLogger(__name__)
 
-_GLYPH = {Kind.FALLBACK: "?", Kind.SEQUENCE: "→", Kind.NOT: "!"}
-_FONT_FAMILY = "DejaVu Sans"
 _PAD_X = 5.0  # points between a label and its box, left/right
 _PAD_Y = 3.5  # points between a label and its box, top/bottom
 _GAP_X = 12.0  # points between neighbouring boxes of one level
@@ -49,9 +60,6 @@ _COUNT_GAP = 2.0  # points between a box and its count below it
 _MARGIN = 8.0  # points around the drawing
 _LEGEND_H = 36.0  # points reserved at the top for the colour bar
 _MAX_PIXELS = 32000  # Agg's limit on a side is 2**15; stay below it
-_NEVER_FACE = "0.9"
-_NEVER_EDGE = "0.6"
-_NEVER_TEXT = "0.45"
 
 
 def figure_png(fig: Figure, dpi: int = 100) -> bytes:
@@ -84,7 +92,7 @@ class _Measure:
         key = (text, fontsize, weight)
         hit = self._cache.get(key)
         if hit is None:
-            t = self._fig.text(0, 0, text, fontsize=fontsize, family=_FONT_FAMILY,
+            t = self._fig.text(0, 0, text, fontsize=fontsize, family=FONT_FAMILY,
                                weight=weight, ha="center", va="center", multialignment="center")
             bb = t.get_window_extent(self._renderer)
             t.remove()
@@ -103,17 +111,6 @@ def wrap_name(name: str, width: int | None) -> str:
         return name
     best = min(cuts, key=lambda k: (max(k, len(name) - k), abs(2 * k - len(name))))
     return name[:best] + "\n" + name[best:]
-
-
-def format_count(n: int) -> str:
-    """A tick count in at most five characters: ``7``, ``1234``, ``12.3k``, ``4.5M``."""
-    if n < 10_000:
-        return str(n)
-    for div, unit in ((1e9, "G"), (1e6, "M"), (1e3, "k")):
-        if n >= div:
-            v = n / div
-            return f"{v:.1f}{unit}" if v < 100 else f"{v:.0f}{unit}"
-    return str(n)  # pragma: no cover - unreachable for n >= 10_000
 
 
 # --- layout -------------------------------------------------------------------------------
@@ -159,8 +156,8 @@ class TreeLayout:
 def _box(measure: _Measure, path: Path, node: Tree, fontsize: float, wrap: int | None,
          counts: Mapping[Path, int] | None) -> _Box:
     kind = node.kind
-    if kind in _GLYPH:
-        label = _GLYPH[kind]
+    if kind in GLYPH:
+        label = GLYPH[kind]
         tw, th = measure.size(label, fontsize * 1.25, "bold")
         side = max(tw, th) + 2 * _PAD_Y
         if kind is Kind.NOT:
@@ -239,6 +236,10 @@ def layout_tree(tree: Tree, counts: Mapping[Path, int] | None = None, *,
     y1 = max_h / 2
     y0 = min(centers[p][1] - _bottom(b) for p, b in boxes.items())
     show_legend = legend and counts is not None
+    if legend:  # the shape key, at the bottom
+        y0 -= KEY_HEIGHT
+        if x1 - x0 < KEY_WIDTH:
+            x0, x1 = (x0 + x1 - KEY_WIDTH) / 2, (x0 + x1 + KEY_WIDTH) / 2
     title_h = 0.0
     if title:
         tw, th = measure.size(title, fontsize * 1.2, "bold")
@@ -250,7 +251,7 @@ def layout_tree(tree: Tree, counts: Mapping[Path, int] | None = None, *,
             x0, x1 = (x0 + x1 - need) / 2, (x0 + x1 + need) / 2
     top = y1 + title_h + (_LEGEND_H if show_legend else 0.0)
     bounds = (x0 - _MARGIN, y0 - _MARGIN, x1 + _MARGIN, top + _MARGIN)
-    return TreeLayout(boxes, centers, bounds, fontsize, title, show_legend, title_h, pitch)
+    return TreeLayout(boxes, centers, bounds, fontsize, title, legend, title_h, pitch)
 
 
 def _bottom(b: _Box) -> float:
@@ -327,67 +328,33 @@ def draw_tree(ax: Axes, tree: Tree, counts: Mapping[Path, int] | None = None, *,
             if b.count > 0:
                 face = cmap(norm(b.count))
             else:
-                face, edge, text_color, style = _NEVER_FACE, _NEVER_EDGE, _NEVER_TEXT, "--"
-        patch = _shape(node.kind, x, y, b.width, b.height)
+                face, edge, text_color, style = NEVER_FACE, NEVER_EDGE, NEVER_TEXT, "--"
+        patch = node_shape(node.kind, x, y, b.width, b.height)
         patch.set(facecolor=face, edgecolor=edge, linewidth=lw * (1.4 if node.kind.is_composite
                                                                    else 1.0),
                   linestyle=style, zorder=2)
         ax.add_patch(patch)
-        is_glyph = node.kind in _GLYPH
+        is_glyph = node.kind in GLYPH
         label = ax.text(x, y, b.label, ha="center", va="center", multialignment="center",
                         fontsize=(fontsize * 1.25 if is_glyph else fontsize) * scale,
-                        weight="bold" if is_glyph else "normal", family=_FONT_FAMILY,
+                        weight="bold" if is_glyph else "normal", family=FONT_FAMILY,
                         color=text_color, zorder=3)
         glyph = NodeGlyph(path, node, patch, label, center=(x, y))
         if b.count is not None:
             glyph.count_text = ax.text(x, y - b.height / 2 - _COUNT_GAP, format_count(b.count),
                                        ha="center", va="top", fontsize=fontsize * 0.8 * scale,
-                                       family=_FONT_FAMILY, color="0.3", zorder=3)
+                                       family=FONT_FAMILY, color="0.3", zorder=3)
         glyphs.append(glyph)
     top = y1 - _MARGIN
     if lay.title:
         ax.text(cx, top, lay.title, ha="center", va="top", fontsize=fontsize * 1.2 * scale,
-                weight="bold", family=_FONT_FAMILY)
+                weight="bold", family=FONT_FAMILY)
         top -= lay.title_height
     if lay.legend and norm is not None:
-        _legend(ax, norm, cmap, cx, top, fontsize, scale)
+        draw_colour_key(ax, norm, cmap, cx, top, fontsize, scale)
+    if lay.legend:
+        draw_shape_key(ax, cx, y0 + _MARGIN, fontsize, scale)
     return glyphs
-
-
-def _shape(kind: Kind, x: float, y: float, w: float, h: float) -> Patch:
-    if kind is Kind.CONDITION:
-        return Ellipse((x, y), w, h)
-    if kind is Kind.NOT:
-        return Polygon([(x, y + h / 2), (x + w / 2, y), (x, y - h / 2), (x - w / 2, y)],
-                       closed=True)
-    return Rectangle((x - w / 2, y - h / 2), w, h)
-
-
-def _legend(ax: Axes, norm: Normalize, cmap: Colormap, cx: float, top: float,
-            fontsize: float, scale: float) -> None:
-    """A horizontal colour bar (ticks reached) and a grey 'never ticked' swatch."""
-    small = fontsize * 0.75 * scale
-    bar_w, bar_h = 120.0, 7.0
-    bar_x = cx - 20
-    bar_y = top - 10 - bar_h
-    cax = ax.inset_axes((bar_x, bar_y, bar_w, bar_h), transform=ax.transData)
-    fig = ax.get_figure()
-    assert fig is not None
-    cb = fig.colorbar(ScalarMappable(norm=norm, cmap=cmap), cax=cax, orientation="horizontal")
-    cb.ax.minorticks_off()
-    lo, hi = float(norm.vmin or 0), float(norm.vmax or 1)
-    mid = math.sqrt(lo * hi) if isinstance(norm, LogNorm) else (lo + hi) / 2
-    ticks = sorted({round(lo), round(mid), round(hi)})
-    cb.set_ticks(ticks, labels=[format_count(int(t)) for t in ticks])
-    cb.ax.tick_params(labelsize=small, length=2 * scale, width=0.6 * scale, pad=1)
-    cb.outline.set_linewidth(0.6 * scale)
-    cb.ax.set_title("ticks reached" + (" (log scale)" if isinstance(norm, LogNorm) else ""),
-                    fontsize=small, pad=2 * scale)
-    sw_x = cx - 115
-    ax.add_patch(Rectangle((sw_x, bar_y - 1), 12, bar_h + 2, facecolor=_NEVER_FACE,
-                           edgecolor=_NEVER_EDGE, linestyle="--", linewidth=0.8 * scale))
-    ax.text(sw_x + 16, bar_y + bar_h / 2, "never ticked", ha="left", va="center",
-            fontsize=small, family=_FONT_FAMILY, color=_NEVER_TEXT)
 
 
 def tree_figure(tree: Tree, counts: Mapping[Path, int] | None = None, *,

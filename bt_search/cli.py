@@ -234,6 +234,10 @@ def _search_bench(args: argparse.Namespace) -> int:
 
     sc = api.as_scenario(args.scenario)
     methods = check_methods(args.methods)
+    # progress: one line per finished trial (logged by the workers, which inherit this)
+    logging.getLogger("bt_search.experiments.search_bench").setLevel(logging.INFO)
+    sys.stderr.write(f"bench --search: {len(methods)} methods x {args.seeds} seeds, up to "
+                     f"{args.max_evaluations} distinct evaluations each; a line per trial\n")
     trials = run_to_target_trials(sc, methods, range(args.seeds), args.max_evaluations,
                                   args.workers or default_workers(), args.target)
     rows = summarise(trials, methods)

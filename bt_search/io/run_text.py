@@ -44,15 +44,16 @@ def summary_lines(result: RunResult, seconds: float) -> list[str]:
         return [*lines, "nothing was evaluated: no tree"]
     lines += format_tree(tree, "text").decode("utf-8").rstrip("\n").splitlines()
     worlds = len(result.training_seeds)
-    lines.append("rewards (mean episode return; [the manual design's] on the same worlds):")
+    lines.append("rewards (mean episode return" + ("; [the manual design's] on the same worlds):"
+                                                  if result.manual_reward is not None else "):"))
     lines.append(f"  training   {_figure(result.reward, result.manual_reward)} on the "
                  f"{worlds} training world{'s' * (worlds != 1)} the search scored every "
                  "tree on")
     if result.validated:
         manual = result.manual_validation_reward or None
         lines.append(f"  validation {_figure(result.validation_reward, manual)} on "
-                     f"{result.validation_episodes} validation worlds, where the final choice "
-                     f"among the top {len(result.validation_candidates)} was made")
+                     f"{result.validation_episodes} validation worlds, where the top "
+                     f"{len(result.validation_candidates)} were compared (the final choice)")
     if result.normalized_reward is not None:
         basis = "validation" if result.validated and result.manual_validation_reward \
             else "training"

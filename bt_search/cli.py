@@ -14,20 +14,24 @@ import logging
 import os
 import sys
 import time
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Sequence
 from typing import Any
 
 from bt_search import __version__, api
 from bt_search.errors import BtSearchError, UserInputError
 from bt_search.evaluation.executors import EXECUTORS, default_workers
 from bt_search.io.files import atomic_write_bytes
+from bt_search.io.progress import ProgressBar
+from bt_search.io.run_text import summary_lines
+from bt_search.io.scenario_files import scenario_path, shipped_scenarios
 from bt_search.io.tree_files import TREE_FORMATS, format_tree, load_tree
+from bt_search.io.trial_watch import TrialsView
 from bt_search.runtime.runner import RUNTIMES
-from bt_search.scenario.loader import load_scenario
 from bt_search.search.methods import METHODS, PAPER_METHODS
 from bt_search.search.stopping import StopSwitch
 
-DEFAULT_SCENARIO = "scenarios/marine.yaml"
+DEFAULT_SCENARIO = "marine"
+"""The scenario ``learn`` and ``bench`` use when none is given (a shipped one, by name)."""
 
 
 # --- argument types -----------------------------------------------------------------------
@@ -60,10 +64,10 @@ class _Parser(argparse.ArgumentParser):
 
 # --- commands -----------------------------------------------------------------------------
 def cmd_validate(args: argparse.Namespace) -> int:
-    for path in args.scenarios:
-        sc = load_scenario(path)
+    for path in args.scenarios or sorted(shipped_scenarios().values()):
+        sc = api.as_scenario(path)
         groups = ", ".join(f"{g.name}({len(g.actions)}a/{len(g.conditions)}c)" for g in sc.groups)
-        print(f"ok: {path}: {sc.name!r}, task {sc.task_id}, groups {groups}, default "
+        print(f"ok: {sc.source}: {sc.name!r}, task {sc.task_id}, groups {groups}, default "
               f"{sc.default_action}, method {sc.learning.method}")
     return 0
 
@@ -84,7 +88,7 @@ def cmd_schema(args: argparse.Namespace) -> int:
 def cmd_show(args: argparse.Namespace) -> int:
     tree, _ = load_tree(args.tree)
     if args.scenario:
-        load_scenario(args.scenario).check_tree(tree, args.tree)
+        api.as_scenario(args.scenario).check_tree(tree, args.tree)
     fmt = args.format
     if args.out and args.out.lower().endswith(".png") and fmt == "text":
         fmt = "png"
@@ -120,6 +124,7 @@ def _learning_flags(args: argparse.Namespace) -> dict[str, Any]:
              "max_evaluations": args.max_evaluations, "max_seconds": args.max_seconds,
              "episodes_per_evaluation": args.episodes_per_evaluation,
              "batch_size": args.batch_size, "evaluation_timeout_s": args.timeout,
+             "validation_episodes": args.validation_episodes,
              "fail_fast": True if args.fail_fast else None}
     return {k: v for k, v in flags.items() if v is not None}
 
@@ -127,15 +132,19 @@ def _learning_flags(args: argparse.Namespace) -> dict[str, Any]:
 def cmd_learn(args: argparse.Namespace) -> int:
     if args.resume and args.scenario:
         raise UserInputError("learn: give either SCENARIO or --resume DIR, not both")
-    stop = StopSwitch()
-    bar = _ProgressBar(enabled=not args.quiet and sys.stderr.isatty())
+    if args.resume and (args.seed is not None or args.out):
+        flag = "--seed" if args.seed is not None else "--out"
+        raise UserInputError(f"learn --resume: {flag} cannot change when resuming (the run "
+                             f"in {args.resume} keeps its own); start a new run instead")
+    bar = ProgressBar(enabled=not args.quiet and sys.stderr.isatty())
+    stop = StopSwitch(notify=None if args.quiet else bar.notify)
     common = {"executor": args.executor, "workers": args.workers, "address": args.address,
-             "progress": bar, "stop": stop, "catch_signals": True}
+              "progress": bar, "stop": stop, "catch_signals": True}
     started = time.monotonic()
     try:
         if args.resume:
             out = args.resume
-            result = api.resume(out, **common)
+            result = api.resume(out, **common, **_learning_flags(args))
         else:
             sc = api.configure(args.scenario or DEFAULT_SCENARIO, seed=args.seed,
                                **_learning_flags(args))
@@ -144,12 +153,16 @@ def cmd_learn(args: argparse.Namespace) -> int:
             result = api.learn(sc, out=out, runtime=args.runtime, **common)
     finally:
         bar.close()
-    best = result.to_dict()
+    seconds = time.monotonic() - started
     if not args.quiet:
-        summary = {k: best[k] for k in ("tree", "reward", "normalized_reward", "evaluations",
-                                        "stopped")}
-        summary.update(out=out, seconds=round(time.monotonic() - started, 3))
-        print(json.dumps(summary, indent=2))
+        if args.json or not sys.stdout.isatty():
+            best = result.to_dict()
+            summary = {k: best[k] for k in ("tree", "reward", "normalized_reward",
+                                            "evaluations", "stopped")}
+            summary.update(out=out, seconds=round(seconds, 3))
+            print(json.dumps(summary, indent=2))
+        else:
+            print("\n".join(summary_lines(result, seconds)))
     if stop.failures:
         first = stop.failures[0]
         sys.stderr.write(f"warning: {len(stop.failures)} evaluations failed (scored "
@@ -158,51 +171,35 @@ def cmd_learn(args: argparse.Namespace) -> int:
             sys.stderr.write("error: stopped at the first failed evaluation (fail_fast)\n")
             return 1
     if stop.signal:
+        if not args.quiet:
+            sys.stderr.write(f"stopped by signal {stop.signal}: the best tree so far is in "
+                             f"{out}; continue with: bt-search learn --resume {out}\n")
         return 128 + stop.signal
     return 0
-
-
-class _ProgressBar:
-    """A tqdm bar over a run's evaluations (an ``api.ProgressHook``), made at the first one."""
-
-    def __init__(self, enabled: bool):
-        self.enabled = enabled
-        self.bar: Any = None
-
-    def __call__(self, record: Mapping[str, Any], total: int) -> None:
-        if not self.enabled:
-            return
-        if self.bar is None:
-            from tqdm import tqdm
-
-            self.bar = tqdm(total=total, unit="eval", dynamic_ncols=True, smoothing=0.05)
-        self.bar.update(1)
-        self.bar.set_postfix_str(f"round {record['round']} {record['phase']} best "
-                                 f"{record['best_reward']:.4g}", refresh=False)
-
-    def close(self) -> None:
-        if self.bar is not None:
-            self.bar.close()
 
 
 def cmd_bench(args: argparse.Namespace) -> int:
     if args.search:
         return _search_bench(args)
-    from bt_search.experiments.bench import run_bench
+    from bt_search.experiments.bench import run_bench, target_lines
 
+    args.scenario = scenario_path(args.scenario)
     figures = run_bench(args)
     if args.json:
         print(json.dumps(figures, indent=2, sort_keys=True))
     else:
         for key, value in figures.items():
             print(f"{key}: {value}")
+        print("targets (README, Results):")
+        for line in target_lines(figures):
+            print(f"  {line}")
     return 0
 
 
 def cmd_render(args: argparse.Namespace) -> int:
     from bt_search.tasks.renderers import FORMATS, renderer
 
-    sc = load_scenario(args.scenario)
+    sc = api.as_scenario(args.scenario)
     tree, source = load_tree(args.tree)
     sc.check_tree(tree, source)
     fmt = os.path.splitext(args.out)[1].lower().lstrip(".")
@@ -224,10 +221,22 @@ def cmd_render(args: argparse.Namespace) -> int:
 def cmd_experiment(args: argparse.Namespace) -> int:
     from bt_search.experiments.experiment import run_experiment
 
-    summary = run_experiment(args.scenario, args.methods.split(","), args.trials, args.out,
-                             max_evaluations=args.max_evaluations, workers=args.workers,
-                             plot_only=args.plot_only, heldout_episodes=args.heldout_episodes)
+    view = TrialsView(terminal=sys.stderr.isatty())
+    try:
+        summary = run_experiment(args.scenario, args.methods.split(","), args.trials, args.out,
+                                 max_evaluations=args.max_evaluations, workers=args.workers,
+                                 plot_only=args.plot_only,
+                                 heldout_episodes=args.heldout_episodes,
+                                 progress=None if args.plot_only else view, catch_signals=True)
+    finally:
+        view.close()
     print(json.dumps(summary, indent=2, sort_keys=True, default=str))
+    if summary.get("interrupted"):
+        missing = len(summary.get("missing", []))
+        sys.stderr.write(f"stopped by signal {summary['interrupted']}: {summary['ran']} trials "
+                         f"finished now, {missing} not; run the same command again to go on "
+                         "(finished trials are kept, unfinished ones resume from their logs)\n")
+        return 128 + int(summary["interrupted"])
     return 0
 
 
@@ -236,8 +245,12 @@ def _search_bench(args: argparse.Namespace) -> int:
     from bt_search.experiments.experiment import check_methods
     from bt_search.experiments.search_bench import format_table, run_to_target_trials, summarise
 
-    sc = load_scenario(args.scenario)
+    sc = api.as_scenario(args.scenario)
     methods = check_methods(args.methods)
+    # progress: one line per finished trial (logged by the workers, which inherit this)
+    logging.getLogger("bt_search.experiments.search_bench").setLevel(logging.INFO)
+    sys.stderr.write(f"bench --search: {len(methods)} methods x {args.seeds} seeds, up to "
+                     f"{args.max_evaluations} distinct evaluations each; a line per trial\n")
     trials = run_to_target_trials(sc, methods, range(args.seeds), args.max_evaluations,
                                   args.workers or default_workers(), args.target)
     rows = summarise(trials, methods)
@@ -262,7 +275,8 @@ def build_parser() -> argparse.ArgumentParser:
     sub = p.add_subparsers(dest="command", parser_class=_Parser, required=True)
 
     v = sub.add_parser("validate", help="check scenario files")
-    v.add_argument("scenarios", nargs="+", metavar="SCENARIO")
+    v.add_argument("scenarios", nargs="*", metavar="SCENARIO",
+                   help="scenario files or names (default: every shipped scenario)")
     v.set_defaults(func=cmd_validate)
 
     sch = sub.add_parser("schema", help="print the JSON Schema of scenario files (for editors)")
@@ -290,7 +304,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     ln = sub.add_parser("learn", help="learn a tree for a scenario")
     ln.add_argument("scenario", nargs="?", metavar="SCENARIO",
-                    help=f"scenario file (default {DEFAULT_SCENARIO})")
+                    help=f"scenario file or shipped name (default {DEFAULT_SCENARIO})")
     ln.add_argument("--method", choices=METHODS)
     ln.add_argument("--seed", type=_non_negative_int)
     ln.add_argument("--rounds", type=_positive_int)
@@ -307,12 +321,18 @@ def build_parser() -> argparse.ArgumentParser:
                     help="stop at the first evaluation that fails (default: score it as failed "
                     "and go on)")
     ln.add_argument("--out", help="output folder (default runs/NAME-METHOD-seedS)")
-    ln.add_argument("--resume", metavar="DIR", help="continue the interrupted run in DIR")
+    ln.add_argument("--resume", metavar="DIR", help="continue the run in DIR (interrupted, "
+                    "or finished: with a larger --max-evaluations, --rounds or "
+                    "--max-seconds it goes on to the new budget)")
     ln.add_argument("--executor", choices=EXECUTORS, default="process")
     ln.add_argument("--workers", type=_positive_int)
     ln.add_argument("--address", help="Dask scheduler or Ray cluster address")
     ln.add_argument("--runtime", choices=RUNTIMES, default="fast")
+    ln.add_argument("--validation-episodes", type=_non_negative_int,
+                    help="worlds the final choice among the top trees is made on (0: none)")
     ln.add_argument("--quiet", action="store_true", help="no progress bar or summary")
+    ln.add_argument("--json", action="store_true", help="print the summary as JSON (also "
+                    "when stdout is not a terminal)")
     ln.set_defaults(func=cmd_learn)
 
     r = sub.add_parser("render", help="render an episode to PNG or GIF (headless)")

@@ -41,10 +41,10 @@ from bt_search.scenario.top_level import (
     read_group,
     read_top_level,
 )
-from bt_search.search.settings import EvaluationConfig, LearningConfig
+from bt_search.search.settings import EvaluationConfig, LearningConfig, learning_from_mapping
 from bt_search.sections import Section
 from bt_search.tasks import registry
-from bt_search.tasks.base import Task
+from bt_search.tasks.base import Task, learning_defaults
 from bt_search.tree.model import Kind, Tree
 
 _EMPTY_IF_FALSE = ("task_params", "learning", "evaluation")
@@ -266,6 +266,11 @@ def _validate(data: object, source: str) -> Scenario:
     view = {k: None if k in _EMPTY_IF_FALSE and not v else v for k, v in data.items()}
     top = read_top_level(Section(view, "", SCENARIO_KEYS))
     task = build_task(top.task_id, top.task_params, source)
+    learning = top.learning
+    defaults = learning_defaults(task)
+    if defaults:  # the task's own defaults for the keys the scenario leaves out
+        learning = learning_from_mapping({**defaults, **(view.get("learning") or {})},
+                                         "learning")
     groups = _groups(top.groups, task)
     default = top.default_action
     if default is UNSET:
@@ -280,7 +285,7 @@ def _validate(data: object, source: str) -> Scenario:
                                 f"{did_you_mean(default, in_groups)}; the groups' actions: "
                                 f"{', '.join(in_groups)}")
     return Scenario(top.name, top.task_id, top.seed, top.task_params, groups, default,
-                    top.learning, top.evaluation, data, source, task=task)
+                    learning, top.evaluation, data, source, task=task)
 
 
 def _no_json(value: object) -> str:

@@ -49,3 +49,12 @@ ParamsSchema = Callable[[], Mapping[str, Any]]
 ``task_params``, made from the same reader the factory validates with (e.g.
 :func:`bt_search.sections.describe`); registered like the factory (see
 :mod:`bt_search.tasks.registry`)."""
+
+
+def learning_defaults(task: object) -> Mapping[str, Any]:
+    """A task's own defaults for the scenario's ``learning`` keys: the optional
+    ``learning_defaults`` attribute of the task (a mapping of ``learning`` keys), applied to
+    every key the scenario's ``learning`` block leaves out, before bt_search's defaults.
+    Empty for a task without one (multiplication)."""
+    found = getattr(task, "learning_defaults", None)
+    return dict(found) if isinstance(found, Mapping) else {}

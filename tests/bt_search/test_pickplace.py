@@ -15,6 +15,7 @@ import pytest
 import bt_search
 from bt_search.errors import ScenarioError
 from bt_search.grammar.core import make_grammar
+from bt_search.io.scenario_files import scenario_path
 from bt_search.runtime.leaf import Status
 from bt_search.scenario.loader import load_scenario
 from bt_search.tasks import registry
@@ -31,7 +32,7 @@ from bt_search.tasks.pickplace.world import (
 )
 from bt_search.tree.model import Kind, parse
 
-SCENARIOS = [f"scenarios/pickplace-{i}.yaml" for i in (1, 2, 3)]
+SCENARIOS = [scenario_path(f"pickplace-{i}") for i in (1, 2, 3)]
 S1_BEST = ("f( task_done? s( localise up f( have_block? s( tuck move_pick0 ) ) down pick "
            "move_place place ) )")
 

@@ -46,12 +46,15 @@ Design choices where the paper leaves room (and why):
   and whose children are all exhausted is exhausted too, and selection skips exhausted
   children (when the root is exhausted, the search stops early).
 - **Resolved prefixes.** If a rollout's b' keeps only level-1 subtrees that were already
-  complete in the node's word (the first m items of the root list; the fallback never
+  complete in the node's word (the first m items of the root list; the root never
   reached anything still to be derived), then every completion of that node behaves the
-  same: same ticks, same reward. The prefix is recorded as resolved and every node that
-  starts with it is exhausted without further rollouts. This is what keeps the search out
-  of plateaus such as a first subtree that always runs an action (a "catch-all"), below
-  which thousands of different trees all score the same.
+  same: same ticks, same reward. The prefix (the root's kind and those m items) is
+  recorded as resolved and every node with that root kind that starts with those items is
+  exhausted without further rollouts. The kind matters: a sequence root stops at a child
+  that fails or runs, a fallback at one that succeeds or runs, so a first child that
+  decides every tick under one kind of root may pass the tick on under the other. This
+  keeps the search out of plateaus such as a first subtree that always runs an action (a
+  "catch-all"), below which thousands of different trees all score the same.
 - **Shortcuts** (end of a round): at each DAG level (the derivation depth at which a node
   was made), the node whose own rollout scored best; its b' is split into level-1
   subtrees (the default subtree is left out, it is always there). Using the node's own
@@ -85,6 +88,9 @@ from bt_search.tree.model import Tree, parse, split_subtrees
 Proposal = tuple[list[Node], Node, str]
 """A sample in flight: its selection path, the node it ends at, the tree text to evaluate."""
 
+ResolvedPrefix = tuple[str, tuple[str, ...]]
+"""A resolved prefix: the root's kind (``?`` or ``->``) and its first complete items."""
+
 
 class DagSearch:
     """One MCDAGS (or MCTS) search over ``grammar``; :meth:`run` spends samples on it."""
@@ -108,7 +114,7 @@ class DagSearch:
         self.best_tree: str | None = None
         self.best_reward = -math.inf
         self.samples = 0
-        self.resolved: set[tuple[str, ...]] = set()
+        self.resolved: dict[ResolvedPrefix, float] = {}  # with the reward it always scores
         self._resolved_lengths: list[int] = []
         self.incumbent: tuple[str, ...] = ()  # shortcut symbols (see set_incumbent)
         self.incumbent_reward = -math.inf
@@ -162,26 +168,38 @@ class DagSearch:
             self.best_reward, self.best_tree = f, ev.tree
         if f > self.incumbent_reward:
             self.set_incumbent(ev.reconstructed, f)
-        if leaf.terminal:
+        if leaf.terminal or self.resolve_from(leaf.word, ev.reconstructed, f):
             self.dag.exhaust(leaf)
-        else:
-            items = leading_items(leaf.word)
-            m = root_children(ev.reconstructed)
-            if m <= len(items):  # the rollout never reached past the fixed subtrees
-                self._resolve(tuple(items[:m]))
-                self.dag.exhaust(leaf)
 
-    def _resolve(self, prefix: tuple[str, ...]) -> None:
-        if prefix not in self.resolved:
-            self.resolved.add(prefix)
-            self._resolved_lengths = sorted({len(k) for k in self.resolved})
-
-    def _is_resolved(self, word: Word) -> bool:
-        if not self.resolved:
-            return False
+    def resolve_from(self, word: Word, reconstructed: str, reward: float) -> bool:
+        """Record a resolved prefix if a rollout of ``word`` (b' ``reconstructed``, scoring
+        ``reward``) ticked none of the root's children past ``word``'s complete leading
+        items; returns whether it did. The prefix is keyed by the root's kind too: a
+        sequence stops at a child that fails or runs, a fallback at one that succeeds or
+        runs, so the same children decide every tick only under the same kind of root."""
         items = leading_items(word)
-        return any(m <= len(items) and tuple(items[:m]) in self.resolved
-                   for m in self._resolved_lengths)
+        m = root_children(reconstructed)
+        if m > len(items):
+            return False
+        key = (word[0], tuple(items[:m]))
+        if key not in self.resolved:
+            self.resolved[key] = reward
+            self._resolved_lengths = sorted({len(k[1]) for k in self.resolved})
+        return True
+
+    def resolved_by(self, word: Word) -> ResolvedPrefix | None:
+        """The resolved prefix ``word`` extends (same root kind, same first items), if any:
+        every completion of ``word`` scores ``self.resolved[prefix]``."""
+        if not self.resolved:
+            return None
+        items = leading_items(word)
+        for m in self._resolved_lengths:
+            if m > len(items):
+                break
+            key = (word[0], tuple(items[:m]))
+            if key in self.resolved:
+                return key
+        return None
 
     def set_incumbent(self, tree: str, reward: float) -> None:
         """The tree rollouts may complete the root's list from (``rollout.incumbent_weight``):
@@ -242,7 +260,7 @@ class DagSearch:
         if not self.resolved or node.checked == len(self.resolved):
             return False
         node.checked = len(self.resolved)
-        if self._is_resolved(node.word):
+        if self.resolved_by(node.word) is not None:
             self.dag.exhaust(node)
             return True
         return False

@@ -10,6 +10,7 @@ import pytest
 
 from bt_search.evaluation.evaluator import Evaluation, Evaluator
 from bt_search.grammar.core import Grammar, make_grammar
+from bt_search.grammar.rollout import complete
 from bt_search.grammar.words import leading_items
 from bt_search.search.batches import run_batches
 from bt_search.search.dag import Node, reachable
@@ -192,7 +193,49 @@ def test_a_decided_prefix_is_resolved_and_never_sampled_again() -> None:
     assert below
     assert all(n.exhausted for n in below)
     assert sum(len(n.made) for n in below) <= 2
-    assert (("{-> ( [1] )}",)) in s.resolved
+    assert ("?", ("{-> ( [1] )}",)) in s.resolved
+
+
+SEQUENCE_FIRST = ("->", "(", "->", "(", "(0)", "[1]", ")")
+
+
+def test_a_resolved_prefix_holds_under_its_own_root_kind_only() -> None:
+    # under a sequence root, -> ( (0) [1] ) fails or runs [1]: nothing after it is ticked;
+    # under a fallback root its failure passes the tick on to what follows
+    g = make_grammar("no_structure", MULT.groups, None)
+    s = DagSearch(g, np.random.default_rng(0))
+    ev = evaluator().evaluate_many(["-> ( -> ( (0) [1] ) [2] )"])[0]
+    assert root_children(ev.reconstructed) == 1
+    assert s.resolve_from((*SEQUENCE_FIRST, "<r>", ")"), ev.reconstructed, ev.reward)
+    fallback = ("?", *SEQUENCE_FIRST[1:], "<r>", ")")
+    assert s.resolved_by(fallback) is None
+    assert s.resolved_by((*SEQUENCE_FIRST, "<l>", "<r>", ")")) == ("->", ("-> ( (0) [1] )",))
+    rewards = [e.reward for e in evaluator().evaluate_many(
+        ["? ( -> ( (0) [1] ) [2] )", "? ( -> ( (0) [1] ) [0] )"])]
+    assert rewards == [0.125, 0.0], "the fallback-rooted completions differ"
+
+
+def test_no_node_is_exhausted_by_a_prefix_that_does_not_decide_it() -> None:
+    # a node that extends a resolved prefix is never sampled: each of its completions must
+    # tick nothing past the prefix and score the prefix's reward (No Structure: both root
+    # kinds occur; keyed on the items alone, 6 nodes of this search break this)
+    g = make_grammar("no_structure", MULT.groups, None)
+    s = DagSearch(g, np.random.default_rng(2), uct_c=0.5)
+    ev = evaluator()
+    s.run(500, ev.evaluate_many)
+    rng = np.random.default_rng(0)
+    settled = wrong = 0
+    for node in s.dag.all_nodes:
+        prefix = s.resolved_by(node.word)
+        if node.terminal or prefix is None:
+            continue
+        settled += 1
+        texts = [g.to_text(complete(g, node.word, rng)) for _ in range(4)]
+        if any(e.reward != s.resolved[prefix] or root_children(e.reconstructed) > len(prefix[1])
+               for e in ev.evaluate_many(texts)):
+            wrong += 1
+    assert settled > 50
+    assert wrong == 0
 
 
 def test_the_batch_loop_asks_for_what_is_left_and_stops_when_the_budget_does() -> None:

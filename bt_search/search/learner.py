@@ -1,11 +1,13 @@
 """The behavior-tree learner (the paper's Alg. 1) and its comparison methods.
 
-Rounds: in round i (from 1), MCDAGS runs when i is odd or i < ``initial_mcdags_rounds``,
-otherwise simulated annealing starts from the best tree so far; shortcut subtrees from the
-MCDAGS rounds are retained and extend the grammar (``s -> z``); the global best is kept.
-Every MCDAGS round starts a new, empty DAG (Alg. 2, line 2) over the updated grammar. The
-learner owns the budget (distinct evaluations, wall time), the rounds and the event stream;
-the searches only decide. It is anytime: a budget or a stop request ends it cleanly at an
+Rounds (:func:`is_sa_round`): rounds 1 to ``initial_mcdags_rounds`` run MCDAGS, then the
+rounds alternate, simulated annealing from the best tree so far in the odd rounds and MCDAGS
+in the even ones (the authors' code; the paper's "i is odd or i < 10" read with 1-based
+rounds runs one initial MCDAGS round fewer). Shortcut subtrees from the MCDAGS rounds are
+retained and extend the grammar (``s -> z``); the global best is kept. Every MCDAGS round
+starts a new, empty DAG (Alg. 2, line 2) over the updated grammar. The learner owns the
+budget (distinct evaluations, wall time), the rounds and the event stream; the searches only
+decide. It is anytime: a budget or a stop request ends it cleanly at an
 evaluation boundary with the best tree so far.
 
 The retained set (the paper's "shortcuts ∪ new_shortcuts", where it leaves how many
@@ -82,6 +84,13 @@ class LearnResult:
     rounds: int
     stopped: str  # "rounds", "budget", "time" or "interrupted"
     shortcuts: tuple[str, ...]
+
+
+def is_sa_round(i: int, initial_mcdags_rounds: int) -> bool:
+    """Is round ``i`` (from 1) an SA round of a method with annealing? Not in the first
+    ``initial_mcdags_rounds`` rounds; after them, every odd round is (the authors' schedule:
+    with 0-based rounds r, MCDAGS when r < 10 or r is odd)."""
+    return i > initial_mcdags_rounds and i % 2 == 1
 
 
 class Learner:
@@ -172,7 +181,7 @@ class Learner:
         for i in range(1, cfg.rounds + 1):
             self.round = i
             rng = np.random.default_rng(root_seq.spawn(1)[0])
-            use_sa = st.annealing and not (i % 2 == 1 or i < cfg.initial_mcdags_rounds)
+            use_sa = st.annealing and is_sa_round(i, cfg.initial_mcdags_rounds)
             found: list[tuple[Tree, float]] = []
             round_best: tuple[str | None, float] = (None, -math.inf)
             if use_sa and self.best_tree is not None and shortcuts:

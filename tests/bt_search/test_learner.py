@@ -15,7 +15,7 @@ from bt_search.experiments.search_bench import (
     summarise,
 )
 from bt_search.scenario.loader import Scenario, load_scenario
-from bt_search.search.learner import Learner
+from bt_search.search.learner import Learner, is_sa_round
 from bt_search.search.methods import METHODS, PAPER_METHODS
 from bt_search.search.settings import learning_from_mapping
 from bt_search.tree.model import parse
@@ -90,6 +90,19 @@ def test_sa_rounds_run_and_keep_the_best() -> None:
     assert {"mcdags", "sa"} <= phases
     best = [r["best_reward"] for r in records]
     assert best == sorted(best), "the best reward never decreases"
+
+
+def test_a_50_round_run_has_10_initial_mcdags_rounds_then_alternates() -> None:
+    expected = {i: "mcdags" if i <= 10 or i % 2 == 0 else "sa" for i in range(1, 51)}
+    assert {i: "sa" if is_sa_round(i, 10) else "mcdags" for i in range(1, 51)} == expected
+    assert sum(v == "mcdags" for v in expected.values()) == 30
+    assert [i for i, v in expected.items() if v == "sa"] == list(range(11, 50, 2))
+    rounds: list[dict[str, Any]] = []
+    sc = scenario(rounds=50, samples_per_round=10, sa_iterations=10, climb_literals=0,
+                  shortcut_reset=0)
+    assert sc.learning.initial_mcdags_rounds == 10
+    Learner(sc, on_round=rounds.append).run()
+    assert {r["round"]: r["phase"] for r in rounds} == expected
 
 
 def test_mcdags_beats_random_on_a_small_budget() -> None:

@@ -221,21 +221,28 @@ def cmd_experiment(args: argparse.Namespace) -> int:
 def _search_bench(args: argparse.Namespace) -> int:
     """``bench --search``: each method on seeds 0..N-1 of the scenario, to a target reward."""
     from bt_search.experiments.experiment import check_methods
-    from bt_search.experiments.search_bench import format_table, run_to_target_trials, summarise
+    from bt_search.experiments.search_bench import (
+        format_table,
+        run_to_target_trials,
+        summarise,
+        with_settings,
+    )
 
-    sc = load_scenario(args.scenario)
+    sc = with_settings(load_scenario(args.scenario), args.settings)
     methods = check_methods(args.methods)
     trials = run_to_target_trials(sc, methods, range(args.seeds), args.max_evaluations,
                                   args.workers or default_workers(), args.target)
     rows = summarise(trials, methods)
     if args.json:
         print(json.dumps({"scenario": sc.name, "target": args.target,
-                          "max_evaluations": args.max_evaluations, "rows": rows,
+                          "max_evaluations": args.max_evaluations, "settings": args.settings,
+                          "rows": rows,
                           "trials": [dataclasses.asdict(t) for t in trials]},
                          indent=2, sort_keys=True))
     else:
         print(f"{sc.name}: fraction of {args.seeds} seeds reaching {args.target:g} within "
-              f"{args.max_evaluations} distinct evaluations")
+              f"{args.max_evaluations} distinct evaluations"
+              + "".join(f", --set {a}" for a in args.settings))
         print(format_table(rows))
     return 0
 
@@ -334,6 +341,8 @@ def build_parser() -> argparse.ArgumentParser:
                    default=50_000, help="with --search: budget of distinct evaluations")
     b.add_argument("--target", type=float, default=1.0,
                    help="with --search: the reward that counts as reached")
+    b.add_argument("--set", action="append", default=[], dest="settings", metavar="KEY=VALUE",
+                   help="with --search: a learning setting for every trial (repeatable)")
     b.set_defaults(func=cmd_bench)
     return p
 

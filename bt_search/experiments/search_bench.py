@@ -19,6 +19,9 @@ How a trial runs:
 - a trial's answer (``chosen_tree``, ``normalized_reward``) is what ``learn`` gives
   (:func:`~bt_search.search.summary.summarise_run`); the target is measured on the search's
   best training reward, which is what the benchmark compares;
+- ``settings`` (``--set KEY=VALUE``, :func:`with_settings`) change the scenario's
+  ``learning`` block for every trial, checked as in the file, to compare a method with a
+  setting changed (e.g. ``--set selection=authors``);
 - trials run in separate processes (``concurrent.futures.ProcessPoolExecutor``) when
   ``workers > 1``; what travels to a worker is the scenario as JSON text.
 """
@@ -35,12 +38,46 @@ from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
 from typing import Any
 
+import yaml
+
+from bt_search.errors import UserInputError
 from bt_search.scenario.loader import Scenario, scenario_from_mapping
+from bt_search.search.settings import learning_from_mapping
 
 log = logging.getLogger(__name__)
 
 MAX_ROUNDS = 100_000
 """The round limit of a benchmark trial (the largest the configuration accepts)."""
+
+
+TRIAL_KEYS = ("method", "max_evaluations", "rounds")
+"""The ``learning`` keys every trial sets itself (see the module docstring)."""
+
+
+def with_settings(scenario: Scenario, assignments: Sequence[str]) -> Scenario:
+    """``scenario`` with ``KEY=VALUE`` assignments applied to its ``learning`` block (each
+    value read as a YAML scalar), checked as in a scenario file; a bad one, or one of
+    :data:`TRIAL_KEYS`, is a one-line :class:`~bt_search.errors.UserInputError`."""
+    if not assignments:
+        return scenario
+    data = dict(scenario.raw.get("learning") or {})
+    for item in assignments:
+        key, sep, text = item.partition("=")
+        key = key.strip()
+        if not sep or not key:
+            raise UserInputError(f"--set {item}: expected KEY=VALUE, a learning setting")
+        if key in TRIAL_KEYS:
+            raise UserInputError(f"--set {key}: set by every trial itself (--methods, "
+                                 f"--max-evaluations); not a setting to change")
+        try:
+            data[key] = yaml.safe_load(text)
+        except yaml.YAMLError:
+            raise UserInputError(f"--set {item}: the value is not a YAML scalar") from None
+        try:
+            learning = learning_from_mapping(data, "learning")
+        except UserInputError as e:
+            raise UserInputError(f"--set {item}: {e}") from None
+    return scenario.with_learning(learning)
 
 
 @dataclass(frozen=True)

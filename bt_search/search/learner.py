@@ -284,7 +284,7 @@ class Learner:
 
     def _search(self, grammar: Grammar, rng: np.random.Generator) -> DagSearch:
         cfg = self.config
-        return DagSearch(grammar, rng, uct_c=cfg.uct_c,
+        return DagSearch(grammar, rng, uct_c=cfg.uct_constant, selection=cfg.selection,
                          transpositions=self.settings.search == "mcdags",
                          backward_depth=cfg.backward_depth, backward_max=cfg.backward_max,
                          backprop=cfg.backprop, rollout=self.rollout,

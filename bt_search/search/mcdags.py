@@ -34,11 +34,14 @@ Design choices where the paper leaves room (and why):
   twice however many paths lead to it (the double counting [14] warns about); the authors'
   code merges the same way. Visits are not merged under the paper's rule: they count
   selections through the node, which is what UCT's exploration term is about.
-- **UCT** is ``Q + c * sqrt(ln N(parent) / N(child))`` with unvisited children first; Q is
-  the mean normalised to [0, 1] by the smallest and largest rewards seen in this search
-  (UCB1 assumes rewards in [0, 1]; the normalisation lets one constant serve rewards in
-  [0, 1] and in the tens). ``c`` is a parameter; the learner's default (0.5) was measured
-  on the multiplication task (1.0 spreads a 1000-sample round too thinly to get deep).
+- **UCT** (``selection``, :data:`UCT_FORMS`): ``"normalized"`` is
+  ``Q + c * sqrt(ln N(parent) / N(child))`` with unvisited children first, Q being the mean
+  normalised to [0, 1] by the smallest and largest rewards seen in this search (UCB1 assumes
+  rewards in [0, 1]; the normalisation lets one constant serve rewards in [0, 1] and in the
+  tens). ``"authors"`` is the authors' code's ``mean + c * sqrt(2 ln N(parent) / (N(child) +
+  u))`` on raw means, u drawn uniformly from (0, 1] at every evaluation of the formula (from
+  the search's generator), which breaks ties. ``c`` defaults per form (the README's design
+  notes say which form is the learner's default, and why).
 - **Expansion order**: untried productions in a random order (a uniform choice, as in the
   authors' code), at any position, which is what makes transpositions possible.
 - **f is deterministic, so evaluated terminal words are exhausted.** Selecting a terminal
@@ -88,6 +91,9 @@ from bt_search.tree.model import Tree, parse, split_subtrees
 Proposal = tuple[list[Node], Node, str]
 """A sample in flight: its selection path, the node it ends at, the tree text to evaluate."""
 
+UCT_FORMS: dict[str, float] = {"normalized": 0.5, "authors": 1.0}
+"""The selection rules (see the module docstring), each with its default constant c."""
+
 ResolvedPrefix = tuple[str, tuple[str, ...]]
 """A resolved prefix: the root's kind (``?`` or ``->``) and its first complete items."""
 
@@ -95,15 +101,20 @@ ResolvedPrefix = tuple[str, tuple[str, ...]]
 class DagSearch:
     """One MCDAGS (or MCTS) search over ``grammar``; :meth:`run` spends samples on it."""
 
-    def __init__(self, grammar: Grammar, rng: np.random.Generator, *, uct_c: float = 1.0,
+    def __init__(self, grammar: Grammar, rng: np.random.Generator, *,
+                 uct_c: float | None = None, selection: str = "normalized",
                  transpositions: bool = True, backward_depth: int = 3,
                  backward_max: int = 1000, backprop: str = "selection-path",
                  rollout: RolloutPolicy = DEFAULT_ROLLOUT, default_subtree: str | None = None):
+        if selection not in UCT_FORMS:
+            raise ValueError(f"unknown selection rule {selection!r}: expected one of "
+                             f"{', '.join(UCT_FORMS)}")
         self.dag = Dag(grammar.start, grammar.is_terminal, transpositions=transpositions,
                        backprop=backprop)
         self.grammar = grammar
         self.rng = rng
-        self.uct_c = uct_c
+        self.selection = selection
+        self.uct_c = UCT_FORMS[selection] if uct_c is None else uct_c
         self.transpositions = transpositions
         self.backward_depth = backward_depth if transpositions else 0
         self.backward_max = backward_max
@@ -239,7 +250,7 @@ class DagSearch:
                     continue
                 node = existing  # a transposition: keep descending from the known node
             else:
-                best = self._best_child(node)
+                best = self.best_child(node)
                 if best is None:  # everything below is exhausted: start again from the top
                     dag.exhaust(node)
                     if node is dag.root:
@@ -272,20 +283,28 @@ class DagSearch:
             node.untried = [apps[int(k)] for k in order]
         return node.untried
 
-    def _best_child(self, node: Node) -> Node | None:
+    def best_child(self, node: Node) -> Node | None:
+        """The child of ``node`` that UCT selects (by the search's ``selection`` rule), skipping
+        exhausted ones; None when every child is exhausted."""
         span = self.high - self.low
+        low = self.low if math.isfinite(self.low) else 0.0
+        authors = self.selection == "authors"
         log_n = math.log(max(node.visits + node.virtual, 1))
         best, best_value = None, -math.inf
         for child in node.children:
             if child.exhausted:
                 continue
             n = child.visits + child.virtual
-            if n == 0:
-                return child
-            q = (child.mean - self.low) / span if span > 0 else 0.0
             # a virtual loss counts as a visit that earned the lowest reward seen
-            q = q * child.visits / n
-            value = q + self.uct_c * math.sqrt(log_n / n)
+            if authors:
+                q = (child.mean * child.visits + low * child.virtual) / n if n else child.mean
+                u = 1.0 - self.rng.random()  # in (0, 1]
+                value = q + self.uct_c * math.sqrt(2.0 * log_n / (n + u))
+            elif n == 0:
+                return child
+            else:
+                q = (child.mean - self.low) / span if span > 0 else 0.0
+                value = q * child.visits / n + self.uct_c * math.sqrt(log_n / n)
             if value > best_value:
                 best, best_value = child, value
         return best

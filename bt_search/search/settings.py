@@ -2,15 +2,17 @@
 
 Defaults follow the authors' configuration (50 rounds of 1000 samples, 10 initial MCDAGS
 rounds, backward edges 3 steps deep and at most 1000 ancestors, SA 1000 iterations with
-linear cooling), except the UCT constant (0.5 instead of 1.0) and the bounded, resettable
-set of retained shortcuts (``max_shortcuts``, ``shortcut_reset``), both chosen by
-measurement on the multiplication task (see ``bt_search.search.learner`` and
+linear cooling), except the UCT rule (``selection: normalized``, with c = 0.5; the authors'
+rule is ``selection: authors``, c = 1.0; ``uct_c`` unset means the rule's own constant) and
+the bounded, resettable set of retained shortcuts (``max_shortcuts``, ``shortcut_reset``),
+both chosen by measurement on the multiplication task (see ``bt_search.search.learner`` and
 ``bt_search.search.mcdags``). The rollout settings ``length_bias``, ``guarded_weight`` and
 ``incumbent_weight`` default to the paper's uniform random rollouts, and ``climb_literals``
 to 0 (no hill climbing between rounds); ``scenarios/multiplication.yaml`` sets all four.
 Every field can be set in the scenario's ``learning`` block and most on the command line.
-Method and backprop names are checked against their one table
-(:data:`~bt_search.search.methods.METHODS`, :data:`~bt_search.search.dag.BACKPROP_RULES`).
+Method, backprop and selection names are checked against their one table
+(:data:`~bt_search.search.methods.METHODS`, :data:`~bt_search.search.dag.BACKPROP_RULES`,
+:data:`~bt_search.search.mcdags.UCT_FORMS`).
 """
 
 from __future__ import annotations
@@ -28,6 +30,7 @@ from bt_search.checks import (
     check_str,
 )
 from bt_search.search.dag import BACKPROP_RULES
+from bt_search.search.mcdags import UCT_FORMS
 from bt_search.search.methods import METHODS
 
 
@@ -39,7 +42,8 @@ class LearningConfig:
     rounds: int = 50
     samples_per_round: int = 1000
     episodes_per_evaluation: int = 4
-    uct_c: float = 0.5
+    selection: str = "normalized"
+    uct_c: float | None = None  # None: the selection rule's own constant (UCT_FORMS)
     initial_mcdags_rounds: int = 10
     backward_depth: int = 3
     backward_max: int = 1000
@@ -63,6 +67,11 @@ class LearningConfig:
     fail_fast: bool = False
     validation_episodes: int = 0
     validation_candidates: int = 10
+
+    @property
+    def uct_constant(self) -> float:
+        """The UCT constant c the search uses: ``uct_c``, or the selection rule's default."""
+        return UCT_FORMS[self.selection] if self.uct_c is None else self.uct_c
 
     def replace(self, **changes: Any) -> LearningConfig:
         """A copy with some fields changed (``None`` values are ignored), validated."""
@@ -99,6 +108,7 @@ def learning_from_mapping(value: object, where: str = "learning") -> LearningCon
 
     max_eval = opt("max_evaluations")
     max_sec = opt("max_seconds")
+    uct_c = opt("uct_c")
     timeout = opt("evaluation_timeout_s")
     return LearningConfig(
         method=check_str(get("method", d.method), f"{where}.method", METHODS),
@@ -106,7 +116,8 @@ def learning_from_mapping(value: object, where: str = "learning") -> LearningCon
         samples_per_round=pos_int("samples_per_round", d.samples_per_round),
         episodes_per_evaluation=pos_int("episodes_per_evaluation", d.episodes_per_evaluation,
                                         10_000),
-        uct_c=check_number(get("uct_c", d.uct_c), f"{where}.uct_c", minimum=0.0),
+        selection=check_str(get("selection", d.selection), f"{where}.selection", UCT_FORMS),
+        uct_c=None if uct_c is None else check_number(uct_c, f"{where}.uct_c", minimum=0.0),
         initial_mcdags_rounds=check_int(get("initial_mcdags_rounds", d.initial_mcdags_rounds),
                                         f"{where}.initial_mcdags_rounds", minimum=0),
         backward_depth=check_int(get("backward_depth", d.backward_depth),

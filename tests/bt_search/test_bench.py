@@ -58,3 +58,31 @@ def test_bench_search_rejects_an_unknown_method() -> None:
     assert res.returncode == 2
     assert "unknown method 'mcdgs'" in res.stderr and "mcdags" in res.stderr
     assert "Traceback" not in res.stderr
+
+
+def test_bench_search_runs_every_trial_with_a_setting_changed() -> None:
+    from bt_search.experiments.search_bench import with_settings
+    from bt_search.scenario.loader import load_scenario, scenario_from_mapping
+
+    sc = load_scenario(ROOT / "scenarios" / "multiplication.yaml")
+    changed = with_settings(sc, ["selection=authors", "uct_c=0.8"])
+    travelled = scenario_from_mapping(json.loads(changed.to_json())).learning  # to a worker
+    assert (travelled.selection, travelled.uct_constant) == ("authors", 0.8)
+    assert travelled.length_bias == sc.learning.length_bias == 2.0, "the file's keys stay"
+    args = ("--search", "--methods", "mcdags", "--seeds", "1", "--max-evaluations", "300",
+            "--workers", "1", "--json")
+    ours, authors = (json.loads(_bench(*args, *extra).stdout)
+                     for extra in ((), ("--set", "selection=authors")))
+    assert authors["settings"] == ["selection=authors"] and ours["settings"] == []
+    assert ours["trials"][0]["best_tree"] != authors["trials"][0]["best_tree"]
+
+
+def test_bench_search_rejects_a_bad_setting_in_one_line() -> None:
+    for item, message in (("selection=ucb", "--set selection=ucb: learning.selection: "
+                           "unknown value 'ucb'"),
+                          ("uct_c=-1", "learning.uct_c: expected a number >= 0"),
+                          ("method=random", "--set method: set by every trial itself"),
+                          ("selection", "--set selection: expected KEY=VALUE")):
+        res = _bench("--search", "--methods", "mcdags", "--seeds", "1", "--set", item)
+        assert res.returncode == 2, item
+        assert message in res.stderr and len(res.stderr.strip().splitlines()) == 1, res.stderr

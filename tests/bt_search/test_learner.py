@@ -127,6 +127,27 @@ def test_new_learning_settings_are_validated() -> None:
         assert getattr(learning_from_mapping({key: 0}), key) == 0
 
 
+def test_the_selection_rule_is_a_validated_setting_with_its_own_constant() -> None:
+    assert learning_from_mapping({}).uct_constant == 0.5
+    assert learning_from_mapping({"selection": "authors"}).uct_constant == 1.0
+    assert learning_from_mapping({"selection": "authors", "uct_c": 0.3}).uct_constant == 0.3
+    assert learning_from_mapping({}).replace(selection="authors").uct_constant == 1.0
+    with pytest.raises(ScenarioError, match=r"^learning\.selection: unknown value 'author'.*"
+                       r"allowed: normalized, authors$"):
+        learning_from_mapping({"selection": "author"})
+    with pytest.raises(ScenarioError, match=r"learning\.uct_c"):
+        learning_from_mapping({"uct_c": -1})
+
+
+def test_the_authors_uct_runs_deterministically_and_searches_differently() -> None:
+    runs = [run(scenario(seed=2, method="mcdags", max_evaluations=400, rounds=1000,
+                         samples_per_round=100, climb_literals=0, selection=sel))[1]
+            for sel in ("authors", "authors", "normalized")]
+    trees = [[r["tree"] for r in records] for records in runs]
+    assert trees[0] == trees[1]
+    assert trees[0] != trees[2]
+
+
 def test_search_benchmark_rows_and_table() -> None:
     sc = scenario()
     methods = ["random", "mcdags"]

@@ -262,3 +262,47 @@ def test_the_batch_loop_asks_for_what_is_left_and_stops_when_the_budget_does() -
                                                           for t in texts],
                        lambda p, ev: None) == 5
     assert asked == [2, 2, 1]
+
+
+def fan(search: DagSearch, stats: Sequence[tuple[float, int]]) -> list[Node]:
+    """Children of the root with the given (mean, visits), the root visited by them all."""
+    dag = search.dag
+    kids = []
+    for k, (mean, visits) in enumerate(stats):
+        child = dag.new_node(("?", "(", f"[{k}]", ")"), 1)
+        dag.link(dag.root, child)
+        child.value_sum, child.value_n, child.visits = mean * visits, visits, visits
+        kids.append(child)
+    dag.root.visits = sum(v for _, v in stats)
+    dag.root.untried = []
+    search.low, search.high = min(m for m, _ in stats), max(m for m, _ in stats)
+    return kids
+
+
+def test_the_authors_uct_breaks_ties_with_the_search_generator() -> None:
+    picks = []
+    for seed in (0, 0, 1):
+        s = DagSearch(grammar(), np.random.default_rng(seed), selection="authors")
+        kids = fan(s, [(0.5, 3), (0.5, 3)])
+        picks.append([kids.index(s.best_child(s.dag.root)) for _ in range(200)])  # type: ignore[arg-type]
+    assert picks[0] == picks[1], "the same seed breaks ties the same way"
+    assert picks[0] != picks[2]
+    assert 60 < sum(picks[0]) < 140, "u ~ U(0, 1) breaks an exact tie either way"
+    normalized = DagSearch(grammar(), np.random.default_rng(0))
+    kids = fan(normalized, [(0.5, 3), (0.5, 3)])
+    assert {kids.index(normalized.best_child(normalized.dag.root))  # type: ignore[arg-type]
+            for _ in range(50)} == {0}
+
+
+def test_the_two_uct_rules_weigh_exploration_differently() -> None:
+    # N = 5: normalized (c = 0.5) takes the better mean, 1.0 + 0.5 sqrt(ln 5 / 4) = 1.32
+    # against 0.0 + 0.5 sqrt(ln 5) = 0.63; the authors' (c = 1.0, raw means) take the less
+    # visited one, 0.2 + sqrt(2 ln 5 / (1 + u)) >= 1.47 against 0.5 + sqrt(2 ln 5 / (4 + u))
+    # <= 1.40
+    for selection, expected in (("normalized", 0), ("authors", 1)):
+        s = DagSearch(grammar(), np.random.default_rng(0), selection=selection)
+        kids = fan(s, [(0.5, 4), (0.2, 1)])
+        assert s.uct_c == {"normalized": 0.5, "authors": 1.0}[selection]
+        assert all(s.best_child(s.dag.root) is kids[expected] for _ in range(20))
+    with pytest.raises(ValueError, match="normalized, authors"):
+        DagSearch(grammar(), np.random.default_rng(0), selection="ucb")

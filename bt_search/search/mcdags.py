@@ -34,11 +34,14 @@ Design choices where the paper leaves room (and why):
   twice however many paths lead to it (the double counting [14] warns about); the authors'
   code merges the same way. Visits are not merged under the paper's rule: they count
   selections through the node, which is what UCT's exploration term is about.
-- **UCT** is ``Q + c * sqrt(ln N(parent) / N(child))`` with unvisited children first; Q is
-  the mean normalised to [0, 1] by the smallest and largest rewards seen in this search
-  (UCB1 assumes rewards in [0, 1]; the normalisation lets one constant serve rewards in
-  [0, 1] and in the tens). ``c`` is a parameter; the learner's default (0.5) was measured
-  on the multiplication task (1.0 spreads a 1000-sample round too thinly to get deep).
+- **UCT** (``selection``, :data:`UCT_FORMS`): ``"normalized"`` is
+  ``Q + c * sqrt(ln N(parent) / N(child))`` with unvisited children first, Q being the mean
+  normalised to [0, 1] by the smallest and largest rewards seen in this search (UCB1 assumes
+  rewards in [0, 1]; the normalisation lets one constant serve rewards in [0, 1] and in the
+  tens). ``"authors"`` is the authors' code's ``mean + c * sqrt(2 ln N(parent) / (N(child) +
+  u))`` on raw means, u drawn uniformly from (0, 1] at every evaluation of the formula (from
+  the search's generator), which breaks ties. ``c`` defaults per form (the README's design
+  notes say which form is the learner's default, and why).
 - **Expansion order**: untried productions in a random order (a uniform choice, as in the
   authors' code), at any position, which is what makes transpositions possible.
 - **f is deterministic, so evaluated terminal words are exhausted.** Selecting a terminal
@@ -46,12 +49,15 @@ Design choices where the paper leaves room (and why):
   and whose children are all exhausted is exhausted too, and selection skips exhausted
   children (when the root is exhausted, the search stops early).
 - **Resolved prefixes.** If a rollout's b' keeps only level-1 subtrees that were already
-  complete in the node's word (the first m items of the root list; the fallback never
+  complete in the node's word (the first m items of the root list; the root never
   reached anything still to be derived), then every completion of that node behaves the
-  same: same ticks, same reward. The prefix is recorded as resolved and every node that
-  starts with it is exhausted without further rollouts. This is what keeps the search out
-  of plateaus such as a first subtree that always runs an action (a "catch-all"), below
-  which thousands of different trees all score the same.
+  same: same ticks, same reward. The prefix (the root's kind and those m items) is
+  recorded as resolved and every node with that root kind that starts with those items is
+  exhausted without further rollouts. The kind matters: a sequence root stops at a child
+  that fails or runs, a fallback at one that succeeds or runs, so a first child that
+  decides every tick under one kind of root may pass the tick on under the other. This
+  keeps the search out of plateaus such as a first subtree that always runs an action (a
+  "catch-all"), below which thousands of different trees all score the same.
 - **Shortcuts** (end of a round): at each DAG level (the derivation depth at which a node
   was made), the node whose own rollout scored best; its b' is split into level-1
   subtrees (the default subtree is left out, it is always there). Using the node's own
@@ -85,19 +91,30 @@ from bt_search.tree.model import Tree, parse, split_subtrees
 Proposal = tuple[list[Node], Node, str]
 """A sample in flight: its selection path, the node it ends at, the tree text to evaluate."""
 
+UCT_FORMS: dict[str, float] = {"normalized": 0.5, "authors": 1.0}
+"""The selection rules (see the module docstring), each with its default constant c."""
+
+ResolvedPrefix = tuple[str, tuple[str, ...]]
+"""A resolved prefix: the root's kind (``?`` or ``->``) and its first complete items."""
+
 
 class DagSearch:
     """One MCDAGS (or MCTS) search over ``grammar``; :meth:`run` spends samples on it."""
 
-    def __init__(self, grammar: Grammar, rng: np.random.Generator, *, uct_c: float = 1.0,
+    def __init__(self, grammar: Grammar, rng: np.random.Generator, *,
+                 uct_c: float | None = None, selection: str = "normalized",
                  transpositions: bool = True, backward_depth: int = 3,
                  backward_max: int = 1000, backprop: str = "selection-path",
                  rollout: RolloutPolicy = DEFAULT_ROLLOUT, default_subtree: str | None = None):
+        if selection not in UCT_FORMS:
+            raise ValueError(f"unknown selection rule {selection!r}: expected one of "
+                             f"{', '.join(UCT_FORMS)}")
         self.dag = Dag(grammar.start, grammar.is_terminal, transpositions=transpositions,
                        backprop=backprop)
         self.grammar = grammar
         self.rng = rng
-        self.uct_c = uct_c
+        self.selection = selection
+        self.uct_c = UCT_FORMS[selection] if uct_c is None else uct_c
         self.transpositions = transpositions
         self.backward_depth = backward_depth if transpositions else 0
         self.backward_max = backward_max
@@ -108,7 +125,7 @@ class DagSearch:
         self.best_tree: str | None = None
         self.best_reward = -math.inf
         self.samples = 0
-        self.resolved: set[tuple[str, ...]] = set()
+        self.resolved: dict[ResolvedPrefix, float] = {}  # with the reward it always scores
         self._resolved_lengths: list[int] = []
         self.incumbent: tuple[str, ...] = ()  # shortcut symbols (see set_incumbent)
         self.incumbent_reward = -math.inf
@@ -162,26 +179,38 @@ class DagSearch:
             self.best_reward, self.best_tree = f, ev.tree
         if f > self.incumbent_reward:
             self.set_incumbent(ev.reconstructed, f)
-        if leaf.terminal:
+        if leaf.terminal or self.resolve_from(leaf.word, ev.reconstructed, f):
             self.dag.exhaust(leaf)
-        else:
-            items = leading_items(leaf.word)
-            m = root_children(ev.reconstructed)
-            if m <= len(items):  # the rollout never reached past the fixed subtrees
-                self._resolve(tuple(items[:m]))
-                self.dag.exhaust(leaf)
 
-    def _resolve(self, prefix: tuple[str, ...]) -> None:
-        if prefix not in self.resolved:
-            self.resolved.add(prefix)
-            self._resolved_lengths = sorted({len(k) for k in self.resolved})
-
-    def _is_resolved(self, word: Word) -> bool:
-        if not self.resolved:
-            return False
+    def resolve_from(self, word: Word, reconstructed: str, reward: float) -> bool:
+        """Record a resolved prefix if a rollout of ``word`` (b' ``reconstructed``, scoring
+        ``reward``) ticked none of the root's children past ``word``'s complete leading
+        items; returns whether it did. The prefix is keyed by the root's kind too: a
+        sequence stops at a child that fails or runs, a fallback at one that succeeds or
+        runs, so the same children decide every tick only under the same kind of root."""
         items = leading_items(word)
-        return any(m <= len(items) and tuple(items[:m]) in self.resolved
-                   for m in self._resolved_lengths)
+        m = root_children(reconstructed)
+        if m > len(items):
+            return False
+        key = (word[0], tuple(items[:m]))
+        if key not in self.resolved:
+            self.resolved[key] = reward
+            self._resolved_lengths = sorted({len(k[1]) for k in self.resolved})
+        return True
+
+    def resolved_by(self, word: Word) -> ResolvedPrefix | None:
+        """The resolved prefix ``word`` extends (same root kind, same first items), if any:
+        every completion of ``word`` scores ``self.resolved[prefix]``."""
+        if not self.resolved:
+            return None
+        items = leading_items(word)
+        for m in self._resolved_lengths:
+            if m > len(items):
+                break
+            key = (word[0], tuple(items[:m]))
+            if key in self.resolved:
+                return key
+        return None
 
     def set_incumbent(self, tree: str, reward: float) -> None:
         """The tree rollouts may complete the root's list from (``rollout.incumbent_weight``):
@@ -221,7 +250,7 @@ class DagSearch:
                     continue
                 node = existing  # a transposition: keep descending from the known node
             else:
-                best = self._best_child(node)
+                best = self.best_child(node)
                 if best is None:  # everything below is exhausted: start again from the top
                     dag.exhaust(node)
                     if node is dag.root:
@@ -242,7 +271,7 @@ class DagSearch:
         if not self.resolved or node.checked == len(self.resolved):
             return False
         node.checked = len(self.resolved)
-        if self._is_resolved(node.word):
+        if self.resolved_by(node.word) is not None:
             self.dag.exhaust(node)
             return True
         return False
@@ -254,20 +283,28 @@ class DagSearch:
             node.untried = [apps[int(k)] for k in order]
         return node.untried
 
-    def _best_child(self, node: Node) -> Node | None:
+    def best_child(self, node: Node) -> Node | None:
+        """The child of ``node`` that UCT selects (by the search's ``selection`` rule), skipping
+        exhausted ones; None when every child is exhausted."""
         span = self.high - self.low
+        low = self.low if math.isfinite(self.low) else 0.0
+        authors = self.selection == "authors"
         log_n = math.log(max(node.visits + node.virtual, 1))
         best, best_value = None, -math.inf
         for child in node.children:
             if child.exhausted:
                 continue
             n = child.visits + child.virtual
-            if n == 0:
-                return child
-            q = (child.mean - self.low) / span if span > 0 else 0.0
             # a virtual loss counts as a visit that earned the lowest reward seen
-            q = q * child.visits / n
-            value = q + self.uct_c * math.sqrt(log_n / n)
+            if authors:
+                q = (child.mean * child.visits + low * child.virtual) / n if n else child.mean
+                u = 1.0 - self.rng.random()  # in (0, 1]
+                value = q + self.uct_c * math.sqrt(2.0 * log_n / (n + u))
+            elif n == 0:
+                return child
+            else:
+                q = (child.mean - self.low) / span if span > 0 else 0.0
+                value = q * child.visits / n + self.uct_c * math.sqrt(log_n / n)
             if value > best_value:
                 best, best_value = child, value
         return best

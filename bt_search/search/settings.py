@@ -2,15 +2,17 @@
 
 Defaults follow the authors' configuration (50 rounds of 1000 samples, 10 initial MCDAGS
 rounds, backward edges 3 steps deep and at most 1000 ancestors, SA 1000 iterations with
-linear cooling), except the UCT constant (0.5 instead of 1.0) and the bounded, resettable
-set of retained shortcuts (``max_shortcuts``, ``shortcut_reset``), both chosen by
-measurement on the multiplication task (see ``bt_search.search.learner`` and
+linear cooling), except the UCT rule (``selection: normalized``, with c = 0.5; the authors'
+rule is ``selection: authors``, c = 1.0; ``uct_c`` unset means the rule's own constant) and
+the bounded, resettable set of retained shortcuts (``max_shortcuts``, ``shortcut_reset``),
+both chosen by measurement on the multiplication task (see ``bt_search.search.learner`` and
 ``bt_search.search.mcdags``). The rollout settings ``length_bias``, ``guarded_weight`` and
 ``incumbent_weight`` default to the paper's uniform random rollouts, and ``climb_literals``
 to 0 (no hill climbing between rounds); ``bt_search/scenarios/multiplication.yaml`` sets all four.
 Every field can be set in the scenario's ``learning`` block and most on the command line.
-Method and backprop names are checked against their one table
-(:data:`~bt_search.search.methods.METHODS`, :data:`~bt_search.search.dag.BACKPROP_RULES`).
+Method, backprop and selection names are checked against their one table
+(:data:`~bt_search.search.methods.METHODS`, :data:`~bt_search.search.dag.BACKPROP_RULES`,
+:data:`~bt_search.search.mcdags.UCT_FORMS`).
 """
 
 from __future__ import annotations
@@ -20,6 +22,7 @@ from typing import Any
 
 from bt_search.errors import ScenarioError
 from bt_search.search.dag import BACKPROP_RULES
+from bt_search.search.mcdags import UCT_FORMS
 from bt_search.search.methods import METHODS
 from bt_search.sections import Section
 
@@ -32,7 +35,8 @@ class LearningConfig:
     rounds: int = 50
     samples_per_round: int = 1000
     episodes_per_evaluation: int = 4
-    uct_c: float = 0.5
+    selection: str = "normalized"
+    uct_c: float | None = None  # None: the selection rule's own constant (UCT_FORMS)
     initial_mcdags_rounds: int = 10
     backward_depth: int = 3
     backward_max: int = 1000
@@ -64,6 +68,11 @@ class LearningConfig:
     gp_initial_length: int = 4
     gp_crossover_offspring: int = 2
     gp_mutation_offspring: int = 4
+
+    @property
+    def uct_constant(self) -> float:
+        """The UCT constant c the search uses: ``uct_c``, or the selection rule's default."""
+        return UCT_FORMS[self.selection] if self.uct_c is None else self.uct_c
 
     def replace(self, **changes: Any) -> LearningConfig:
         """A copy with some fields changed (``None`` values are ignored), validated."""
@@ -140,7 +149,11 @@ def read_learning(s: Section) -> LearningConfig:
         episodes_per_evaluation=s.count(
             "episodes_per_evaluation", d.episodes_per_evaluation, 1, 10_000,
             doc="training worlds whose mean return is one evaluation f(b)"),
-        uct_c=s.num("uct_c", d.uct_c, minimum=0.0, doc="UCT exploration constant"),
+        selection=s.choice("selection", d.selection, tuple(UCT_FORMS),
+                           doc="the UCT rule: ours on min-max-normalised means, or the "
+                           "authors' on raw means with a random tie-break"),
+        uct_c=s.num_or_none("uct_c", minimum=0.0,
+                            doc="UCT exploration constant (null: the selection rule's own)"),
         initial_mcdags_rounds=s.count("initial_mcdags_rounds", d.initial_mcdags_rounds, 0, None,
                                       doc="rounds that are all MCDAGS before alternating "
                                       "with SA"),

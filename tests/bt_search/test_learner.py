@@ -15,7 +15,7 @@ from bt_search.experiments.search_bench import (
     summarise,
 )
 from bt_search.scenario.loader import Scenario, load_scenario
-from bt_search.search.learner import Learner
+from bt_search.search.learner import Learner, is_sa_round
 from bt_search.search.methods import METHODS, PAPER_METHODS
 from bt_search.search.settings import learning_from_mapping
 from bt_search.tree.model import parse
@@ -93,6 +93,19 @@ def test_sa_rounds_run_and_keep_the_best() -> None:
     assert best == sorted(best), "the best reward never decreases"
 
 
+def test_a_50_round_run_has_10_initial_mcdags_rounds_then_alternates() -> None:
+    expected = {i: "mcdags" if i <= 10 or i % 2 == 0 else "sa" for i in range(1, 51)}
+    assert {i: "sa" if is_sa_round(i, 10) else "mcdags" for i in range(1, 51)} == expected
+    assert sum(v == "mcdags" for v in expected.values()) == 30
+    assert [i for i, v in expected.items() if v == "sa"] == list(range(11, 50, 2))
+    rounds: list[dict[str, Any]] = []
+    sc = scenario(rounds=50, samples_per_round=10, sa_iterations=10, climb_literals=0,
+                  shortcut_reset=0)
+    assert sc.learning.initial_mcdags_rounds == 10
+    Learner(sc, on_round=rounds.append).run()
+    assert {r["round"]: r["phase"] for r in rounds} == expected
+
+
 def test_mcdags_beats_random_on_a_small_budget() -> None:
     """A search regression guard: MCDAGS gets well past what random derivations find."""
     result, _ = run(scenario(seed=3, method="mcdags", max_evaluations=3000, rounds=1000))
@@ -113,6 +126,27 @@ def test_new_learning_settings_are_validated() -> None:
         with pytest.raises(ScenarioError, match=key):
             learning_from_mapping({key: -1})
         assert getattr(learning_from_mapping({key: 0}), key) == 0
+
+
+def test_the_selection_rule_is_a_validated_setting_with_its_own_constant() -> None:
+    assert learning_from_mapping({}).uct_constant == 0.5
+    assert learning_from_mapping({"selection": "authors"}).uct_constant == 1.0
+    assert learning_from_mapping({"selection": "authors", "uct_c": 0.3}).uct_constant == 0.3
+    assert learning_from_mapping({}).replace(selection="authors").uct_constant == 1.0
+    with pytest.raises(ScenarioError, match=r"^learning\.selection: unknown value 'author'.*"
+                       r"allowed: normalized, authors$"):
+        learning_from_mapping({"selection": "author"})
+    with pytest.raises(ScenarioError, match=r"learning\.uct_c"):
+        learning_from_mapping({"uct_c": -1})
+
+
+def test_the_authors_uct_runs_deterministically_and_searches_differently() -> None:
+    runs = [run(scenario(seed=2, method="mcdags", max_evaluations=400, rounds=1000,
+                         samples_per_round=100, climb_literals=0, selection=sel))[1]
+            for sel in ("authors", "authors", "normalized")]
+    trees = [[r["tree"] for r in records] for records in runs]
+    assert trees[0] == trees[1]
+    assert trees[0] != trees[2]
 
 
 def test_search_benchmark_rows_and_table() -> None:

@@ -10,6 +10,7 @@ import pytest
 
 from bt_search.evaluation.evaluator import Evaluation, Evaluator
 from bt_search.grammar.core import Grammar, make_grammar
+from bt_search.grammar.rollout import complete
 from bt_search.grammar.words import leading_items
 from bt_search.search.batches import run_batches
 from bt_search.search.dag import Node, reachable
@@ -192,7 +193,49 @@ def test_a_decided_prefix_is_resolved_and_never_sampled_again() -> None:
     assert below
     assert all(n.exhausted for n in below)
     assert sum(len(n.made) for n in below) <= 2
-    assert (("{-> ( [1] )}",)) in s.resolved
+    assert ("?", ("{-> ( [1] )}",)) in s.resolved
+
+
+SEQUENCE_FIRST = ("->", "(", "->", "(", "(0)", "[1]", ")")
+
+
+def test_a_resolved_prefix_holds_under_its_own_root_kind_only() -> None:
+    # under a sequence root, -> ( (0) [1] ) fails or runs [1]: nothing after it is ticked;
+    # under a fallback root its failure passes the tick on to what follows
+    g = make_grammar("no_structure", MULT.groups, None)
+    s = DagSearch(g, np.random.default_rng(0))
+    ev = evaluator().evaluate_many(["-> ( -> ( (0) [1] ) [2] )"])[0]
+    assert root_children(ev.reconstructed) == 1
+    assert s.resolve_from((*SEQUENCE_FIRST, "<r>", ")"), ev.reconstructed, ev.reward)
+    fallback = ("?", *SEQUENCE_FIRST[1:], "<r>", ")")
+    assert s.resolved_by(fallback) is None
+    assert s.resolved_by((*SEQUENCE_FIRST, "<l>", "<r>", ")")) == ("->", ("-> ( (0) [1] )",))
+    rewards = [e.reward for e in evaluator().evaluate_many(
+        ["? ( -> ( (0) [1] ) [2] )", "? ( -> ( (0) [1] ) [0] )"])]
+    assert rewards == [0.125, 0.0], "the fallback-rooted completions differ"
+
+
+def test_no_node_is_exhausted_by_a_prefix_that_does_not_decide_it() -> None:
+    # a node that extends a resolved prefix is never sampled: each of its completions must
+    # tick nothing past the prefix and score the prefix's reward (No Structure: both root
+    # kinds occur; keyed on the items alone, 6 nodes of this search break this)
+    g = make_grammar("no_structure", MULT.groups, None)
+    s = DagSearch(g, np.random.default_rng(2), uct_c=0.5)
+    ev = evaluator()
+    s.run(500, ev.evaluate_many)
+    rng = np.random.default_rng(0)
+    settled = wrong = 0
+    for node in s.dag.all_nodes:
+        prefix = s.resolved_by(node.word)
+        if node.terminal or prefix is None:
+            continue
+        settled += 1
+        texts = [g.to_text(complete(g, node.word, rng)) for _ in range(4)]
+        if any(e.reward != s.resolved[prefix] or root_children(e.reconstructed) > len(prefix[1])
+               for e in ev.evaluate_many(texts)):
+            wrong += 1
+    assert settled > 50
+    assert wrong == 0
 
 
 def test_the_batch_loop_asks_for_what_is_left_and_stops_when_the_budget_does() -> None:
@@ -219,3 +262,47 @@ def test_the_batch_loop_asks_for_what_is_left_and_stops_when_the_budget_does() -
                                                           for t in texts],
                        lambda p, ev: None) == 5
     assert asked == [2, 2, 1]
+
+
+def fan(search: DagSearch, stats: Sequence[tuple[float, int]]) -> list[Node]:
+    """Children of the root with the given (mean, visits), the root visited by them all."""
+    dag = search.dag
+    kids = []
+    for k, (mean, visits) in enumerate(stats):
+        child = dag.new_node(("?", "(", f"[{k}]", ")"), 1)
+        dag.link(dag.root, child)
+        child.value_sum, child.value_n, child.visits = mean * visits, visits, visits
+        kids.append(child)
+    dag.root.visits = sum(v for _, v in stats)
+    dag.root.untried = []
+    search.low, search.high = min(m for m, _ in stats), max(m for m, _ in stats)
+    return kids
+
+
+def test_the_authors_uct_breaks_ties_with_the_search_generator() -> None:
+    picks = []
+    for seed in (0, 0, 1):
+        s = DagSearch(grammar(), np.random.default_rng(seed), selection="authors")
+        kids = fan(s, [(0.5, 3), (0.5, 3)])
+        picks.append([kids.index(s.best_child(s.dag.root)) for _ in range(200)])  # type: ignore[arg-type]
+    assert picks[0] == picks[1], "the same seed breaks ties the same way"
+    assert picks[0] != picks[2]
+    assert 60 < sum(picks[0]) < 140, "u ~ U(0, 1) breaks an exact tie either way"
+    normalized = DagSearch(grammar(), np.random.default_rng(0))
+    kids = fan(normalized, [(0.5, 3), (0.5, 3)])
+    assert {kids.index(normalized.best_child(normalized.dag.root))  # type: ignore[arg-type]
+            for _ in range(50)} == {0}
+
+
+def test_the_two_uct_rules_weigh_exploration_differently() -> None:
+    # N = 5: normalized (c = 0.5) takes the better mean, 1.0 + 0.5 sqrt(ln 5 / 4) = 1.32
+    # against 0.0 + 0.5 sqrt(ln 5) = 0.63; the authors' (c = 1.0, raw means) take the less
+    # visited one, 0.2 + sqrt(2 ln 5 / (1 + u)) >= 1.47 against 0.5 + sqrt(2 ln 5 / (4 + u))
+    # <= 1.40
+    for selection, expected in (("normalized", 0), ("authors", 1)):
+        s = DagSearch(grammar(), np.random.default_rng(0), selection=selection)
+        kids = fan(s, [(0.5, 4), (0.2, 1)])
+        assert s.uct_c == {"normalized": 0.5, "authors": 1.0}[selection]
+        assert all(s.best_child(s.dag.root) is kids[expected] for _ in range(20))
+    with pytest.raises(ValueError, match="normalized, authors"):
+        DagSearch(grammar(), np.random.default_rng(0), selection="ucb")

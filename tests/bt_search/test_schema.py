@@ -22,13 +22,15 @@ import yaml
 
 from bt_search import cli
 from bt_search.errors import ScenarioError
+from bt_search.io.scenario_files import shipped_scenarios
 from bt_search.scenario.loader import load_scenario, scenario_from_mapping
 from bt_search.scenario.schema import scenario_schema
 from bt_search.sections import Section, describe
 from bt_search.tasks import registry
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
-SCENARIOS = sorted((ROOT / "scenarios").glob("*.yaml"))
+SCENARIOS = sorted(pathlib.Path(p) for p in shipped_scenarios().values())
+assert SCENARIOS, "no shipped scenario found"
 SCHEMA = scenario_schema()
 VALIDATOR = jsonschema.Draft202012Validator(SCHEMA)
 TASKS = ("multiplication", "marine")

@@ -7,7 +7,9 @@ the area less a margin, keeping ``min_separation`` between entities when there i
 
 Per-episode state (:class:`Entities`): a target is *pending* until reported, a mine *armed*
 until disarmed, an object *on the seabed*, then *carried* (its shape leaves the space, the
-sensor no longer sees it), then *delivered*; clutter never changes.
+sensor no longer sees it), then *delivered*; clutter never changes. Some mines may be *inert*
+(:attr:`Placement.inert`): the sonar sees them as mines, disarming one earns nothing, and an
+inert mine set aside is in state *done* (described as ``inert``).
 """
 
 from __future__ import annotations
@@ -30,7 +32,7 @@ PENDING, DONE, DELIVERED = 0, 1, 2
 (reported, disarmed, carried); delivered (objects only)."""
 STATE_NAMES = (
     ("unreported", "reported", "reported"),
-    ("armed", "disarmed", "disarmed"),
+    ("armed", "disarmed", "disarmed"),  # an inert mine: ("armed", "inert", "inert")
     ("on_seabed", "carried", "delivered"),
     ("clutter", "clutter", "clutter"),
 )
@@ -43,6 +45,8 @@ class Placement:
     kinds: tuple[int, ...]
     xs: tuple[float, ...]
     ys: tuple[float, ...]
+    inert: frozenset[int] = frozenset()
+    """Indices of the inert mines."""
 
     @classmethod
     def sample(cls, params: EntityParams, width: float, height: float,
@@ -79,6 +83,7 @@ class Entities:
         self.xs = list(placement.xs)
         self.ys = list(placement.ys)
         self.state = [PENDING] * len(self.kinds)
+        self.inert = placement.inert
         self.version = 0  # bumped when an entity leaves the space
         self.space = space
         self.shapes: list[pymunk.Circle] = []
@@ -108,6 +113,17 @@ class Entities:
                     best, best_d = i, d
         return best
 
+    def nearest(self, kinds: tuple[int, ...], x: float, y: float, radius: float) -> int:
+        """The entity of one of ``kinds`` (any state) nearest to ``(x, y)`` within ``radius``,
+        or -1."""
+        best, best_d = -1, radius
+        for kind in kinds:
+            for i in self.by_kind[kind]:
+                d = math.hypot(self.xs[i] - x, self.ys[i] - y)
+                if d <= best_d:
+                    best, best_d = i, d
+        return best
+
     def take(self, i: int) -> None:
         """Lift an object out of the water: it leaves the space and the sensor's view."""
         self.state[i] = DONE
@@ -116,5 +132,7 @@ class Entities:
 
     def describe(self) -> tuple[tuple[str, float, float, str], ...]:
         """``(kind, x, y, state)`` of every entity, for traces and pictures."""
-        return tuple((KINDS[k], x, y, STATE_NAMES[k][s])
-                     for k, x, y, s in zip(self.kinds, self.xs, self.ys, self.state, strict=True))
+        inert = self.inert
+        return tuple((KINDS[k], x, y, "inert" if s and i in inert else STATE_NAMES[k][s])
+                     for i, (k, x, y, s) in enumerate(zip(self.kinds, self.xs, self.ys,
+                                                          self.state, strict=True)))

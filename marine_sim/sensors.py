@@ -33,6 +33,25 @@ nothing lowers the belief that something is there. Contacts whose P(empty) reach
 ``belief.drop`` are forgotten; handled contacts (reported, disarmed, picked up) are kept
 (they absorb later detections of the same thing) but no longer updated.
 
+**Prior** (``belief.model``). ``fixed``: a new contact starts from ``belief.prior`` (its
+``nothing`` split into clutter and empty by ``clutter_share``). ``calibrated``: from the
+chance that a thing of each kind lies in the detection's gate disc of radius ``g``,
+``P(k) = rho_k * pi * g^2`` with ``rho_k`` the scenario's expected count of kind ``k`` per
+m^2 of the area the entities are placed in (clutter included), and ``P(empty)`` the rest; the
+false-alarm likelihood ``q_fa`` is over the same disc, so the posterior after one detection
+is the share of such detections that the scenario's entities and false alarms produce.
+
+**Forgetting** (``belief.decay_s`` = ``tau`` > 0). Between looks the belief is predicted
+forward by exponential forgetting towards the prior (stabilised forgetting):
+``p_h(t + dt) ~ p_h(t)^a * prior_h^(1 - a)`` with ``a = exp(-dt / tau)``, i.e. log-odds
+against the prior shrink by ``a``: a contact without confirming looks drifts back to the
+prior, a weakly supported one (one or two detections) within a fraction of ``tau``, a
+well-confirmed one more slowly. Each look then updates as above. Forgetting composes
+exactly, so it is applied lazily: to every flagged contact each tick (:meth:`Sensor.age`),
+to others when a look next touches them; the prior passes no threshold, so a contact never
+gains flags by forgetting. The prior it forgets towards is the one of a gate of radius
+``belief.gate``.
+
 All randomness comes from one ``numpy.random.Generator``, drawn in blocks.
 """
 
@@ -51,13 +70,15 @@ EMPTY, CLUTTER_H, TARGET_H, MINE_H, OBJECT_H = range(5)
 FOUND_TARGET, FOUND_MINE, FOUND_OBJECT, LIKELY = 1, 2, 4, 8
 """Bits of :attr:`Contact.flags`: which thresholds its posterior passes."""
 _BLOCK = 4096
+_TINY = 1e-300  # forgetting keeps every hypothesis above this
 _FILTER = pymunk.ShapeFilter(mask=ENTITY_MASK)
 
 
 class Contact:
     """A believed thing at an estimated position."""
 
-    __slots__ = ("done", "flags", "hits", "id", "inspected", "last", "p", "w", "x", "y")
+    __slots__ = ("armed", "done", "flags", "hits", "id", "inspected", "last", "p", "seen", "w",
+                 "x", "y")
 
     def __init__(self, cid: int, x: float, y: float, w: float, p: list[float]):
         self.id = cid
@@ -68,6 +89,8 @@ class Contact:
         self.last = -1  # the look it was last associated in
         self.hits = 1
         self.flags = 0  # FOUND_TARGET | FOUND_MINE | FOUND_OBJECT | LIKELY, as last classified
+        self.seen = 0.0  # the time its belief was last updated (forgetting starts there)
+        self.armed: bool | None = None  # a believed mine's arming, once inspected
 
     @property
     def nothing(self) -> float:
@@ -102,7 +125,12 @@ class Sensor:
         self._fa_density = lam / (r * r) if r * r > 0 else 0.0
         prior = belief.prior
         cs = belief.clutter_share
-        self._prior = (prior[0] * (1 - cs), prior[0] * cs, prior[1], prior[2], prior[3])
+        self._calibrated = belief.model == "calibrated"
+        self._density = belief.density
+        self._tau = belief.decay_s
+        self._prior = (tuple(self.prior_at(belief.gate)) if self._calibrated
+                       else (prior[0] * (1 - cs), prior[0] * cs, prior[1], prior[2], prior[3]))
+        self._log_prior = [math.log(max(v, _TINY)) for v in self._prior]
         self._cell_size = max(10.0, 0.5 * r)
         self._reach = r + max(belief.gate, 3 * (sensor.sigma + sensor.sigma_per_m * r))
         self._min_threshold = min(belief.likely, belief.found)
@@ -190,16 +218,57 @@ class Sensor:
                 self.false_alarms += n
         return dets
 
-    def look(self, space: pymunk.Space, x: float, y: float, entities: Entities) -> bool:
-        """Sense once from ``(x, y)`` and update the belief; True when any contact changed."""
+    def look(self, space: pymunk.Space, x: float, y: float, entities: Entities,
+             now: float = 0.0) -> bool:
+        """Sense once from ``(x, y)`` at time ``now`` and update the belief; True when any
+        contact changed."""
         self.looks += 1
         dets = self.sample(space, x, y, entities)
         self.last_detections = dets
         self.detections += len(dets)
-        return self.update(x, y, dets)
+        return self.update(x, y, dets, now)
 
-    def update(self, x: float, y: float, dets: list[tuple[float, float, int, int]]) -> bool:
-        """Bayes-update the contacts with one look's detections from ``(x, y)``.
+    # --- the prior and forgetting -------------------------------------------------------------
+    def prior_at(self, gate: float) -> list[float]:
+        """The prior over the hypotheses of a new contact whose detection had gate ``gate``."""
+        if not self._calibrated:
+            return list(self._prior)
+        a = math.pi * gate * gate
+        q = [rho * a for rho in self._density]
+        tot = q[0] + q[1] + q[2] + q[3]
+        if tot > 0.5:  # a gate as large as the spacing of things: keep half for "empty"
+            q = [v * 0.5 / tot for v in q]
+            tot = 0.5
+        return [1.0 - tot, q[0], q[1], q[2], q[3]]
+
+    def forget(self, c: Contact, now: float) -> None:
+        """Predict ``c``'s belief forward to ``now`` (forgetting towards the prior)."""
+        dt = now - c.seen
+        if dt <= 0.0 or not self._tau:
+            return
+        c.seen = now
+        a = math.exp(-dt / self._tau)
+        b = 1.0 - a
+        lp = self._log_prior
+        new = [math.exp(a * math.log(v if v > _TINY else _TINY) + b * q)
+               for v, q in zip(c.p, lp, strict=True)]
+        tot = new[0] + new[1] + new[2] + new[3] + new[4]
+        c.p = [v / tot for v in new]
+
+    def age(self, now: float) -> bool:
+        """Forget up to ``now`` in every flagged, unhandled contact; True when flags changed."""
+        if not self._tau:
+            return False
+        changed = False
+        for c in self.contacts:
+            if c.flags and not c.done and c.seen < now:
+                self.forget(c, now)
+                changed |= self.classify(c)
+        return changed
+
+    def update(self, x: float, y: float, dets: list[tuple[float, float, int, int]],
+               now: float = 0.0) -> bool:
+        """Bayes-update the contacts with one look's detections from ``(x, y)`` at ``now``.
 
         Returns True when a contact crossed a belief threshold (its :attr:`Contact.flags`
         changed), appeared with flags or was forgotten with flags.
@@ -218,11 +287,12 @@ class Sensor:
                 near.append(c)
         if not near and not dets:
             return False
-        changed = self._associate(x, y, dets, near) if dets else False
+        changed = self._associate(x, y, dets, near, now) if dets else False
         inv_r0, pmax = 1.0 / sp.r0, sp.p_max
         sigma, sigma_per_m, gate0, fa_density = sp.sigma, sp.sigma_per_m, bp.gate, self._fa_density
         rmax2 = rmax * rmax
         drop = bp.drop
+        tau = self._tau
         dropping = False
         for c in near:
             if c.last == look or c.done:
@@ -231,6 +301,8 @@ class Sensor:
             r2 = dx * dx + dy * dy
             if r2 > rmax2:
                 continue
+            if tau:
+                self.forget(c, now)
             miss = 1.0 - pmax * math.exp(-r2 * inv_r0 * inv_r0)
             p = c.p
             g = 3.0 * (sigma + sigma_per_m * math.sqrt(r2))
@@ -262,7 +334,7 @@ class Sensor:
         return changed
 
     def _associate(self, x: float, y: float, dets: list[tuple[float, float, int, int]],
-                   near: list[Contact]) -> bool:
+                   near: list[Contact], now: float) -> bool:
         """Give each detection to the nearest free contact in its gate (or a new one)."""
         sp, bp = self.params, self.belief
         look = self.looks
@@ -280,9 +352,12 @@ class Sensor:
                         best, best_d2 = c, d2
             w = 1.0 / (s * s) if s > 0 else 1e12
             if best is None:
-                best = self.new_contact(dx, dy, w, list(self._prior))
+                best = self.new_contact(dx, dy, w, self.prior_at(gate))
+                best.seen = now
                 near.append(best)
             else:
+                if not best.done:
+                    self.forget(best, now)
                 best.hits += 1
                 tot = best.w + w
                 best.x = (best.x * best.w + dx * w) / tot

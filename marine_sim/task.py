@@ -9,8 +9,10 @@
     result.reward, result.info["reports"], result.activated
     task.profile_episode(task.manual_tree, seed=100000)           # timings for the benchmark
 
-An episode builds world ``seed`` (layout, sensor and random-walk streams from
-``SeedSequence(seed)``; layouts are cached per seed, so repeated seeds skip the roadmap),
+An episode builds world ``seed``: its parameters drawn from the scenario's family (the
+ranged keys, from the family stream of ``SeedSequence(seed)``; the parameters themselves
+when nothing is ranged), its layout from the layout stream, its sensor and random-walk
+streams (parameters and layout are cached per seed, so repeated seeds skip the roadmap),
 binds the leaves and runs the loop of :func:`marine_sim.episode.play`: every tick period a
 sonar look, one tick of the tree, and physics until the next tick. It ends at
 ``duration_s`` or as soon as nothing is left to earn; then the tree is halted. Pictures of
@@ -33,7 +35,7 @@ from marine_sim.behaviours import leaf_factory
 from marine_sim.episode import Clock, play
 from marine_sim.params import MarineParams, parse_params
 from marine_sim.trace import Recorder
-from marine_sim.world import Layout, World, streams
+from marine_sim.world import Layout, World, family_stream, streams
 
 GROUPS = (
     Group("comms", ("go_to_comms", "report"), ("in_comms", "target_found", "at_surface")),
@@ -56,6 +58,12 @@ MANUAL_TREE_TEXT = (
 )
 """The authors' manual design (paper Fig. 2)."""
 
+MANUAL_TREE_INSPECTING_TEXT = MANUAL_TREE_TEXT.replace(
+    "-> ( (mine_found) ? ( ! ( (is_armed) ) [disarm] ) )", "-> ( (mine_found) [disarm] )")
+"""The manual design when mines are inspected (``work.inspect_s`` > 0): ``is_armed`` then
+fails on every uninspected mine, so the guard ``! ( (is_armed) )`` would succeed and leave
+the vehicle idle; ``disarm`` inspects first and sets inert mines aside itself."""
+
 _LAYOUT_CACHE = 256
 _log = logging.getLogger(__name__)
 
@@ -65,8 +73,9 @@ class MarineTask:
 
     def __init__(self, params: MarineParams):
         self.params = params
-        self._manual = parse(MANUAL_TREE_TEXT)
-        self._layouts: OrderedDict[int, Layout] = OrderedDict()
+        self._manual = parse(MANUAL_TREE_INSPECTING_TEXT if params.work.inspect_s > 0
+                             else MANUAL_TREE_TEXT)
+        self._plans: OrderedDict[int, tuple[MarineParams, Layout]] = OrderedDict()
 
     # --- the Task protocol ------------------------------------------------------------------
     @property
@@ -79,7 +88,8 @@ class MarineTask:
 
     @property
     def manual_tree(self) -> Tree:
-        """The authors' manual design (:data:`MANUAL_TREE_TEXT`)."""
+        """The authors' manual design (:data:`MANUAL_TREE_TEXT`; with mine inspection,
+        :data:`MANUAL_TREE_INSPECTING_TEXT`)."""
         return self._manual
 
     def episode(self, tree: Tree, seed: int, runtime: str = "fast",
@@ -93,24 +103,42 @@ class MarineTask:
         return result
 
     # --- worlds --------------------------------------------------------------------------------
-    def layout(self, seed: int) -> Layout:
-        """The immutable layout of world ``seed`` (cached)."""
-        layout = self._layouts.get(seed)
-        if layout is None:
-            layout = Layout.generate(self.params, streams(seed)[0])
+    def plan(self, seed: int) -> tuple[MarineParams, Layout]:
+        """World ``seed``'s parameters (drawn from the family) and immutable layout (cached)."""
+        plan = self._plans.get(seed)
+        if plan is None:
+            params = self.params.draw(family_stream(seed))
+            layout = Layout.generate(params, streams(seed)[0])
             _log.debug("marine world %d: layout built (%d waypoints, %d entities)", seed,
                        layout.roadmap.n, len(layout.placement.kinds))
-            self._layouts[seed] = layout
-            if len(self._layouts) > _LAYOUT_CACHE:
-                self._layouts.popitem(last=False)
+            plan = (params, layout)
+            self._plans[seed] = plan
+            if len(self._plans) > _LAYOUT_CACHE:
+                self._plans.popitem(last=False)
         else:
-            self._layouts.move_to_end(seed)
-        return layout
+            self._plans.move_to_end(seed)
+        return plan
+
+    def layout(self, seed: int) -> Layout:
+        """The immutable layout of world ``seed`` (cached)."""
+        return self.plan(seed)[1]
 
     def world(self, seed: int) -> World:
         """A fresh world for episode ``seed``."""
+        params, layout = self.plan(seed)
         _, sensor_rng, walk_rng = streams(seed)
-        return World(self.params, self.layout(seed), sensor_rng, walk_rng)
+        return World(params, layout, sensor_rng, walk_rng)
+
+    # --- calibration ---------------------------------------------------------------------------
+    def calibration(self, tree: Tree, seed: int,
+                    runtime: str = "fast") -> dict[str, tuple[int, int]]:
+        """Run ``tree`` in world ``seed`` like :meth:`episode` and return, per belief
+        condition, the contacts it fired on and how many of them were real
+        (:class:`~marine_sim.firelog.FireLog`): the task's calibration hook."""
+        world = self.world(seed)
+        log = world.track()
+        play(world, build_runner(tree, leaf_factory(world), runtime))
+        return log.counts()
 
     # --- benchmark -------------------------------------------------------------------------------
     def profile_episode(self, tree: Tree, seed: int, runtime: str = "fast") -> dict[str, float]:
@@ -151,5 +179,5 @@ def make_task(params: Mapping[str, object] | None = None) -> MarineTask:
     return MarineTask(parse_params(params))
 
 
-__all__ = ["DEFAULT_ACTION", "GROUPS", "MANUAL_TREE_TEXT", "MarineTask",
-           "make_task"]
+__all__ = ["DEFAULT_ACTION", "GROUPS", "MANUAL_TREE_INSPECTING_TEXT", "MANUAL_TREE_TEXT",
+           "MarineTask", "make_task"]

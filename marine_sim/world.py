@@ -7,13 +7,14 @@ every tick period, :meth:`World.sense` (pose, visited waypoints, one sonar look)
 the tree, then :meth:`World.step_physics` for the steps until the next tick.
 
 Rewards (each entity counts once, never negative): +3 per target reported (at the surface,
-in comms), +3 per mine disarmed, +3 per object picked up, +2 per object delivered.
-Reporting a contact that is no real target, or disarming / picking up where nothing is,
-earns nothing. :attr:`World.finished` is true once every target is reported, every mine
-disarmed and every object delivered.
+in comms), +3 per armed mine disarmed, +3 per object picked up, +2 per object delivered.
+Reporting a contact that is no real target, disarming an inert mine, or disarming / picking
+up where nothing is, earns nothing. :attr:`World.finished` is true once every target is
+reported, every armed mine disarmed and every object delivered.
 
-Randomness: ``numpy.random.SeedSequence(seed).spawn(3)`` gives the layout, sensor and
-random-walk streams; there is no global random state.
+Randomness: ``numpy.random.SeedSequence(seed).spawn(4)`` gives the layout, sensor,
+random-walk and family streams (:func:`streams`, :func:`family_stream`: the family stream
+draws the world's ranged parameters); there is no global random state.
 """
 
 from __future__ import annotations
@@ -26,10 +27,12 @@ import numpy as np
 import pymunk
 
 from marine_sim.current import CurrentField
-from marine_sim.entities import MINE, OBJECT, TARGET, Entities, Placement
+from marine_sim.entities import DONE, MINE, OBJECT, TARGET, Entities, Placement
+from marine_sim.firelog import FireLog
 from marine_sim.params import MarineParams
 from marine_sim.roadmap import Roadmap
 from marine_sim.sensors import FOUND_MINE, FOUND_OBJECT, FOUND_TARGET, LIKELY, Contact, Sensor
+from marine_sim.sweep import cycle, lanes
 from marine_sim.vehicle import Vehicle
 
 REWARD_REPORT, REWARD_DISARM, REWARD_PICK_UP, REWARD_DELIVER = 3.0, 3.0, 3.0, 2.0
@@ -38,7 +41,9 @@ _BLOCK = 1024
 
 @dataclass(frozen=True)
 class Layout:
-    """The immutable part of one world: roadmap and where the entities are."""
+    """The immutable part of one world: roadmap, where the entities are (and which mines are
+    inert: ``round(entities.inert_share * mines)`` of them, drawn last, only when the share
+    is > 0), the vehicle's initial heading."""
 
     roadmap: Roadmap
     placement: Placement
@@ -51,7 +56,14 @@ class Layout:
                    "drop_off": (params.drop_off.x, params.drop_off.y)}
         roadmap = Roadmap.build(params.roadmap, params.width, params.height, special, rng)
         placement = Placement.sample(params.entities, params.width, params.height, rng)
-        return cls(roadmap, placement, float(rng.uniform(-math.pi, math.pi)))
+        heading = float(rng.uniform(-math.pi, math.pi))
+        share = params.entities.inert_share
+        if share > 0.0:
+            mines = [i for i, k in enumerate(placement.kinds) if k == MINE]
+            inert = rng.permutation(len(mines))[:round(share * len(mines))]
+            placement = Placement(placement.kinds, placement.xs, placement.ys,
+                                  frozenset(mines[int(j)] for j in inert))
+        return cls(roadmap, placement, heading)
 
 
 def streams(seed: int) -> tuple[np.random.Generator, np.random.Generator, np.random.Generator]:
@@ -59,6 +71,12 @@ def streams(seed: int) -> tuple[np.random.Generator, np.random.Generator, np.ran
     layout, sensor, walk = np.random.SeedSequence(seed).spawn(3)
     return (np.random.default_rng(layout), np.random.default_rng(sensor),
             np.random.default_rng(walk))
+
+
+def family_stream(seed: int) -> np.random.Generator:
+    """The generator world ``seed`` draws its ranged parameters from (the fourth child of
+    ``SeedSequence(seed)``, so the other three streams are those of :func:`streams`)."""
+    return np.random.default_rng(np.random.SeedSequence(seed).spawn(4)[3])
 
 
 class Uniforms:
@@ -107,16 +125,25 @@ class World:
         self.carrying = -1  # entity index of the object on board
         self.running_action: str | None = None  # the action that returned RUNNING this tick
         self.sweep = 0  # coverage: position in the roadmap's sweep order
+        cov = params.coverage
+        self.lanes = (cycle(lanes(params.width, params.height, params.entities.margin,
+                                  cov.swath, (params.base.x, params.base.y)))
+                      if cov.pattern == "lanes" else [])
+        """coverage ``lanes``: the sweep's points there and back (empty: ``roadmap``)."""
+        self.lane = 0  # coverage lanes: the point headed for
+        self.log: FireLog | None = None  # what the conditions fired on, when asked
+        self.inspecting = params.work.inspect_s > 0.0
         self._visit_cell = -1
         self._visit_cands: list[int] = []
         # rewards and counts
         self.reward = 0.0
         self.reports = self.false_reports = 0
         self.disarms = self.failed_disarms = 0
+        self.inspections = self.inert_found = self.inert_disarms = 0
         self.pickups = self.failed_pickups = 0
         self.deliveries = 0
         self.remaining = (self.entities.count(TARGET) + self.entities.count(MINE)
-                          + self.entities.count(OBJECT))
+                          - len(self.entities.inert) + self.entities.count(OBJECT))
         # belief summary, recomputed lazily
         self._dirty = True
         self._targets: list[Contact] = []
@@ -140,7 +167,10 @@ class World:
             self._visit_cands = [i for i in rm.bucket(cell) if not visited[i]]
         if self._visit_cands:
             self._mark_visited(x, y)
-        if self.vehicle.submerged and self.sensor.look(self.space, x, y, self.entities):
+        if self.sensor.age(self.time):
+            self._dirty = True
+        if self.vehicle.submerged and self.sensor.look(self.space, x, y, self.entities,
+                                                       self.time):
             self._dirty = True
         else:
             self.sensor.last_detections = []
@@ -276,15 +306,41 @@ class World:
         self._dirty = True
         return credited
 
+    def track(self) -> FireLog:
+        """Start logging what the conditions fire on (:class:`~marine_sim.firelog.FireLog`)."""
+        self.log = FireLog(self.entities, self.params.work.match_radius)
+        return self.log
+
+    def inspect(self, contact: Contact) -> bool:
+        """Inspect the mine at the vehicle's spot for ``contact``: True when it is armed
+        (``contact.armed`` is set); else the contact is set aside (an inert mine with it)."""
+        self.inspections += 1
+        self._dirty = True
+        i = self.entities.nearest_pending(MINE, self.x, self.y, self.params.work.match_radius)
+        armed = i >= 0 and i not in self.entities.inert
+        contact.armed = armed
+        if not armed:
+            contact.done = True
+            if i < 0:
+                self.failed_disarms += 1
+            else:
+                self.entities.state[i] = DONE
+                self.inert_found += 1
+        return armed
+
     def disarm(self, contact: Contact) -> bool:
-        """Disarm the armed mine at the vehicle's spot, if there is one."""
+        """Disarm the mine at the vehicle's spot, if there is one: True (and +3) when it was
+        armed; an inert one is set aside for nothing."""
         contact.done = True
         self._dirty = True
         i = self.entities.nearest_pending(MINE, self.x, self.y, self.params.work.match_radius)
         if i < 0:
             self.failed_disarms += 1
             return False
-        self.entities.state[i] = 1
+        self.entities.state[i] = DONE
+        if i in self.entities.inert:
+            self.inert_disarms += 1
+            return False
         self.disarms += 1
         self.reward += REWARD_DISARM
         self.remaining -= 1
@@ -322,6 +378,8 @@ class World:
         return {
             "reward": self.reward, "reports": self.reports, "false_reports": self.false_reports,
             "disarms": self.disarms, "failed_disarms": self.failed_disarms,
+            "inspections": self.inspections, "inert_found": self.inert_found,
+            "inert_disarms": self.inert_disarms,
             "pickups": self.pickups, "failed_pickups": self.failed_pickups,
             "deliveries": self.deliveries, "steps": self.steps, "ticks": self.ticks,
             "sim_time": self.time, "distance": self.vehicle.distance,

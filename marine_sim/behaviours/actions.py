@@ -165,11 +165,17 @@ class _WorkAtContact(Action):
             return RUNNING
         if self._start < 0.0:
             self._start = w.time
-        if w.time - self._start >= self._duration - _EPS:
-            self._target = None
-            self._start = -1.0
-            return SUCCESS if self._finish(t) else FAILURE
-        return RUNNING
+        verdict = self._progress(t, w.time - self._start)
+        if verdict is None:
+            return RUNNING
+        self._target = None
+        self._start = -1.0
+        return SUCCESS if verdict else FAILURE
+
+    def _progress(self, contact: Contact, held: float) -> bool | None:
+        """After holding at ``contact`` for ``held`` s: None to hold on, else the work's
+        outcome (done at the work time)."""
+        return self._finish(contact) if held >= self._duration - _EPS else None
 
     def reset(self) -> None:
         self._target = None
@@ -186,6 +192,17 @@ class Disarm(_WorkAtContact):
 
     def _finish(self, contact: Contact) -> bool:
         return self.world.disarm(contact)
+
+    def _progress(self, contact: Contact, held: float) -> bool | None:
+        w = self.world
+        if not w.inspecting or contact.armed:
+            return super()._progress(contact, held)
+        if held < w.params.work.inspect_s - _EPS:
+            return None
+        if not w.inspect(contact):
+            return False  # inert, or no mine there: set aside
+        self._start = w.time  # armed: the disarming starts now
+        return None
 
 
 class PickUp(_WorkAtContact):

@@ -2,6 +2,8 @@
 
 Each is a :class:`Condition` bound to one :class:`~marine_sim.world.World`; what each tests
 is listed in :mod:`marine_sim.behaviours`. :data:`CONDITIONS` maps their names to them.
+The belief conditions tell the world's :class:`~marine_sim.firelog.FireLog`, when there is
+one, which contacts they fired on.
 """
 
 from __future__ import annotations
@@ -42,22 +44,50 @@ class AtSurface(Condition):
 
 class TargetFound(Condition):
     def tick(self) -> Status:
-        return SUCCESS if self.world.targets() else FAILURE
+        w = self.world
+        found = w.targets()
+        if not found:
+            return FAILURE
+        if w.log is not None:
+            w.log.note("target_found", found)
+        return SUCCESS
 
 
 class MineFound(Condition):
     def tick(self) -> Status:
-        return SUCCESS if self.world.mines() else FAILURE
+        w = self.world
+        found = w.mines()
+        if not found:
+            return FAILURE
+        if w.log is not None:
+            w.log.note("mine_found", found)
+        return SUCCESS
 
 
 class IsArmed(Condition):
     def tick(self) -> Status:
-        return SUCCESS if self.world.mines() else FAILURE
+        w = self.world
+        found = w.mines()
+        if not found:
+            return FAILURE
+        if w.inspecting or w.log is not None:
+            nearest = w.nearest(found)
+            if nearest is None or (w.inspecting and not nearest.armed):
+                return FAILURE
+            if w.log is not None:
+                w.log.note("is_armed", (nearest,))
+        return SUCCESS
 
 
 class ObjectFound(Condition):
     def tick(self) -> Status:
-        return SUCCESS if self.world.objects() else FAILURE
+        w = self.world
+        found = w.objects()
+        if not found:
+            return FAILURE
+        if w.log is not None:
+            w.log.note("object_found", found)
+        return SUCCESS
 
 
 class CarryingObject(Condition):
@@ -67,7 +97,13 @@ class CarryingObject(Condition):
 
 class LikelyTargetFound(Condition):
     def tick(self) -> Status:
-        return SUCCESS if self.world.likely() else FAILURE
+        w = self.world
+        found = w.likely()
+        if not found:
+            return FAILURE
+        if w.log is not None:
+            w.log.note("likely_target_found", found)
+        return SUCCESS
 
 
 CONDITIONS: dict[str, type[Condition]] = {

@@ -1,6 +1,7 @@
 """The marine task's exploring actions: planners from waypoint to waypoint of the roadmap.
 
-``coverage`` sweeps the roadmap's boustrophedon order, ``shortest_path`` heads for the
+``coverage`` sweeps the roadmap's boustrophedon order (or straight lanes over the area,
+``coverage.pattern: lanes``), ``shortest_path`` heads for the
 nearest unvisited waypoint by path length, ``random_walk`` wanders to random neighbours (see
 :mod:`marine_sim.behaviours`). They share the world's record of visited waypoints and start
 afresh once every waypoint is visited.
@@ -15,6 +16,7 @@ from marine_sim.world import World
 __all__ = ["Coverage", "Explore", "RandomWalk", "ShortestPath"]
 
 RUNNING = Status.RUNNING
+_ARRIVE = 2.0  # lane coverage: a point is reached within this many waypoint radii
 
 
 class Explore(Action):
@@ -58,7 +60,30 @@ class Explore(Action):
 
 
 class Coverage(Explore):
+    """The roadmap's sweep order, or (``coverage.pattern: lanes``) the lanes of
+    :mod:`marine_sim.sweep`: straight to the world's next lane point, with the one after it
+    queued so that the pilot does not slow down; a point within twice the waypoint radius
+    counts as reached. :attr:`node` is then the index of the lane point headed for."""
+
     name = "coverage"
+
+    def act(self, fresh: bool) -> Status:
+        w = self.world
+        pts = w.lanes
+        if not pts:
+            return super().act(fresh)
+        w.vehicle.dive()
+        i = w.lane
+        new = fresh or self._node != i or w.vehicle.owner is not self
+        x, y = pts[i]
+        if w.distance_to(x, y) <= _ARRIVE * w.params.vehicle.waypoint_radius:
+            i = (i + 1) % len(pts)
+            w.lane = i
+            new = True
+        if new:
+            w.vehicle.command(self, [pts[i], pts[(i + 1) % len(pts)]])
+            self._node = i
+        return RUNNING
 
     def next_node(self) -> int:
         w = self.world

@@ -1,4 +1,8 @@
-"""The water current's parameters (``task_params.current``) and their reading."""
+"""The water current's parameters (``task_params.current``) and their reading.
+
+``speed``, ``direction_deg``, ``shear`` and each vortex's ``x``, ``y``, ``radius`` and
+``speed`` may be ranges ``[lo, hi]`` drawn per world (:mod:`~marine_sim.params.family`).
+"""
 
 from __future__ import annotations
 
@@ -7,6 +11,7 @@ from dataclasses import dataclass
 
 from bt_search.checks import show, type_name
 from bt_search.errors import ScenarioError
+from marine_sim.params.family import Ranges
 from marine_sim.params.reader import Section
 
 __all__ = ["CurrentParams", "Vortex", "read_current"]
@@ -40,7 +45,7 @@ class CurrentParams:
                 + sum(abs(v.speed) for v in self.vortices))
 
 
-def _vortices(value: object, where: str) -> tuple[Vortex, ...]:
+def _vortices(value: object, where: str, ranges: Ranges) -> tuple[Vortex, ...]:
     if value is None:
         return ()
     if not isinstance(value, list):
@@ -52,21 +57,27 @@ def _vortices(value: object, where: str) -> tuple[Vortex, ...]:
         for key in ("x", "y", "radius", "speed"):
             if key not in s.data:
                 raise ScenarioError(f"{s.path(key)}: missing (a vortex needs x, y, radius, speed)")
-        out.append(Vortex(s.num("x", 0.0, minimum=None), s.num("y", 0.0, minimum=None),
-                          s.positive("radius", 1.0), s.num("speed", 0.0, minimum=None)))
+        at = ("current", "vortices", i)
+        out.append(Vortex(
+            ranges.take((*at, "x"), s.span("x", 0.0, minimum=None)),
+            ranges.take((*at, "y"), s.span("y", 0.0, minimum=None)),
+            ranges.take((*at, "radius"), s.span("radius", 1.0, positive=True)),
+            ranges.take((*at, "speed"), s.span("speed", 0.0, minimum=None))))
     return tuple(out)
 
 
-def read_current(root: Section) -> CurrentParams:
-    """The ``current`` section of ``root`` (defaults where absent)."""
+def read_current(root: Section, ranges: Ranges) -> CurrentParams:
+    """The ``current`` section of ``root`` (defaults where absent); ranged keys go to
+    ``ranges``."""
     d = CurrentParams()
     s = root.section("current", ("speed", "direction_deg", "shear", "vortices", "tidal_period_s",
                                  "tidal_amplitude", "tidal_phase_deg", "surface_factor"))
     return CurrentParams(
-        speed=s.num("speed", d.speed),
-        direction_deg=s.num("direction_deg", d.direction_deg, minimum=None),
-        shear=s.num("shear", d.shear, minimum=None),
-        vortices=_vortices(s.data.get("vortices"), s.path("vortices")),
+        speed=ranges.take(("current", "speed"), s.span("speed", d.speed)),
+        direction_deg=ranges.take(("current", "direction_deg"),
+                                  s.span("direction_deg", d.direction_deg, minimum=None)),
+        shear=ranges.take(("current", "shear"), s.span("shear", d.shear, minimum=None)),
+        vortices=_vortices(s.data.get("vortices"), s.path("vortices"), ranges),
         tidal_period_s=s.num("tidal_period_s", d.tidal_period_s),
         tidal_amplitude=s.prob("tidal_amplitude", d.tidal_amplitude),
         tidal_phase_deg=s.num("tidal_phase_deg", d.tidal_phase_deg, minimum=None),

@@ -1,10 +1,16 @@
 """What a world lays out: zones, entities and the roadmap (``task_params.comms``, ``base``,
-``drop_off``, ``entities``, ``roadmap``), and their reading."""
+``drop_off``, ``entities``, ``roadmap``), and their reading.
+
+A zone's ``x``, ``y`` and ``radius`` and each entity count may be ranges ``[lo, hi]`` drawn
+per world (:mod:`~marine_sim.params.family`): a zone's region is the rectangle of its ``x``
+and ``y`` ranges.
+"""
 
 from __future__ import annotations
 
 from dataclasses import dataclass
 
+from marine_sim.params.family import Ranges
 from marine_sim.params.reader import Section
 
 __all__ = ["EntityParams", "RoadmapParams", "Zone", "read_entities", "read_roadmap", "read_zone"]
@@ -28,6 +34,8 @@ class EntityParams:
     radius: float = 1.0
     margin: float = 30.0
     min_separation: float = 20.0
+    inert_share: float = 0.0
+    """The share of the mines that are inert (``round(share * mines)`` of them per world)."""
 
     def counts(self) -> tuple[int, int, int, int]:
         """Counts in :data:`~marine_sim.params.KINDS` order."""
@@ -43,26 +51,33 @@ class RoadmapParams:
 
 
 def read_zone(root: Section, key: str, default: Zone, width: float, height: float,
-              with_radius: bool) -> Zone:
+              with_radius: bool, ranges: Ranges) -> Zone:
     """The zone under ``key``: its centre inside the area, a radius > 0 if ``with_radius``
-    (else 0)."""
+    (else 0); ranged values go to ``ranges``."""
     s = root.section(key, ("x", "y", "radius") if with_radius else ("x", "y"))
-    x = s.num("x", default.x, maximum=width)
-    y = s.num("y", default.y, maximum=height)
-    r = s.positive("radius", default.radius) if with_radius else 0.0
+    x = ranges.take((key, "x"), s.span("x", default.x, maximum=width))
+    y = ranges.take((key, "y"), s.span("y", default.y, maximum=height))
+    r = (ranges.take((key, "radius"), s.span("radius", default.radius, positive=True))
+         if with_radius else 0.0)
     return Zone(x, y, r)
 
 
-def read_entities(root: Section) -> EntityParams:
-    """The ``entities`` section of ``root`` (each count at most 10000)."""
+_COUNTS = ("targets", "mines", "objects", "clutter")
+
+
+def read_entities(root: Section, ranges: Ranges) -> EntityParams:
+    """The ``entities`` section of ``root`` (each count at most 10000, or a range of such);
+    ranged counts go to ``ranges``."""
     d = EntityParams()
-    s = root.section("entities", ("targets", "mines", "objects", "clutter", "radius", "margin",
-                                  "min_separation"))
+    s = root.section("entities", (*_COUNTS, "radius", "margin", "min_separation",
+                                  "inert_share"))
+    counts = {k: int(ranges.take(("entities", k), s.span(k, float(getattr(d, k)),
+                                                         maximum=10_000, integer=True), True))
+              for k in _COUNTS}
     return EntityParams(
-        targets=s.count("targets", d.targets), mines=s.count("mines", d.mines),
-        objects=s.count("objects", d.objects), clutter=s.count("clutter", d.clutter),
-        radius=s.positive("radius", d.radius), margin=s.num("margin", d.margin),
+        **counts, radius=s.positive("radius", d.radius), margin=s.num("margin", d.margin),
         min_separation=s.num("min_separation", d.min_separation),
+        inert_share=s.prob("inert_share", d.inert_share),
     )
 
 

@@ -5,12 +5,17 @@ module. Keys, defaults and units: :mod:`marine_sim.params`.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 
+import numpy as np
+
 from bt_search.errors import ScenarioError
+from marine_sim.params.coverage import CoverageParams, read_coverage
 from marine_sim.params.current import CurrentParams, read_current
+from marine_sim.params.family import Drawn, Ranges, draw, worst_case
 from marine_sim.params.layout import (
     EntityParams,
     RoadmapParams,
@@ -50,6 +55,14 @@ class MarineParams:
     drop_off: Zone = _DROP_OFF
     roadmap: RoadmapParams = field(default_factory=RoadmapParams)
     work: WorkParams = field(default_factory=WorkParams)
+    coverage: CoverageParams = field(default_factory=CoverageParams)
+    family: tuple[Drawn, ...] = ()
+    """The keys given as ranges (empty: every world is laid out alike)."""
+
+    def draw(self, rng: np.random.Generator) -> MarineParams:
+        """One world's parameters: every ranged key drawn from ``rng``
+        (:func:`~marine_sim.params.family.draw`); ``self`` when nothing is ranged."""
+        return draw(self, self.family, rng)
 
     @property
     def steps_per_tick(self) -> int:
@@ -68,7 +81,8 @@ class MarineParams:
 
 
 _TOP_KEYS = ("area", "duration_s", "physics_dt_s", "tick_period_s", "current", "vehicle",
-             "sensor", "belief", "entities", "comms", "base", "drop_off", "roadmap", "work")
+             "sensor", "belief", "entities", "comms", "base", "drop_off", "roadmap", "work",
+             "coverage")
 
 
 def parse_params(task_params: Mapping[str, object] | None) -> MarineParams:
@@ -87,19 +101,38 @@ def parse_params(task_params: Mapping[str, object] | None) -> MarineParams:
     if duration < tick:
         raise ScenarioError(f"{root.path('duration_s')}: expected at least one tick period "
                             f"({tick:g} s), got {duration:g}")
-    current = read_current(root)
+    ranges = Ranges()
+    current = read_current(root, ranges)
     vehicle = read_vehicle(root)
+    sensor = read_sensor(root)
+    entities = read_entities(root, ranges)
     params = MarineParams(
         width=width, height=height, duration_s=duration, physics_dt_s=dt, tick_period_s=tick,
-        current=current, vehicle=vehicle, sensor=read_sensor(root), belief=read_belief(root),
-        entities=read_entities(root),
-        comms=read_zone(root, "comms", d.comms, width, height, True),
-        base=read_zone(root, "base", d.base, width, height, False),
-        drop_off=read_zone(root, "drop_off", d.drop_off, width, height, True),
+        current=current, vehicle=vehicle, sensor=sensor,
+        belief=_calibrate(read_belief(root), entities, ranges, width, height),
+        entities=entities,
+        comms=read_zone(root, "comms", d.comms, width, height, True, ranges),
+        base=read_zone(root, "base", d.base, width, height, False, ranges),
+        drop_off=read_zone(root, "drop_off", d.drop_off, width, height, True, ranges),
         roadmap=read_roadmap(root), work=read_work(root),
+        coverage=read_coverage(root, sensor.r0, sensor.max_range), family=tuple(ranges.items),
     )
-    _check_current_beatable(params)
+    _check_current_beatable(worst_case(params, params.family, ("current",)))
     return params
+
+
+def _calibrate(belief: BeliefParams, entities: EntityParams, ranges: Ranges, width: float,
+               height: float) -> BeliefParams:
+    """``belief`` with its :attr:`~BeliefParams.density` set when the model is calibrated:
+    each kind's expected count (over the family) per m^2 of the area entities are placed in."""
+    if belief.model != "calibrated":
+        return belief
+    m = min(entities.margin, 0.45 * width, 0.45 * height)
+    area = (width - 2 * m) * (height - 2 * m)
+    counts = [ranges.mean(("entities", k), float(getattr(entities, k)))
+              for k in ("clutter", "targets", "mines", "objects")]
+    rho = tuple(c / area for c in counts)
+    return dataclasses.replace(belief, density=(rho[0], rho[1], rho[2], rho[3]))
 
 
 def _check_current_beatable(p: MarineParams) -> None:

@@ -11,7 +11,16 @@ from __future__ import annotations
 from collections.abc import Mapping, Sequence
 from typing import Any
 
-from bt_search.checks import check_int, check_keys, check_mapping, check_number, check_probability
+from bt_search.checks import (
+    check_int,
+    check_keys,
+    check_mapping,
+    check_number,
+    check_probability,
+    check_str,
+    show,
+    type_name,
+)
 from bt_search.errors import ScenarioError
 
 __all__ = ["ROOT", "Section", "distribution"]
@@ -62,6 +71,36 @@ class Section:
         if key not in self.data:
             return default
         return check_int(self.data[key], self.path(key), minimum=minimum, maximum=maximum)
+
+    def choice(self, key: str, default: str, choices: Sequence[str]) -> str:
+        """One of ``choices`` (a string)."""
+        if key not in self.data:
+            return default
+        return check_str(self.data[key], self.path(key), choices)
+
+    def span(self, key: str, default: float, *, minimum: float | None = 0.0,
+             maximum: float | None = None, positive: bool = False,
+             integer: bool = False) -> tuple[float, float]:
+        """A value or a range: a number (returned as ``(v, v)``) or a list ``[lo, hi]`` with
+        ``lo <= hi``, each in ``[minimum, maximum]`` (``positive``: > minimum; ``integer``:
+        whole numbers) -- a world seed draws a ranged value uniformly from it."""
+        if key not in self.data:
+            return (default, default)
+        value, where = self.data[key], self.path(key)
+        if not isinstance(value, list):
+            v = float(check_number(value, where, minimum=minimum, maximum=maximum,
+                                   exclusive_minimum=positive, integer=integer))
+            return (v, v)
+        if len(value) != 2:
+            raise ScenarioError(f"{where}: expected a number or a range [lo, hi], got "
+                                f"{type_name(value)} {show(value)}")
+        lo, hi = (float(check_number(v, f"{where}[{i}]", minimum=minimum, maximum=maximum,
+                                     exclusive_minimum=positive, integer=integer))
+                  for i, v in enumerate(value))
+        if lo > hi:
+            raise ScenarioError(f"{where}: expected a range [lo, hi] with lo <= hi, got "
+                                f"{show(value)}")
+        return (lo, hi)
 
     def section(self, key: str, allowed: Sequence[str]) -> Section:
         """The mapping under ``key`` (empty when absent)."""

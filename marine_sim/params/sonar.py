@@ -1,4 +1,12 @@
-"""The sonar's and the belief's parameters (``task_params.sensor``, ``task_params.belief``)."""
+"""The sonar's and the belief's parameters (``task_params.sensor``, ``task_params.belief``).
+
+``belief.model`` is ``fixed`` (the default: a new contact starts from ``belief.prior``) or
+``calibrated`` (it starts from the expected density of entities and clutter over its gate,
+:attr:`BeliefParams.density`, set from the entities and the area by
+:func:`~marine_sim.params.parse_params`; ``prior`` and ``clutter_share`` are then refused).
+``belief.decay_s`` > 0 makes every contact's belief forget towards the prior with that time
+constant (the model: :mod:`marine_sim.sensors`).
+"""
 
 from __future__ import annotations
 
@@ -9,7 +17,10 @@ from bt_search.errors import ScenarioError
 from marine_sim.params.kinds import CLASSES, KINDS, LABELS
 from marine_sim.params.reader import Section, distribution
 
-__all__ = ["BeliefParams", "SensorParams", "read_belief", "read_sensor"]
+__all__ = ["BELIEF_MODELS", "BeliefParams", "SensorParams", "read_belief", "read_sensor"]
+
+BELIEF_MODELS = ("fixed", "calibrated")
+"""How a new contact's prior is set."""
 
 
 def _default_confusion() -> tuple[tuple[float, ...], ...]:
@@ -49,6 +60,11 @@ class BeliefParams:
     clutter_share: float = 0.5
     gate: float = 8.0
     drop: float = 0.98
+    model: str = "fixed"
+    decay_s: float = 0.0
+    """Time constant (s) of forgetting towards the prior; 0: never forget."""
+    density: tuple[float, float, float, float] = (0.0, 0.0, 0.0, 0.0)
+    """``calibrated``: expected entities per m^2 of clutter, targets, mines, objects."""
 
 
 def read_sensor(root: Section) -> SensorParams:
@@ -75,14 +91,23 @@ def read_sensor(root: Section) -> SensorParams:
 def read_belief(root: Section) -> BeliefParams:
     """The ``belief`` section of ``root``; ``likely`` may not exceed ``found``."""
     d = BeliefParams()
-    s = root.section("belief", ("found", "likely", "prior", "clutter_share", "gate", "drop"))
+    s = root.section("belief", ("found", "likely", "prior", "clutter_share", "gate", "drop",
+                                "model", "decay_s"))
+    model = s.choice("model", d.model, BELIEF_MODELS)
+    if model == "calibrated":
+        for key in ("prior", "clutter_share"):
+            if s.has(key):
+                raise ScenarioError(f"{s.path(key)}: only with belief.model: fixed (the "
+                                    f"calibrated model derives its prior from the entities' "
+                                    f"expected density)")
     prior = d.prior
     if s.has("prior"):
         p = distribution(s.data["prior"], s.path("prior"), CLASSES)
         prior = (p[0], p[1], p[2], p[3])
     b = BeliefParams(found=s.prob("found", d.found), likely=s.prob("likely", d.likely),
                      prior=prior, clutter_share=s.prob("clutter_share", d.clutter_share),
-                     gate=s.num("gate", d.gate), drop=s.prob("drop", d.drop))
+                     gate=s.num("gate", d.gate), drop=s.prob("drop", d.drop), model=model,
+                     decay_s=s.num("decay_s", d.decay_s))
     if b.likely > b.found:
         raise ScenarioError(f"{s.path('likely')}: expected a probability <= belief.found "
                             f"({b.found:g}), got {b.likely:g}")

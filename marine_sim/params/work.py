@@ -18,17 +18,22 @@ class WorkParams:
     work_radius: float = 5.0
     match_radius: float = 10.0
     inspect_range: float = 15.0
+    inspect_s: float = 0.0
+    """0: a mine's arming is not inspected (every believed mine counts as armed); > 0:
+    ``disarm`` first inspects the mine at close range for this long, and only a mine
+    inspected armed counts as armed."""
 
 
 def read_work(root: Section) -> WorkParams:
     """The ``work`` section of ``root``."""
     d = WorkParams()
     s = root.section("work", ("report_s", "disarm_s", "pick_up_s", "drop_off_s", "work_radius",
-                              "match_radius", "inspect_range"))
+                              "match_radius", "inspect_range", "inspect_s"))
     return WorkParams(
         report_s=s.num("report_s", d.report_s), disarm_s=s.num("disarm_s", d.disarm_s),
         pick_up_s=s.num("pick_up_s", d.pick_up_s), drop_off_s=s.num("drop_off_s", d.drop_off_s),
         work_radius=s.positive("work_radius", d.work_radius),
         match_radius=s.positive("match_radius", d.match_radius),
         inspect_range=s.positive("inspect_range", d.inspect_range),
+        inspect_s=s.num("inspect_s", d.inspect_s),
     )

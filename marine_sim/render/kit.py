@@ -75,7 +75,7 @@ STATE_COLOR = {"unseen": "#ffffff", "detected": "#ffd92f", "done": "#1a9850",
 _STATE_LABEL = {"unseen": "not detected", "detected": "detected, pending",
                 "done": "reported / disarmed", "carried": "picked up, on board",
                 "delivered": "delivered"}
-DONE_STATES = {"reported": "done", "disarmed": "done", "carried": "carried",
+DONE_STATES = {"reported": "done", "disarmed": "done", "inert": "done", "carried": "carried",
                "delivered": "delivered"}
 """An entity's state in a :class:`~marine_sim.trace.Frame` -> its drawn state, once handled."""
 DEPTH_COLOR = {"submerged": "#08306b", "diving": "#6baed6", "surfacing": "#6baed6",

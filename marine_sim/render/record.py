@@ -193,4 +193,4 @@ def record_episode(task: MarineTask, tree: Tree, seed: int,
                               runtime)
     trace = TraceRecorder()
     result = play(world, runner, _CountingRecorder(trace, counts))
-    return EpisodeRecord(tree, seed, runtime, task.params, trace, result, dict(counts.counts))
+    return EpisodeRecord(tree, seed, runtime, world.params, trace, result, dict(counts.counts))

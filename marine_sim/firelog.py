@@ -1,0 +1,52 @@
+"""What the conditions fired on: for the calibration figures of ``bt-search evaluate
+--calibration`` (:meth:`marine_sim.task.MarineTask.calibration`).
+
+A :class:`FireLog` bound to a world counts, per belief condition, the distinct contacts it
+fired on (returned SUCCESS because of) and how many of them were *real*: a real entity of
+the condition's kind lies within ``work.match_radius`` of the contact's estimate when it
+first fired on it (any state: a second contact on a reported target is real too). The
+kinds: ``target_found`` targets, ``mine_found`` mines (armed or inert), ``is_armed`` armed
+mines, ``object_found`` objects, ``likely_target_found`` any target, mine or object.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable
+
+from marine_sim.entities import MINE, OBJECT, TARGET, Entities
+from marine_sim.sensors import Contact
+
+__all__ = ["CALIBRATED", "FireLog"]
+
+CALIBRATED: dict[str, tuple[int, ...]] = {
+    "target_found": (TARGET,), "mine_found": (MINE,), "is_armed": (MINE,),
+    "object_found": (OBJECT,), "likely_target_found": (TARGET, MINE, OBJECT),
+}
+"""The conditions logged, and the kinds that make a contact they fire on real."""
+
+
+class FireLog:
+    """Per condition: the contacts it fired on (each once) and how many were real."""
+
+    def __init__(self, entities: Entities, radius: float):
+        self.entities = entities
+        self.radius = radius
+        self._seen: dict[str, set[int]] = {name: set() for name in CALIBRATED}
+        self.fired: dict[str, int] = dict.fromkeys(CALIBRATED, 0)
+        self.real: dict[str, int] = dict.fromkeys(CALIBRATED, 0)
+
+    def note(self, name: str, contacts: Iterable[Contact]) -> None:
+        """Condition ``name`` fired on ``contacts``: count the ones it had not fired on."""
+        seen = self._seen[name]
+        for c in contacts:
+            if c.id in seen:
+                continue
+            seen.add(c.id)
+            self.fired[name] += 1
+            i = self.entities.nearest(CALIBRATED[name], c.x, c.y, self.radius)
+            if i >= 0 and not (name == "is_armed" and i in self.entities.inert):
+                self.real[name] += 1
+
+    def counts(self) -> dict[str, tuple[int, int]]:
+        """``condition -> (contacts fired on, real ones)``."""
+        return {name: (self.fired[name], self.real[name]) for name in CALIBRATED}

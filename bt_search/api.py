@@ -15,9 +15,12 @@ from dataclasses import dataclass
 from typing import Any
 
 from bt_search.checks import check_str
+from bt_search.errors import UserInputError
+from bt_search.evaluation.calibration import ConditionCalibration, calibrate
 from bt_search.evaluation.evaluator import held_out
 from bt_search.evaluation.executors import make_executor
 from bt_search.evaluation.stats import ratio
+from bt_search.experiments.transfer import TransferRow, transfer_row
 from bt_search.io.run_folder import FORMAT_VERSION, RunFolder, check_new_folder, read_run
 from bt_search.io.run_outputs import write_run_outputs
 from bt_search.io.tree_files import load_tree
@@ -27,6 +30,7 @@ from bt_search.search.learner import Learner
 from bt_search.search.settings import evaluation_from_mapping, learning_from_mapping
 from bt_search.search.stopping import StopSwitch
 from bt_search.search.summary import RunResult, summarise_run
+from bt_search.tasks.base import CalibratedTask
 from bt_search.tree.model import Tree
 
 ScenarioLike = Scenario | str | os.PathLike[str]
@@ -199,3 +203,57 @@ def evaluate(scenario: ScenarioLike, tree: Tree | str, *, episodes: int | None =
         manual_mean=None if ref is None else ref["mean"],
         manual_sem=None if ref is None else ref["sem"],
         normalized=None if ref is None else ratio(res["mean"], ref["mean"]))
+
+
+def _tree_for(scenario: Scenario, tree: Tree | str) -> Tree:
+    """``tree`` (a Tree, tree text or a tree file), checked against ``scenario``'s names."""
+    if isinstance(tree, Tree):
+        parsed, source = tree, "tree"
+    else:
+        parsed, source = load_tree(tree)
+    scenario.check_tree(parsed, source)
+    return parsed
+
+
+def _worlds(sc: Scenario, episodes: int | None, seed: int | None) -> tuple[int, int]:
+    where = evaluation_from_mapping({
+        "episodes": sc.evaluation.episodes if episodes is None else episodes,
+        "seed": sc.evaluation.seed if seed is None else seed}, "evaluation")
+    return where.episodes, where.seed
+
+
+def calibration(scenario: ScenarioLike, tree: Tree | str, *, episodes: int | None = None,
+                seed: int | None = None, runtime: str = "fast", executor: str = "serial",
+                workers: int | None = None) -> list[ConditionCalibration]:
+    """How often each of the task's belief conditions fires on real things when ``tree``
+    runs on the scenario's held-out worlds (``episodes``/``seed`` as in :func:`evaluate`):
+    per condition, the things it fired on, the real ones and their ratio. The task must
+    have the :class:`~bt_search.tasks.base.CalibratedTask` hook."""
+    sc = as_scenario(scenario)
+    parsed = _tree_for(sc, tree)
+    n, first = _worlds(sc, episodes, seed)
+    check_str(runtime, "runtime", RUNTIMES)
+    if not isinstance(sc.task, CalibratedTask):
+        raise UserInputError(f"{sc.source}: task {sc.task_id!r} does not report calibration "
+                             f"(it has no calibration(tree, seed, runtime) method)")
+    with make_executor(executor, workers) as ex:
+        return calibrate(sc.task_id, sc.task_params, str(parsed), n, first, runtime, ex)
+
+
+def transfer(tree: Tree | str, scenarios: list[ScenarioLike], *, episodes: int | None = None,
+             seed: int | None = None, runtime: str = "fast", executor: str = "serial",
+             workers: int | None = None) -> list[TransferRow]:
+    """``tree`` against each scenario's manual design on that scenario's held-out worlds
+    (the same worlds for both; ``episodes``/``seed`` default to each scenario's
+    ``evaluation`` block): one :class:`~bt_search.experiments.transfer.TransferRow` each,
+    with the paired difference and the normalized ratio. Every scenario is loaded and the
+    tree checked against it before anything runs."""
+    if not scenarios:
+        raise UserInputError("transfer: give at least one scenario")
+    loaded = [as_scenario(s) for s in scenarios]
+    trees = [_tree_for(sc, tree) for sc in loaded]
+    plans = [_worlds(sc, episodes, seed) for sc in loaded]
+    check_str(runtime, "runtime", RUNTIMES)
+    with make_executor(executor, workers) as ex:
+        return [transfer_row(sc, t, n, first, runtime, ex)
+                for sc, t, (n, first) in zip(loaded, trees, plans, strict=True)]

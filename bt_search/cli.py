@@ -96,7 +96,30 @@ def _write_output(path: str, data: bytes) -> None:
 def cmd_evaluate(args: argparse.Namespace) -> int:
     result = api.evaluate(args.scenario, args.tree, episodes=args.episodes, seed=args.seed,
                           runtime=args.runtime, executor=args.executor, workers=args.workers)
-    print(json.dumps(result.to_dict(rewards=args.rewards), indent=2, sort_keys=True))
+    out = result.to_dict(rewards=args.rewards)
+    if args.calibration:
+        out["calibration"] = _calibration(args)
+    print(json.dumps(out, indent=2, sort_keys=True))
+    return 0
+
+
+def _calibration(args: argparse.Namespace) -> dict[str, Any]:
+    """``evaluate --calibration``: per belief condition, things fired on, real, precision."""
+    rows = api.calibration(args.scenario, args.tree, episodes=args.episodes, seed=args.seed,
+                           runtime=args.runtime, executor=args.executor,
+                           workers=args.workers)
+    return {r.condition: r.to_dict() for r in rows}
+
+
+def cmd_transfer(args: argparse.Namespace) -> int:
+    from bt_search.experiments.transfer import format_table
+
+    rows = api.transfer(args.tree, args.scenarios, episodes=args.episodes, seed=args.seed,
+                        runtime=args.runtime, executor=args.executor, workers=args.workers)
+    if args.json:
+        print(json.dumps([r.to_dict() for r in rows], indent=2, sort_keys=True))
+    else:
+        print(format_table(rows))
     return 0
 
 
@@ -268,7 +291,23 @@ def build_parser() -> argparse.ArgumentParser:
     e.add_argument("--executor", choices=EXECUTORS, default="process")
     e.add_argument("--workers", type=_positive_int)
     e.add_argument("--rewards", action="store_true", help="also list every episode's return")
+    e.add_argument("--calibration", action="store_true",
+                   help="also report, per belief condition, the share of the things it fired "
+                   "on that were real (on the same worlds)")
     e.set_defaults(func=cmd_evaluate)
+
+    tr = sub.add_parser("transfer", help="a tree against each scenario's manual design on the "
+                        "same held-out worlds")
+    tr.add_argument("tree", metavar="TREE")
+    tr.add_argument("--scenarios", nargs="+", required=True, metavar="SCENARIO")
+    tr.add_argument("--episodes", type=_positive_int, help="worlds per scenario (default: "
+                    "each scenario's evaluation.episodes)")
+    tr.add_argument("--seed", type=_non_negative_int, help="first held-out world seed")
+    tr.add_argument("--runtime", choices=RUNTIMES, default="fast")
+    tr.add_argument("--executor", choices=EXECUTORS, default="process")
+    tr.add_argument("--workers", type=_positive_int)
+    tr.add_argument("--json", action="store_true", help="print the rows as JSON")
+    tr.set_defaults(func=cmd_transfer)
 
     ln = sub.add_parser("learn", help="learn a tree for a scenario")
     ln.add_argument("scenario", nargs="?", metavar="SCENARIO",

@@ -33,24 +33,8 @@ nothing lowers the belief that something is there. Contacts whose P(empty) reach
 ``belief.drop`` are forgotten; handled contacts (reported, disarmed, picked up) are kept
 (they absorb later detections of the same thing) but no longer updated.
 
-**Prior** (``belief.model``). ``fixed``: a new contact starts from ``belief.prior`` (its
-``nothing`` split into clutter and empty by ``clutter_share``). ``calibrated``: from the
-chance that a thing of each kind lies in the detection's gate disc of radius ``g``,
-``P(k) = rho_k * pi * g^2`` with ``rho_k`` the scenario's expected count of kind ``k`` per
-m^2 of the area the entities are placed in (clutter included), and ``P(empty)`` the rest; the
-false-alarm likelihood ``q_fa`` is over the same disc, so the posterior after one detection
-is the share of such detections that the scenario's entities and false alarms produce.
-
-**Forgetting** (``belief.decay_s`` = ``tau`` > 0). Between looks the belief is predicted
-forward by exponential forgetting towards the prior (stabilised forgetting):
-``p_h(t + dt) ~ p_h(t)^a * prior_h^(1 - a)`` with ``a = exp(-dt / tau)``, i.e. log-odds
-against the prior shrink by ``a``: a contact without confirming looks drifts back to the
-prior, a weakly supported one (one or two detections) within a fraction of ``tau``, a
-well-confirmed one more slowly. Each look then updates as above. Forgetting composes
-exactly, so it is applied lazily: to every flagged contact each tick (:meth:`Sensor.age`),
-to others when a look next touches them; the prior passes no threshold, so a contact never
-gains flags by forgetting. The prior it forgets towards is the one of a gate of radius
-``belief.gate``.
+The prior a new contact starts from, the search-effort map and forgetting between looks
+(``belief.model``, ``belief.decay_s``) are :class:`marine_sim.belief.Prior`'s.
 
 All randomness comes from one ``numpy.random.Generator``, drawn in blocks.
 """
@@ -62,6 +46,7 @@ import math
 import numpy as np
 import pymunk
 
+from marine_sim.belief import Prior
 from marine_sim.entities import ENTITY_MASK, Entities
 from marine_sim.params import BeliefParams, SensorParams
 
@@ -70,7 +55,6 @@ EMPTY, CLUTTER_H, TARGET_H, MINE_H, OBJECT_H = range(5)
 FOUND_TARGET, FOUND_MINE, FOUND_OBJECT, LIKELY = 1, 2, 4, 8
 """Bits of :attr:`Contact.flags`: which thresholds its posterior passes."""
 _BLOCK = 4096
-_TINY = 1e-300  # forgetting keeps every hypothesis above this
 _FILTER = pymunk.ShapeFilter(mask=ENTITY_MASK)
 
 
@@ -109,7 +93,8 @@ class Contact:
 class Sensor:
     """A range-limited, misclassifying, false-alarming sonar that updates a belief."""
 
-    def __init__(self, sensor: SensorParams, belief: BeliefParams, rng: np.random.Generator):
+    def __init__(self, sensor: SensorParams, belief: BeliefParams, rng: np.random.Generator,
+                 area: tuple[float, float] = (600.0, 600.0)):
         self.params = sensor
         self.belief = belief
         self.rng = rng
@@ -123,14 +108,8 @@ class Sensor:
         r = sensor.max_range
         # chance that a false alarm lands within a gate of radius g: lam * g^2 / R^2
         self._fa_density = lam / (r * r) if r * r > 0 else 0.0
-        prior = belief.prior
-        cs = belief.clutter_share
-        self._calibrated = belief.model == "calibrated"
-        self._density = belief.density
+        self.prior = Prior(belief, sensor, area[0], area[1])
         self._tau = belief.decay_s
-        self._prior = (tuple(self.prior_at(belief.gate)) if self._calibrated
-                       else (prior[0] * (1 - cs), prior[0] * cs, prior[1], prior[2], prior[3]))
-        self._log_prior = [math.log(max(v, _TINY)) for v in self._prior]
         self._cell_size = max(10.0, 0.5 * r)
         self._reach = r + max(belief.gate, 3 * (sensor.sigma + sensor.sigma_per_m * r))
         self._min_threshold = min(belief.likely, belief.found)
@@ -228,32 +207,13 @@ class Sensor:
         self.detections += len(dets)
         return self.update(x, y, dets, now)
 
-    # --- the prior and forgetting -------------------------------------------------------------
-    def prior_at(self, gate: float) -> list[float]:
-        """The prior over the hypotheses of a new contact whose detection had gate ``gate``."""
-        if not self._calibrated:
-            return list(self._prior)
-        a = math.pi * gate * gate
-        q = [rho * a for rho in self._density]
-        tot = q[0] + q[1] + q[2] + q[3]
-        if tot > 0.5:  # a gate as large as the spacing of things: keep half for "empty"
-            q = [v * 0.5 / tot for v in q]
-            tot = 0.5
-        return [1.0 - tot, q[0], q[1], q[2], q[3]]
-
+    # --- forgetting ---------------------------------------------------------------------------
     def forget(self, c: Contact, now: float) -> None:
         """Predict ``c``'s belief forward to ``now`` (forgetting towards the prior)."""
         dt = now - c.seen
-        if dt <= 0.0 or not self._tau:
-            return
-        c.seen = now
-        a = math.exp(-dt / self._tau)
-        b = 1.0 - a
-        lp = self._log_prior
-        new = [math.exp(a * math.log(v if v > _TINY else _TINY) + b * q)
-               for v, q in zip(c.p, lp, strict=True)]
-        tot = new[0] + new[1] + new[2] + new[3] + new[4]
-        c.p = [v / tot for v in new]
+        if dt > 0.0 and self._tau:
+            c.seen = now
+            c.p = self.prior.forget(c.p, dt)
 
     def age(self, now: float) -> bool:
         """Forget up to ``now`` in every flagged, unhandled contact; True when flags changed."""
@@ -286,8 +246,10 @@ class Sensor:
             if dx * dx + dy * dy <= reach2:
                 near.append(c)
         if not near and not dets:
+            self.prior.searched(x, y)
             return False
         changed = self._associate(x, y, dets, near, now) if dets else False
+        self.prior.searched(x, y)
         inv_r0, pmax = 1.0 / sp.r0, sp.p_max
         sigma, sigma_per_m, gate0, fa_density = sp.sigma, sp.sigma_per_m, bp.gate, self._fa_density
         rmax2 = rmax * rmax
@@ -352,7 +314,7 @@ class Sensor:
                         best, best_d2 = c, d2
             w = 1.0 / (s * s) if s > 0 else 1e12
             if best is None:
-                best = self.new_contact(dx, dy, w, self.prior_at(gate))
+                best = self.new_contact(dx, dy, w, self.prior.at(gate, dx, dy))
                 best.seen = now
                 near.append(best)
             else:

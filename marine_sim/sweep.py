@@ -4,17 +4,23 @@
 (``m`` the entities' margin): ``n = ceil((height - 2m) / swath)`` lanes, evenly spaced (at
 most ``swath`` apart, the outer ones half a spacing in from the rectangle's edge), run
 alternately left-to-right and right-to-left (boustrophedon), each cut into points at most
-``swath / 2`` apart so that a sweep resumed after a pre-emption goes on from where it was.
-The pattern starts at the lane end nearest ``start`` (the vehicle's base): bottom or top
-lane, left or right end. Visiting the points in order sweeps the area once; the pattern
-then runs backwards (:func:`cycle`), so a second sweep starts where the first ended.
+``swath / 2`` apart. The pattern starts at the lane end nearest ``start`` (the vehicle's
+base): bottom or top lane, left or right end.
+
+:class:`LaneSweep` is one episode's progress over the pattern: a point is *swept* once the
+vehicle has been within ``swath / 2`` of it submerged (the sonar has looked at it from
+within ``r0`` with the default swath), or has reached it; the sweep heads for the first
+unswept point at or after its pointer in the pattern's order (then the ones skipped before
+it), so what was swept in passing (on the way to a contact, say) is not swept again. Once
+every point is swept, all are unswept again and the order reverses: the next sweep starts
+where the last one ended.
 """
 
 from __future__ import annotations
 
 import math
 
-__all__ = ["cycle", "lanes"]
+__all__ = ["LaneSweep", "lanes"]
 
 
 def lanes(width: float, height: float, margin: float, swath: float,
@@ -39,7 +45,64 @@ def lanes(width: float, height: float, margin: float, swath: float,
     return best
 
 
-def cycle(points: list[tuple[float, float]]) -> list[tuple[float, float]]:
-    """The sweep there and back: ``points`` then the same points in reverse (without
-    repeating the turning point), to be followed cyclically."""
-    return points + points[-2:0:-1]
+class LaneSweep:
+    """One episode's progress over a lane pattern (see the module docstring)."""
+
+    def __init__(self, points: list[tuple[float, float]], swath: float):
+        self.points = points
+        self.n = len(points)
+        self.order = list(range(self.n))
+        self.swept = bytearray(self.n)
+        self.n_swept = 0
+        self.pointer = 0
+        self.sweeps = 0  # completed sweeps
+        r = 0.5 * swath
+        self._r2 = r * r
+        self._cell = r
+        grid: dict[tuple[int, int], list[int]] = {}
+        for i, (x, y) in enumerate(points):
+            grid.setdefault((int(x // r), int(y // r)), []).append(i)
+        self._grid = grid
+
+    def mark(self, x: float, y: float) -> None:
+        """The vehicle is at ``(x, y)``, submerged: points within ``swath / 2`` are swept."""
+        cx, cy = int(x // self._cell), int(y // self._cell)
+        grid, pts, swept, r2 = self._grid, self.points, self.swept, self._r2
+        for gx in (cx - 1, cx, cx + 1):
+            for gy in (cy - 1, cy, cy + 1):
+                for i in grid.get((gx, gy), ()):
+                    if not swept[i]:
+                        px, py = pts[i]
+                        if (px - x) ** 2 + (py - y) ** 2 <= r2:
+                            self.sweep_point(i)
+
+    def sweep_point(self, i: int) -> None:
+        """Point ``i`` is swept."""
+        if not self.swept[i]:
+            self.swept[i] = 1
+            self.n_swept += 1
+
+    def target(self) -> int:
+        """The point to head for: the first unswept one from the pointer on (restarting the
+        pattern, reversed, once every point is swept)."""
+        if self.n_swept >= self.n:
+            self.swept[:] = bytes(self.n)
+            self.n_swept = 0
+            self.order.reverse()
+            self.pointer = 0
+            self.sweeps += 1
+        order, swept = self.order, self.swept
+        k = self.pointer
+        while k < self.n and swept[order[k]]:
+            k += 1
+        if k >= self.n:  # the unswept ones lie before the pointer
+            k = 0
+            while swept[order[k]]:
+                k += 1
+        self.pointer = k
+        return order[k]
+
+    def after(self, i: int) -> int:
+        """The point that follows point ``i`` in the current order (the pilot's next)."""
+        k = self.order.index(i) if self.order[self.pointer] != i else self.pointer
+        return self.order[min(k + 1, self.n - 1)]

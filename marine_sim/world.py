@@ -32,7 +32,7 @@ from marine_sim.firelog import FireLog
 from marine_sim.params import MarineParams
 from marine_sim.roadmap import Roadmap
 from marine_sim.sensors import FOUND_MINE, FOUND_OBJECT, FOUND_TARGET, LIKELY, Contact, Sensor
-from marine_sim.sweep import cycle, lanes
+from marine_sim.sweep import LaneSweep, lanes
 from marine_sim.vehicle import Vehicle
 
 REWARD_REPORT, REWARD_DISARM, REWARD_PICK_UP, REWARD_DELIVER = 3.0, 3.0, 3.0, 2.0
@@ -114,7 +114,8 @@ class World:
         self.vehicle = Vehicle(params.vehicle, self.current, params.current.surface_factor,
                                space, params.base.x, params.base.y, layout.heading, self.dt)
         self.entities = Entities(layout.placement, params.entities.radius, space)
-        self.sensor = Sensor(params.sensor, params.belief, sensor_rng)
+        self.sensor = Sensor(params.sensor, params.belief, sensor_rng,
+                             (params.width, params.height))
         self.walk = Uniforms(walk_rng)
         self.visited = bytearray(self.roadmap.n)
         self.n_visited = 0
@@ -126,11 +127,10 @@ class World:
         self.running_action: str | None = None  # the action that returned RUNNING this tick
         self.sweep = 0  # coverage: position in the roadmap's sweep order
         cov = params.coverage
-        self.lanes = (cycle(lanes(params.width, params.height, params.entities.margin,
-                                  cov.swath, (params.base.x, params.base.y)))
-                      if cov.pattern == "lanes" else [])
-        """coverage ``lanes``: the sweep's points there and back (empty: ``roadmap``)."""
-        self.lane = 0  # coverage lanes: the point headed for
+        self.lanes = (LaneSweep(lanes(params.width, params.height, params.entities.margin,
+                                      cov.swath, (params.base.x, params.base.y)), cov.swath)
+                      if cov.pattern == "lanes" else None)
+        """coverage ``lanes``: the sweep's progress (None: ``roadmap``)."""
         self.log: FireLog | None = None  # what the conditions fired on, when asked
         self.inspecting = params.work.inspect_s > 0.0
         self._visit_cell = -1
@@ -169,6 +169,8 @@ class World:
             self._mark_visited(x, y)
         if self.sensor.age(self.time):
             self._dirty = True
+        if self.lanes is not None and self.vehicle.submerged:
+            self.lanes.mark(x, y)
         if self.vehicle.submerged and self.sensor.look(self.space, x, y, self.entities,
                                                        self.time):
             self._dirty = True

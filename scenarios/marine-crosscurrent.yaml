@@ -1,6 +1,8 @@
 # A strong, tidal cross-current with an eddy in the middle and the comms zone in the far
 # corner: every report costs a long crab across the stream, so the best tree likely reports
 # less eagerly than the manual design (or gives disarming and pick-ups priority).
+# One fixed layout (a hard corner of the family in marine.yaml), with the family's sensing and
+# work model: calibrated belief, inert mines, lane coverage.
 name: marine-crosscurrent
 task: marine
 seed: 0
@@ -18,6 +20,10 @@ task_params:
   comms: {x: 560, y: 560, radius: 60}
   base: {x: 40, y: 40}
   drop_off: {x: 560, y: 40, radius: 20}
+  belief: {model: calibrated, decay_s: 300, found: 0.97}
+  entities: {inert_share: 0.4}
+  work: {inspect_s: 10}
+  coverage: {pattern: lanes}
 groups:
   - {name: comms, actions: [go_to_comms, report], conditions: [in_comms, target_found, at_surface]}
   - {name: mines, actions: [disarm], conditions: [mine_found, is_armed]}

@@ -11,13 +11,14 @@ task_params:
     false_alarm_rate: 0.15      # per look
     confusion:
       clutter: {clutter: 0.4, target: 0.2, mine: 0.2, object: 0.2}
-  belief:
-    prior: {nothing: 0.75, target: 0.0833333333, mine: 0.0833333333, object: 0.0833333334}
-  entities: {targets: 4, mines: 4, objects: 4, clutter: 30, min_separation: 15}
+  belief: {model: calibrated, decay_s: 300, found: 0.97}   # the prior follows the 30 clutter
+  entities: {targets: 4, mines: 4, objects: 4, clutter: 30, min_separation: 15, inert_share: 0.4}
   comms: {x: 250, y: 40, radius: 120}
   base: {x: 250, y: 20}
   drop_off: {x: 470, y: 470, radius: 20}
   roadmap: {waypoints: 80}
+  work: {inspect_s: 10}
+  coverage: {pattern: lanes}
 groups:
   - {name: comms, actions: [go_to_comms, report], conditions: [in_comms, target_found, at_surface]}
   - {name: mines, actions: [disarm], conditions: [mine_found, is_armed]}

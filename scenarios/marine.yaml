@@ -1,58 +1,35 @@
-# The marine target search and response task (paper V-C), default world.
-# Every task_params key is documented, with its default, in marine_sim/params.py; the values
-# below are the defaults, written out.
+# The marine target search and response task (paper V-C): the default *family* of worlds.
+# Each world seed draws its own layout from the ranges below ([lo, hi], uniform): where the
+# comms zone, the base (the vehicle's start) and the drop-off lie, the current's speed and
+# direction and an eddy, and how many targets, mines, objects and clutter there are. On top:
+# the calibrated belief (the prior from the expected density of things, forgetting towards
+# it), inert mines that only an inspection tells apart, and coverage in straight lanes one
+# sonar swath apart. Every task_params key is documented in marine_sim/params/; keys not
+# given here take the task's defaults (those of scenarios/marine-fixed.yaml).
 name: marine-default
 task: marine
 seed: 0
 task_params:
   area: {width: 600, height: 600}          # m
   duration_s: 900
-  physics_dt_s: 0.5
-  tick_period_s: 2.0                       # tree ticks and sonar looks
   current:
-    speed: 0.3                             # m/s
-    direction_deg: 90                      # flowing north (ccw from east)
-    shear: 0.0
-    vortices: []
-    tidal_period_s: 0
-    tidal_amplitude: 0.0
-    tidal_phase_deg: 0
-    surface_factor: 1.25
-  vehicle:
-    max_speed: 2.5                         # m/s through the water (beats any current below it)
-    max_thrust: 260                        # N
-    mass: 150                              # kg
-    drag_linear: 15
-    drag_quadratic: 20
-    turn_rate_deg_s: 30
-    dive_time_s: 20
-    surface_time_s: 15
-    waypoint_radius: 8
-  sensor:
-    max_range: 70
-    r0: 40
-    p_max: 0.9
-    false_alarm_rate: 0.02                 # per look
-    sigma: 1.5
-    sigma_per_m: 0.03
-    confusion:
-      target:  {clutter: 0.06, target: 0.82, mine: 0.06, object: 0.06}
-      mine:    {clutter: 0.06, target: 0.06, mine: 0.82, object: 0.06}
-      object:  {clutter: 0.06, target: 0.06, mine: 0.06, object: 0.82}
-      clutter: {clutter: 0.55, target: 0.15, mine: 0.15, object: 0.15}
+    speed: [0.1, 0.6]                      # m/s
+    direction_deg: [0, 360]                # where it flows to (ccw from east)
+    vortices:
+      - {x: [150, 450], y: [150, 450], radius: [50, 100], speed: [-0.3, 0.3]}
+    surface_factor: 1.25                   # worst case (0.6 + 0.3) * 1.25 = 1.125 < 2.5 m/s
   belief:
-    found: 0.9
+    model: calibrated                      # prior from the entities' expected density
+    decay_s: 300                           # forgetting time constant (s)
+    found: 0.97
     likely: 0.5
-    prior: {nothing: 0.55, target: 0.15, mine: 0.15, object: 0.15}
-    clutter_share: 0.5
-    gate: 8
-    drop: 0.98
-  entities: {targets: 5, mines: 5, objects: 5, clutter: 8, radius: 1.0, margin: 30, min_separation: 20}
-  comms: {x: 60, y: 540, radius: 100}
-  base: {x: 300, y: 30}
-  drop_off: {x: 540, y: 60, radius: 20}
-  roadmap: {waypoints: 100, k_nearest: 6, margin: 20, visit_radius: 25}
-  work: {report_s: 10, disarm_s: 30, pick_up_s: 20, drop_off_s: 10, work_radius: 5, match_radius: 10, inspect_range: 15}
+  entities: {targets: [3, 7], mines: [3, 7], objects: [3, 7], clutter: [4, 12],
+             inert_share: 0.4}
+  comms: {x: [60, 540], y: [60, 540], radius: [70, 120]}
+  base: {x: [30, 570], y: [30, 570]}
+  drop_off: {x: [40, 560], y: [40, 560], radius: 20}
+  work: {inspect_s: 10}                    # disarm inspects a mine (10 s) before disarming
+  coverage: {pattern: lanes}               # swath 2 * min(r0, max_range) = 80 m
 groups:
   - {name: comms, actions: [go_to_comms, report], conditions: [in_comms, target_found, at_surface]}
   - {name: mines, actions: [disarm], conditions: [mine_found, is_armed]}

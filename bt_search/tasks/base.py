@@ -41,5 +41,19 @@ class Task(Protocol):
     def episode(self, tree: Tree, seed: int, runtime: str = "fast") -> EpisodeResult: ...
 
 
+@runtime_checkable
+class CalibratedTask(Protocol):
+    """A task that can say how often its belief conditions fire on real things (optional).
+
+    ``calibration(tree, seed, runtime)`` runs the episode ``episode`` would and returns, for
+    each condition that reads a belief, ``(fired, real)``: the distinct things (contacts) it
+    returned SUCCESS because of, and how many of them were really what it claims. Used by
+    ``bt-search evaluate --calibration``.
+    """
+
+    def calibration(self, tree: Tree, seed: int,
+                    runtime: str = "fast") -> Mapping[str, tuple[int, int]]: ...
+
+
 TaskFactory = Callable[[Mapping[str, object]], Task]
 """Builds a task from the scenario's ``task_params`` (validated by the factory)."""

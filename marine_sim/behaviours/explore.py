@@ -60,28 +60,26 @@ class Explore(Action):
 
 
 class Coverage(Explore):
-    """The roadmap's sweep order, or (``coverage.pattern: lanes``) the lanes of
-    :mod:`marine_sim.sweep`: straight to the world's next lane point, with the one after it
-    queued so that the pilot does not slow down; a point within twice the waypoint radius
-    counts as reached. :attr:`node` is then the index of the lane point headed for."""
+    """The roadmap's sweep order, or (``coverage.pattern: lanes``) the world's
+    :class:`~marine_sim.sweep.LaneSweep`: straight to its target point, with the point after
+    it queued so that the pilot does not slow down; a point within twice the waypoint radius
+    counts as reached (swept). :attr:`node` is then the index of the lane point headed for."""
 
     name = "coverage"
 
     def act(self, fresh: bool) -> Status:
         w = self.world
-        pts = w.lanes
-        if not pts:
+        sweep = w.lanes
+        if sweep is None:
             return super().act(fresh)
         w.vehicle.dive()
-        i = w.lane
-        new = fresh or self._node != i or w.vehicle.owner is not self
-        x, y = pts[i]
+        i = sweep.target()
+        x, y = sweep.points[i]
         if w.distance_to(x, y) <= _ARRIVE * w.params.vehicle.waypoint_radius:
-            i = (i + 1) % len(pts)
-            w.lane = i
-            new = True
-        if new:
-            w.vehicle.command(self, [pts[i], pts[(i + 1) % len(pts)]])
+            sweep.sweep_point(i)
+            i = sweep.target()
+        if fresh or i != self._node or w.vehicle.owner is not self:
+            w.vehicle.command(self, [sweep.points[i], sweep.points[sweep.after(i)]])
             self._node = i
         return RUNNING
 

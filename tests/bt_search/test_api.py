@@ -112,7 +112,7 @@ def test_evaluate_a_tree_in_any_form(tmp_path: pathlib.Path) -> None:
 
 
 def test_evaluate_normalises_by_the_manual_design_on_the_same_worlds() -> None:
-    res = evaluate(str(ROOT / "scenarios" / "marine.yaml"), MANUAL_TREE_TEXT, episodes=2,
+    res = evaluate(str(ROOT / "scenarios" / "marine-fixed.yaml"), MANUAL_TREE_TEXT, episodes=2,
                    seed=7, runtime="fast")
     assert res.episodes == 2 and res.seed == 7 and len(res.rewards) == 2
     assert res.manual_mean == res.mean and res.manual_sem == res.sem

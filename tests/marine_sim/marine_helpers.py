@@ -30,15 +30,17 @@ def merge(base: Mapping[str, object], extra: Mapping[str, object]) -> dict[str, 
 def make_world(task_params: Mapping[str, object] | None = None,
                entities: Sequence[tuple[str, float, float]] = (), seed: int = 0,
                start: tuple[float, float] | None = None, heading: float = 0.0) -> World:
-    """A world with exactly the given entities ``(kind, x, y)``, on world ``seed``'s roadmap."""
+    """A world with exactly the given entities ``(kind, x, y)``, on world ``seed``'s roadmap
+    (kind ``"inert"``: an inert mine)."""
     params: MarineParams = parse_params(dict(task_params or {}))
     layout_rng, sensor_rng, walk_rng = streams(seed)
     special = {"base": (params.base.x, params.base.y), "comms": (params.comms.x, params.comms.y),
                "drop_off": (params.drop_off.x, params.drop_off.y)}
     roadmap = Roadmap.build(params.roadmap, params.width, params.height, special, layout_rng)
-    placement = Placement(tuple(KINDS.index(k) for k, _, _ in entities),
+    placement = Placement(tuple(KINDS.index("mine" if k == "inert" else k) for k, _, _ in entities),
                           tuple(float(x) for _, x, _ in entities),
-                          tuple(float(y) for _, _, y in entities))
+                          tuple(float(y) for _, _, y in entities),
+                          frozenset(i for i, (k, _, _) in enumerate(entities) if k == "inert"))
     world = World(params, Layout(roadmap, placement, heading), sensor_rng, walk_rng)
     if start is not None:
         place(world, *start)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import itertools
 import math
 
 import pytest
@@ -290,3 +291,110 @@ def test_preemption_in_a_tree_hands_the_vehicle_over() -> None:
     assert world.vehicle.owner is not coverage_leaf and world.vehicle.owner is not None
     assert world.vehicle.goal == COMMS
     assert coverage_leaf.running is False  # it was halted
+
+
+# --- mines that need inspecting (work.inspect_s > 0), inert mines -----------------------------
+INSPECT = merge(QUIET, {"work": {"inspect_s": 10}})
+
+
+def test_is_armed_holds_only_for_a_mine_inspected_armed() -> None:
+    world = make_world(INSPECT, [("mine", 250, 120)], start=(300.0, 30.0))
+    c = believe(world, "mine", 252, 121)
+    assert _cond(world, "mine_found") is S and _cond(world, "is_armed") is F  # not inspected
+    leaf = _act(world, "disarm")
+    ticks = 0
+    while not c.armed:  # travel, then the 10 s inspection
+        assert tick_once(world, leaf) is R
+        ticks += 1
+    assert _cond(world, "is_armed") is S and world.inspections == 1 and world.reward == 0.0
+    status, more = run_leaf(world, leaf, 400)
+    p = world.params
+    assert status is S and world.reward == 3.0 and world.disarms == 1
+    assert more * p.tick_period_s >= p.work.disarm_s  # the disarming starts after inspecting
+    assert _cond(world, "is_armed") is F
+
+
+def test_inspecting_an_inert_mine_sets_it_aside_for_nothing() -> None:
+    spent = {}
+    for kind in ("inert", "mine"):
+        world = make_world(INSPECT, [(kind, 250, 120)], start=(300.0, 30.0))
+        believe(world, "mine", 250, 120)
+        status, ticks = run_leaf(world, _act(world, "disarm"), 400)
+        spent[kind] = ticks * world.params.tick_period_s
+        if kind == "inert":
+            assert status is F and world.reward == 0.0 and world.disarms == 0
+            assert world.inert_found == 1 and _cond(world, "mine_found") is F
+            assert world.entities.describe()[0][3] == "inert"
+    assert spent["mine"] - spent["inert"] >= 30.0 - 2.0  # no disarming time on an inert one
+
+
+def test_without_inspection_disarming_an_inert_mine_earns_nothing() -> None:
+    world = make_world(QUIET, [("inert", 250, 120), ("mine", 350, 120)], start=(300.0, 30.0))
+    believe(world, "mine", 250, 120)
+    assert _cond(world, "is_armed") is S  # every believed mine counts as armed
+    assert run_leaf(world, _act(world, "disarm"), 400)[0] is F
+    assert world.reward == 0.0 and world.inert_disarms == 1
+    assert world.remaining == 1  # the armed one only
+
+
+def test_the_old_manual_mine_guard_idles_when_mines_need_inspecting() -> None:
+    from marine_sim.task import MANUAL_TREE_INSPECTING_TEXT, MANUAL_TREE_TEXT
+    for text, moves in ((MANUAL_TREE_TEXT, False), (MANUAL_TREE_INSPECTING_TEXT, True)):
+        world = make_world(INSPECT, [("mine", 300, 130)], start=(300.0, 30.0))
+        believe(world, "mine", 300, 130)
+        runner = build_runner(parse(text), leaf_factory(world), "fast")
+        for _ in range(30):
+            world.sense()
+            world.running_action = None
+            runner.tick()
+            world.step_physics(world.params.steps_per_tick)
+        assert (world.vehicle.distance > 50) is moves, text
+
+
+# --- coverage in lanes (coverage.pattern: lanes) -------------------------------------------------
+LANES = merge(QUIET, {"coverage": {"pattern": "lanes"}})
+
+
+def test_lane_coverage_follows_the_lanes_in_order() -> None:
+    world = make_world(LANES, start=(300.0, 30.0))
+    leaf = _act(world, "coverage")
+    sweep = world.lanes
+    assert sweep is not None
+    goals = []
+    for _ in range(300):
+        assert tick_once(world, leaf) is R
+        if not goals or goals[-1] != leaf.node:
+            goals.append(leaf.node)
+    assert goals == sorted(goals) and len(goals) > 10  # lane points in the pattern's order
+    lane_ys = sorted({round(y, 6) for _, y in sweep.points})
+    assert max(b - a for a, b in itertools.pairwise(lane_ys)) <= 80.0 + 1e-9
+
+
+def test_lane_coverage_runs_straight_along_a_lane() -> None:
+    world = make_world(LANES, start=(300.0, 30.0))
+    leaf = _act(world, "coverage")
+    sweep = world.lanes
+    assert sweep is not None
+    first_y = sweep.points[0][1]
+    lane0 = {i for i, (_, y) in enumerate(sweep.points) if y == first_y}
+    on_lane = []
+    for _ in range(200):
+        tick_once(world, leaf)
+        if leaf.node in lane0 and leaf.node != sweep.order[0]:
+            on_lane.append(world.y)
+    assert len(on_lane) > 50
+    assert max(abs(y - first_y) for y in on_lane[10:]) < 10.0
+
+
+def test_lane_coverage_skips_what_was_swept_in_passing() -> None:
+    world = make_world(LANES, start=(300.0, 30.0))
+    sweep = world.lanes
+    assert sweep is not None
+    x, y = sweep.points[3]
+    sweep.mark(x, y)  # swept within swath / 2 of (x, y): points 2, 3 and 4
+    assert list(sweep.swept[:6]) == [0, 0, 1, 1, 1, 0]
+    for i in (0, 1):
+        sweep.sweep_point(i)
+    leaf = _act(world, "coverage")
+    tick_once(world, leaf)
+    assert leaf.node == sweep.order[5]

@@ -4,10 +4,12 @@ from __future__ import annotations
 
 import json
 import os
+import pathlib
 import subprocess
 import sys
 
 import pytest
+import yaml
 
 from bt_search.runtime.runner import build_runner
 from marine_sim.behaviours import leaf_factory
@@ -18,18 +20,24 @@ from marine_sim.world import World
 PARAMS = {"current": {"speed": 0.6, "direction_deg": 20, "shear": 0.0005,
                       "vortices": [{"x": 300, "y": 300, "radius": 70, "speed": 0.3}],
                       "tidal_period_s": 800, "tidal_amplitude": 0.4}}
+with open(pathlib.Path(__file__).resolve().parents[2] / "scenarios" / "marine.yaml",
+          encoding="utf-8") as _f:
+    FAMILY = yaml.safe_load(_f)["task_params"]
+"""The default family: ranged layouts, calibrated belief, inert mines, lane coverage."""
 
 
-def _trace(seed: int, runtime: str = "fast") -> tuple[list[Frame], float]:
-    task = make_task(PARAMS)
+def _trace(seed: int, runtime: str = "fast",
+           params: dict[str, object] = PARAMS) -> tuple[list[Frame], float]:
+    task = make_task(params)
     rec = TraceRecorder()
     result = task.episode(task.manual_tree, seed, runtime=runtime, recorder=rec)
     return rec.frames, result.reward
 
 
-def test_same_seed_gives_an_identical_trajectory_and_return() -> None:
-    a, ra = _trace(5)
-    b, rb = _trace(5)
+@pytest.mark.parametrize("params", [PARAMS, FAMILY], ids=["current", "family"])
+def test_same_seed_gives_an_identical_trajectory_and_return(params: dict[str, object]) -> None:
+    a, ra = _trace(5, params=params)
+    b, rb = _trace(5, params=params)
     assert ra == rb
     assert len(a) == len(b)
     for i, (fa, fb) in enumerate(zip(a, b, strict=True)):
@@ -49,8 +57,9 @@ def _state(world: World) -> tuple[object, ...]:
             world.n_visited)
 
 
-def test_world_copied_mid_episode_steps_on_like_the_original() -> None:
-    task = make_task(PARAMS)
+@pytest.mark.parametrize("params", [PARAMS, FAMILY], ids=["current", "family"])
+def test_world_copied_mid_episode_steps_on_like_the_original(params: dict[str, object]) -> None:
+    task = make_task(params)
     world = task.world(9)
     runner = build_runner(task.manual_tree, leaf_factory(world), "fast")
     spt = world.params.steps_per_tick
@@ -78,9 +87,11 @@ def test_copy_is_independent() -> None:
 
 
 @pytest.mark.parametrize("seed", [100000, 100001, 100002])
-def test_fast_and_py_trees_runtimes_give_identical_episodes(seed: int) -> None:
-    fast, rf = _trace(seed, "fast")
-    ref, rp = _trace(seed, "py_trees")
+@pytest.mark.parametrize("params", [PARAMS, FAMILY], ids=["current", "family"])
+def test_fast_and_py_trees_runtimes_give_identical_episodes(seed: int,
+                                                            params: dict[str, object]) -> None:
+    fast, rf = _trace(seed, "fast", params)
+    ref, rp = _trace(seed, "py_trees", params)
     assert rf == rp
     assert fast == ref
 

@@ -1,0 +1,70 @@
+"""``bt-search transfer`` and ``bt-search evaluate --calibration`` on the marine scenarios."""
+
+from __future__ import annotations
+
+import json
+import pathlib
+
+import pytest
+
+from bt_search import api
+from bt_search.cli import main
+from marine_sim.task import MANUAL_TREE_TEXT
+
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+FAMILY = str(ROOT / "scenarios" / "marine.yaml")
+FIXED = str(ROOT / "scenarios" / "marine-fixed.yaml")
+MULT = str(ROOT / "scenarios" / "multiplication.yaml")
+RANDOM_WALK = MANUAL_TREE_TEXT.replace("[coverage]", "[random_walk]")
+
+
+def test_transfer_pairs_the_tree_with_each_manual_design(capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["transfer", RANDOM_WALK, "--scenarios", FAMILY, FIXED, "--episodes", "3",
+                 "--executor", "serial", "--json"]) == 0
+    rows = json.loads(capsys.readouterr().out)
+    assert [r["scenario"] for r in rows] == ["marine-default", "marine-fixed"]
+    for r in rows:
+        assert r["episodes"] == 3 and r["seed"] == 100000
+        assert r["difference"] == pytest.approx(r["mean"] - r["manual_mean"])
+        assert r["normalized"] == pytest.approx(r["mean"] / r["manual_mean"])
+    fixed = api.evaluate(FIXED, RANDOM_WALK, episodes=3, runtime="fast")
+    assert rows[1]["mean"] == fixed.mean and rows[1]["manual_mean"] == fixed.manual_mean
+
+
+def test_the_manual_design_transfers_to_itself_exactly() -> None:
+    (row,) = api.transfer(MANUAL_TREE_TEXT, [FIXED], episodes=2)
+    assert row.difference == 0.0 and row.difference_sem == 0.0 and row.normalized == 1.0
+
+
+def test_transfer_prints_a_table(capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["transfer", MANUAL_TREE_TEXT, "--scenarios", FIXED, "--episodes", "2",
+                 "--executor", "serial"]) == 0
+    out = capsys.readouterr().out.splitlines()
+    assert out[0].startswith("| scenario |") and "| marine-fixed | 100000-100001 |" in out[2]
+    assert "+0.00 ± 0.00 | 1.00 |" in out[2]
+
+
+@pytest.mark.parametrize(("argv", "message"), [
+    (["transfer", "[nope]", "--scenarios", FIXED], "nope"),
+    (["transfer", MANUAL_TREE_TEXT, "--scenarios", FIXED, "missing.yaml"], "missing.yaml"),
+    (["transfer", MANUAL_TREE_TEXT], "--scenarios"),
+    (["evaluate", MULT, "? ( -> ( (0) [0] ) )", "--calibration", "--executor", "serial"],
+     "does not report calibration"),
+])
+def test_bad_input_is_one_line_and_exit_2(argv: list[str], message: str,
+                                          capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert message in err and len(err.strip().splitlines()) == 1
+
+
+def test_evaluate_reports_calibration_per_condition(capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["evaluate", FAMILY, MANUAL_TREE_TEXT, "--episodes", "3", "--runtime", "fast",
+                 "--executor", "serial", "--calibration"]) == 0
+    cal = json.loads(capsys.readouterr().out)["calibration"]
+    assert set(cal) == {"target_found", "mine_found", "is_armed", "object_found",
+                        "likely_target_found"}
+    for c in cal.values():
+        assert 0 <= c["real"] <= c["fired"]
+        assert c["precision"] == (c["real"] / c["fired"] if c["fired"] else None)
+    assert cal["likely_target_found"]["fired"] > 0

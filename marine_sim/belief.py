@@ -8,12 +8,13 @@ split into clutter and empty by ``clutter_share``.
 detected, lies in the detection's gate disc of radius ``g``:
 ``P(k) = rho_k * u(x) * pi * g^2``, with ``rho_k`` the scenario's expected count of kind
 ``k`` per m^2 of the area the entities are placed in (clutter included) and ``u(x)`` the
-share of things at the detection's spot ``x`` that earlier looks would have missed (the
-search-effort map: 1 everywhere at the start; a look from ``v`` multiplies it, cell by cell,
-by ``1 - p_d(|x - v|)``); ``P(empty)`` is the rest. The false-alarm likelihood ``q_fa`` of
-the update is over the same disc, so the posterior after one detection is the share of such
-detections that the scenario's undetected entities and its false alarms produce. The map has
-cells of ``max(5, r0 / 4)`` m; a look is applied from the centre of the vehicle's cell.
+share of things at the detection's spot ``x`` that every earlier look would have missed (the
+search-effort map): ``u(x) = prod_v (1 - p_d(|x - v|))`` over the positions ``v`` of the
+earlier looks within ``max_range`` of ``x`` (1 where nothing has looked yet; the looks are
+kept in buckets of ``max_range``, so this is exact at little cost). ``P(empty)`` is the
+rest. The false-alarm likelihood ``q_fa`` of the update is over the same disc, so the
+posterior after one detection is the share of such detections that the scenario's
+undetected entities and its false alarms produce.
 
 **Forgetting** (``decay_s`` = ``tau`` > 0, either model). Between looks the belief is
 predicted forward by stabilised exponential forgetting towards the prior ``pi`` of an
@@ -28,8 +29,6 @@ slowly. Forgetting composes exactly (two steps of ``dt1`` and ``dt2`` are one of
 from __future__ import annotations
 
 import math
-
-import numpy as np
 
 from marine_sim.params import BeliefParams, SensorParams
 
@@ -47,16 +46,12 @@ class Prior:
         self.calibrated = belief.model == "calibrated"
         self.tau = belief.decay_s
         self._density = belief.density
-        self._map: np.ndarray | None = None
+        self._looks: dict[tuple[int, int], list[tuple[float, float]]] | None = None
         if self.calibrated and sensor.max_range > 0:
-            cell = max(5.0, sensor.r0 / 4.0)
-            k = math.ceil(sensor.max_range / cell)
-            off = (np.arange(-k, k + 1) * cell)
-            r = np.hypot(off[None, :], off[:, None])
-            pd = np.where(r <= sensor.max_range,
-                          sensor.p_max * np.exp(-(r / sensor.r0) ** 2), 0.0)
-            self._cell, self._k, self._kernel = cell, k, 1.0 - pd
-            self._map = np.ones((math.ceil(height / cell) + 1, math.ceil(width / cell) + 1))
+            self._looks = {}
+            self._range = sensor.max_range
+            self._inv_r0 = 1.0 / sensor.r0
+            self._p_max = sensor.p_max
         p, cs = belief.prior, belief.clutter_share
         self.base = (tuple(self._calibrated_prior(belief.gate, 1.0)) if self.calibrated
                      else (p[0] * (1 - cs), p[0] * cs, p[1], p[2], p[3]))
@@ -82,26 +77,34 @@ class Prior:
 
     def undetected(self, x: float, y: float) -> float:
         """The search-effort map at ``(x, y)``: the share of things there that every look so
-        far would have missed (1 without a map)."""
-        m = self._map
-        if m is None:
+        far would have missed (1 without looks)."""
+        looks = self._looks
+        if not looks:
             return 1.0
-        i = min(m.shape[1] - 1, max(0, int(x // self._cell)))
-        j = min(m.shape[0] - 1, max(0, int(y // self._cell)))
-        return float(m[j, i])
+        r = self._range
+        cx, cy = int(x // r), int(y // r)
+        r2, k, pmax = r * r, self._inv_r0 * self._inv_r0, self._p_max
+        keep = 1.0
+        for gx in (cx - 1, cx, cx + 1):
+            for gy in (cy - 1, cy, cy + 1):
+                for vx, vy in looks.get((gx, gy), ()):
+                    d2 = (vx - x) ** 2 + (vy - y) ** 2
+                    if d2 <= r2:
+                        keep *= 1.0 - pmax * math.exp(-d2 * k)
+        return keep
 
     def searched(self, x: float, y: float) -> None:
-        """A look from ``(x, y)``: the map's cells in range keep ``1 - p_d(r)`` of their
-        share."""
-        m = self._map
-        if m is None:
+        """A look was taken from ``(x, y)``: later priors in its range account for it."""
+        looks = self._looks
+        if looks is None:
             return
-        k, (ny, nx) = self._k, m.shape
-        i, j = int(x // self._cell), int(y // self._cell)
-        x0, x1, y0, y1 = max(0, i - k), min(nx, i + k + 1), max(0, j - k), min(ny, j + k + 1)
-        if x0 >= x1 or y0 >= y1:
-            return
-        m[y0:y1, x0:x1] *= self._kernel[y0 - j + k:y1 - j + k, x0 - i + k:x1 - i + k]
+        r = self._range
+        key = (int(x // r), int(y // r))
+        bucket = looks.get(key)
+        if bucket is None:
+            looks[key] = [(x, y)]
+        else:
+            bucket.append((x, y))
 
     def forget(self, p: list[float], dt: float) -> list[float]:
         """``p`` predicted ``dt`` seconds forward (forgetting towards :attr:`base`)."""
@@ -110,6 +113,12 @@ class Prior:
             self._dt = dt
             self._pow = (a, [math.exp((1.0 - a) * q) for q in self._log_base])
         a, w = self._pow
-        new = [(v if v > _TINY else _TINY) ** a * q for v, q in zip(p, w, strict=True)]
-        tot = new[0] + new[1] + new[2] + new[3] + new[4]
-        return [v / tot for v in new]
+        v0, v1, v2, v3, v4 = p
+        t = _TINY
+        n0 = (v0 if v0 > t else t) ** a * w[0]
+        n1 = (v1 if v1 > t else t) ** a * w[1]
+        n2 = (v2 if v2 > t else t) ** a * w[2]
+        n3 = (v3 if v3 > t else t) ** a * w[3]
+        n4 = (v4 if v4 > t else t) ** a * w[4]
+        tot = n0 + n1 + n2 + n3 + n4
+        return [n0 / tot, n1 / tot, n2 / tot, n3 / tot, n4 / tot]

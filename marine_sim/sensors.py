@@ -110,6 +110,7 @@ class Sensor:
         self._fa_density = lam / (r * r) if r * r > 0 else 0.0
         self.prior = Prior(belief, sensor, area[0], area[1])
         self._tau = belief.decay_s
+        self._flagged: dict[Contact, None] = {}  # contacts with flags, in the order flagged
         self._cell_size = max(10.0, 0.5 * r)
         self._reach = r + max(belief.gate, 3 * (sensor.sigma + sensor.sigma_per_m * r))
         self._min_threshold = min(belief.likely, belief.found)
@@ -217,11 +218,13 @@ class Sensor:
 
     def age(self, now: float) -> bool:
         """Forget up to ``now`` in every flagged, unhandled contact; True when flags changed."""
-        if not self._tau:
+        if not self._tau or not self._flagged:
             return False
         changed = False
-        for c in self.contacts:
-            if c.flags and not c.done and c.seen < now:
+        for c in list(self._flagged):
+            if c.done:
+                del self._flagged[c]
+            elif c.seen < now:
                 self.forget(c, now)
                 changed |= self.classify(c)
         return changed
@@ -254,7 +257,7 @@ class Sensor:
         sigma, sigma_per_m, gate0, fa_density = sp.sigma, sp.sigma_per_m, bp.gate, self._fa_density
         rmax2 = rmax * rmax
         drop = bp.drop
-        tau = self._tau
+        tau, forget = self._tau, self.prior.forget
         dropping = False
         for c in near:
             if c.last == look or c.done:
@@ -263,8 +266,9 @@ class Sensor:
             r2 = dx * dx + dy * dy
             if r2 > rmax2:
                 continue
-            if tau:
-                self.forget(c, now)
+            if tau and now > c.seen:
+                c.p = forget(c.p, now - c.seen)
+                c.seen = now
             miss = 1.0 - pmax * math.exp(-r2 * inv_r0 * inv_r0)
             p = c.p
             g = 3.0 * (sigma + sigma_per_m * math.sqrt(r2))
@@ -292,6 +296,7 @@ class Sensor:
                     keep.append(c)
                 elif c.flags:
                     changed = True
+                    self._flagged.pop(c, None)
             self.contacts = keep
         return changed
 
@@ -355,6 +360,10 @@ class Sensor:
             flags |= LIKELY
         if flags != c.flags:
             c.flags = flags
+            if flags:
+                self._flagged[c] = None
+            else:
+                self._flagged.pop(c, None)
             return True
         return False
 

@@ -63,18 +63,31 @@ class LaneSweep:
         for i, (x, y) in enumerate(points):
             grid.setdefault((int(x // r), int(y // r)), []).append(i)
         self._grid = grid
+        self._at: tuple[int, int] | None = None  # the grid cell of the last mark
+        self._near: list[int] = []  # the points near that cell not yet swept
 
     def mark(self, x: float, y: float) -> None:
         """The vehicle is at ``(x, y)``, submerged: points within ``swath / 2`` are swept."""
-        cx, cy = int(x // self._cell), int(y // self._cell)
-        grid, pts, swept, r2 = self._grid, self.points, self.swept, self._r2
-        for gx in (cx - 1, cx, cx + 1):
-            for gy in (cy - 1, cy, cy + 1):
-                for i in grid.get((gx, gy), ()):
-                    if not swept[i]:
-                        px, py = pts[i]
-                        if (px - x) ** 2 + (py - y) ** 2 <= r2:
-                            self.sweep_point(i)
+        cell = (int(x // self._cell), int(y // self._cell))
+        if cell != self._at:
+            self._at = cell
+            cx, cy = cell
+            grid = self._grid
+            self._near = [i for gx in (cx - 1, cx, cx + 1) for gy in (cy - 1, cy, cy + 1)
+                          for i in grid.get((gx, gy), ())]
+        near = self._near
+        if not near:
+            return
+        pts, swept, r2 = self.points, self.swept, self._r2
+        left = []
+        for i in near:
+            if not swept[i]:
+                px, py = pts[i]
+                if (px - x) ** 2 + (py - y) ** 2 <= r2:
+                    self.sweep_point(i)
+                else:
+                    left.append(i)
+        self._near = left
 
     def sweep_point(self, i: int) -> None:
         """Point ``i`` is swept."""
@@ -88,6 +101,7 @@ class LaneSweep:
         if self.n_swept >= self.n:
             self.swept[:] = bytes(self.n)
             self.n_swept = 0
+            self._at = None
             self.order.reverse()
             self.pointer = 0
             self.sweeps += 1

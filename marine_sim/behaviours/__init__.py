@@ -19,10 +19,11 @@ Conditions (SUCCESS/FAILURE only, no side effects). "Believed" means a posterior
 - ``at_surface``: the vehicle is fully surfaced.
 - ``target_found``: a believed target not yet reported.
 - ``mine_found``: a believed mine not yet disarmed.
-- ``is_armed``: the nearest believed mine is still armed. Every real mine is armed until it
-  is disarmed, and the vehicle cannot tell an inert one from afar, so this holds exactly when
-  a believed, not yet disarmed mine exists (``! (is_armed)`` guards the transient tick
-  after a disarm).
+- ``is_armed``: the nearest believed mine is armed. Without inspection (``work.inspect_s``
+  0) the vehicle cannot tell an inert mine from afar and every believed, not yet disarmed
+  mine counts as armed, so this holds exactly when ``mine_found`` does (``! (is_armed)``
+  guards the transient tick after a disarm). With inspection it holds only once ``disarm``
+  has inspected the nearest believed mine at close range and found it armed.
 - ``object_found``: a believed object not yet picked up.
 - ``carrying_object``: an object is on board.
 - ``likely_target_found``: a contact not yet inspected whose P(target, mine or object) is at
@@ -35,9 +36,12 @@ Actions (RUNNING while working, SUCCESS when done, FAILURE when not applicable):
   comms centre), transmits for ``report_s`` at the surface, reports every believed target
   (rewarded per real one), SUCCESS.
 - ``disarm``: FAILURE with no believed mine; else goes to the nearest one, holds within
-  ``work_radius`` submerged for ``disarm_s`` and disarms: SUCCESS if a real mine was there,
-  FAILURE if not (the contact is set aside either way). It retargets if its contact stops
-  being believed a mine on the way.
+  ``work_radius`` submerged for ``disarm_s`` and disarms: SUCCESS (+3) if an armed mine was
+  there, FAILURE if not or if it was inert (the contact is set aside either way). With
+  inspection (``work.inspect_s`` > 0) it first inspects the mine for ``inspect_s``: an inert
+  mine or an empty spot is set aside at once (FAILURE), an armed one is disarmed for
+  ``disarm_s`` more (an inspected contact remembers it is armed). It retargets if its contact
+  stops being believed a mine on the way.
 - ``pick_up``: the same for objects with ``pick_up_s``; FAILURE also when already carrying.
 - ``take_to_drop_off``: FAILURE when not carrying; else goes to the drop-off, holds there for
   ``drop_off_s`` and delivers: SUCCESS.
@@ -49,7 +53,9 @@ Actions (RUNNING while working, SUCCESS when done, FAILURE when not applicable):
 - ``shortest_path``: greedy exploration: the shortest roadmap path to the nearest unvisited
   waypoint (by path length), then the next; always RUNNING.
 - ``coverage``: a systematic lawnmower: the next unvisited waypoint in the roadmap's
-  boustrophedon order, reached along the roadmap; always RUNNING.
+  boustrophedon order, reached along the roadmap; or, with ``coverage.pattern: lanes``, the
+  next unswept point of straight lanes one swath apart (:mod:`marine_sim.sweep`), straight
+  there; always RUNNING.
 
 The three planners share the world's record of visited waypoints (any waypoint the vehicle
 passes within ``roadmap.visit_radius``); when every waypoint is visited it starts afresh.

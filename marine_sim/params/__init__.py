@@ -4,15 +4,21 @@
 section's dataclass and reader in its module (:mod:`~marine_sim.params.current`,
 :mod:`~marine_sim.params.vehicle`, :mod:`~marine_sim.params.sonar` for sensor and belief,
 :mod:`~marine_sim.params.layout` for zones, entities and roadmap,
-:mod:`~marine_sim.params.work`); the names of kinds, labels and classes in
-:mod:`~marine_sim.params.kinds`; all are re-exported here.
+:mod:`~marine_sim.params.work`, :mod:`~marine_sim.params.coverage`); the names of kinds,
+labels and classes in :mod:`~marine_sim.params.kinds`; ranged keys and drawing a world's
+values in :mod:`~marine_sim.params.family`; all are re-exported here.
+
+**A family of worlds.** The keys marked *ranged* below may be a range ``[lo, hi]`` instead
+of a number: each world seed then draws its own value, uniformly (counts: a whole number in
+``[lo, hi]``); a zone's region is its ``x`` and ``y`` ranges. A file without ranges describes
+one layout, as before. Every other new key defaults to the old behaviour.
 
 Units are SI throughout: metres, seconds, metres per second, newtons, kilograms; angles
 in degrees where the key says ``_deg``. The world spans ``[0, width] x [0, height]`` with
 ``x`` east and ``y`` north; directions are measured counter-clockwise from east (the
 mathematical convention) and name where the water flows *to*.
 
-Every key, with its default (the defaults are the scenario ``scenarios/marine.yaml``)::
+Every key, with its default (the defaults are the scenario ``scenarios/marine-fixed.yaml``)::
 
     area:            {width: 600, height: 600}          # m
     duration_s:      900          # episode length (s); it also ends when nothing is left to do
@@ -20,13 +26,14 @@ Every key, with its default (the defaults are the scenario ``scenarios/marine.ya
     tick_period_s:   2.0          # the tree is ticked (and the sonar looks) every tick period,
                                   #   a whole multiple of the physics step
     current:
-      speed:           0.3        # uniform drift (m/s)
-      direction_deg:   90         # where the uniform drift flows to (deg, ccw from east)
+      speed:           0.3        # uniform drift (m/s); ranged
+      direction_deg:   90         # where the uniform drift flows to (deg, ccw from east); ranged
       shear:           0.0        # along-flow speed gained per metre across the flow (1/s),
+                                  #   ranged;
                                   #   measured from the area centre to the flow's left
       vortices:        []         # list of {x, y, radius, speed}: eddies whose tangential
                                   #   speed peaks at ``speed`` (m/s, + = counter-clockwise)
-                                  #   at ``radius`` (m) and fades beyond
+                                  #   at ``radius`` (m) and fades beyond; each of the four ranged
       tidal_period_s:  0          # 0: steady; else the uniform and shear parts are scaled by
       tidal_amplitude: 0.0        #   1 - a + a cos(2 pi t / T + phase): a = 1 reverses fully
       tidal_phase_deg: 0
@@ -62,17 +69,25 @@ Every key, with its default (the defaults are the scenario ``scenarios/marine.ya
                                   #   (the rest: an empty spot, i.e. a false alarm)
       gate:          8            # minimum association distance of a detection (m)
       drop:          0.98         # forget a contact once P(empty spot) reaches this
-    entities:
+      model:         fixed        # fixed: new contacts start from ``prior``; calibrated: from
+                                  #   the entities' expected density over the detection's gate
+                                  #   and the search-effort map (marine_sim.belief); prior and
+                                  #   clutter_share are then refused
+      decay_s:       0            # > 0: beliefs forget towards the prior with this time
+                                  #   constant (s) between confirming looks; 0: never
+    entities:                     # the four counts ranged
       targets: 5                  # to report (at the surface, in comms); each count <= 10000
-      mines:   5                  # armed, to disarm on the spot
+      mines:   5                  # to disarm on the spot (armed unless inert)
       objects: 5                  # to pick up and take to the drop-off
       clutter: 8                  # looks like the others now and then
+      inert_share: 0.0            # round(share * mines) of a world's mines are inert: seen as
+                                  #   mines, disarming one earns nothing
       radius:  1.0                # m
       margin:  30                 # kept from the area's edge (m)
       min_separation: 20          # between entities, when there is room (m)
-    comms:    {x: 60, y: 540, radius: 100}   # reporting works inside this circle
-    base:     {x: 300, y: 30}                # where the vehicle starts
-    drop_off: {x: 540, y: 60, radius: 20}    # where objects are delivered
+    comms:    {x: 60, y: 540, radius: 100}   # reporting works inside this circle; each ranged
+    base:     {x: 300, y: 30}                # where the vehicle starts; each ranged
+    drop_off: {x: 540, y: 60, radius: 20}    # where objects are delivered; each ranged
     roadmap:
       waypoints:    100           # PRM samples (jittered grid) besides base/comms/drop-off
                                   #   (at most 2000)
@@ -87,6 +102,13 @@ Every key, with its default (the defaults are the scenario ``scenarios/marine.ya
       work_radius:   5            # how close to the spot the vehicle must hold (m)
       match_radius:  10           # a report/disarm/pick-up hits an entity this close (m)
       inspect_range: 15           # go_to_likely_target is done this close to the contact (m)
+      inspect_s:     0            # > 0: disarm first inspects a mine this long at close range;
+                                  #   is_armed then holds only for a mine inspected armed
+                                  #   (0: every believed mine counts as armed)
+    coverage:
+      pattern:       roadmap      # roadmap: the roadmap's rows; lanes: straight lanes over the
+                                  #   area (marine_sim.sweep), swath apart
+      swath:         2 * min(sensor.r0, sensor.max_range)   # lane spacing (m), lanes only
 
 Validation errors name the key path: ``task_params.current.speed: expected a number >= 0,
 got -1``. The vehicle can beat any current slower than its ``max_speed`` (it crabs at full
@@ -96,7 +118,9 @@ speed through the water): a current field whose worst case (uniform + shear at t
 ``max_speed / surface_factor`` (2.0 m/s with the defaults): :attr:`MarineParams.max_current`.
 """
 
+from marine_sim.params.coverage import CoverageParams
 from marine_sim.params.current import CurrentParams, Vortex
+from marine_sim.params.family import Drawn
 from marine_sim.params.kinds import CLASSES, KINDS, LABELS
 from marine_sim.params.layout import EntityParams, RoadmapParams, Zone
 from marine_sim.params.marine import MarineParams, parse_params
@@ -104,6 +128,7 @@ from marine_sim.params.sonar import BeliefParams, SensorParams
 from marine_sim.params.vehicle import VehicleParams
 from marine_sim.params.work import WorkParams
 
-__all__ = ["CLASSES", "KINDS", "LABELS", "BeliefParams", "CurrentParams", "EntityParams",
+__all__ = ["CLASSES", "KINDS", "LABELS", "BeliefParams", "CoverageParams", "CurrentParams",
+           "Drawn", "EntityParams",
            "MarineParams", "RoadmapParams", "SensorParams", "VehicleParams", "Vortex",
            "WorkParams", "Zone", "parse_params"]

@@ -43,12 +43,11 @@ def test_a_look_lowers_the_prior_where_it_would_have_detected() -> None:
     prior = Prior(p.belief, p.sensor, p.width, p.height)
     before = prior.at(8.0, X + 20, Y)
     prior.searched(X, Y)
-    cell = max(5.0, p.sensor.r0 / 4)
-    # the look is applied from the centre of the vehicle's cell
-    cx, cy = (X // cell + 0.5) * cell, (Y // cell + 0.5) * cell
-    tx, ty = ((X + 20) // cell + 0.5) * cell, (Y // cell + 0.5) * cell
-    keep = 1 - p.sensor.p_detect(math.hypot(tx - cx, ty - cy))
+    keep = 1 - p.sensor.p_detect(20.0)
     assert prior.undetected(X + 20, Y) == pytest.approx(keep)
+    prior.searched(X + 10, Y)
+    assert prior.undetected(X + 20, Y) == pytest.approx(keep * (1 - p.sensor.p_detect(10.0)))
+    keep = prior.undetected(X + 20, Y)
     assert prior.at(8.0, X + 20, Y)[TARGET_H] == pytest.approx(before[TARGET_H] * keep)
     assert prior.undetected(X + 200, Y) == 1.0  # out of range: untouched
 

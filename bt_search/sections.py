@@ -129,6 +129,39 @@ class Section:
             return None
         return check_number(value, self.path(key), minimum=minimum, exclusive_minimum=positive)
 
+    def span(self, key: str, default: float, *, minimum: float | None = 0.0,
+             maximum: float | None = None, positive: bool = False, integer: bool = False,
+             doc: str = "") -> tuple[float, float]:
+        """A value or a range: a number (returned as ``(v, v)``) or a list ``[lo, hi]`` with
+        ``lo <= hi``, each in ``[minimum, maximum]`` (``positive``: > minimum; ``integer``:
+        whole numbers); a world seed draws a ranged value uniformly from it."""
+        one = _number(minimum, maximum, positive, integer)
+        note = one.pop("note", "")
+        schema: Json = {"oneOf": [one, {"type": "array", "items": one, "minItems": 2,
+                                        "maxItems": 2}]}
+        schema["note"] = " ".join(x for x in (note, "(a number, or a range [lo, hi] drawn per "
+                                          "world)") if x)
+        if self._note(key, schema, default, doc):
+            d = DescribedFloat(default, self.path(key))
+            return (d, d)
+        if key not in self.data:
+            return (default, default)
+        value, where = self.data[key], self.path(key)
+        if not isinstance(value, list):
+            v = float(check_number(value, where, minimum=minimum, maximum=maximum,
+                                   exclusive_minimum=positive, integer=integer))
+            return (v, v)
+        if len(value) != 2:
+            raise ScenarioError(f"{where}: expected a number or a range [lo, hi], got "
+                                f"{type_name(value)} {show(value)}")
+        lo, hi = (float(check_number(v, f"{where}[{i}]", minimum=minimum, maximum=maximum,
+                                     exclusive_minimum=positive, integer=integer))
+                  for i, v in enumerate(value))
+        if lo > hi:
+            raise ScenarioError(f"{where}: expected a range [lo, hi] with lo <= hi, got "
+                                f"{show(value)}")
+        return (lo, hi)
+
     def positive(self, key: str, default: float, *, doc: str = "") -> float:
         """A number > 0."""
         return self.num(key, default, minimum=0.0, positive=True, doc=doc)

@@ -33,6 +33,9 @@ nothing lowers the belief that something is there. Contacts whose P(empty) reach
 ``belief.drop`` are forgotten; handled contacts (reported, disarmed, picked up) are kept
 (they absorb later detections of the same thing) but no longer updated.
 
+The prior a new contact starts from, the search-effort map and forgetting between looks
+(``belief.model``, ``belief.decay_s``) are :class:`marine_sim.belief.Prior`'s.
+
 All randomness comes from one ``numpy.random.Generator``, drawn in blocks.
 """
 
@@ -43,6 +46,7 @@ import math
 import numpy as np
 import pymunk
 
+from marine_sim.belief import Prior
 from marine_sim.entities import ENTITY_MASK, Entities
 from marine_sim.params import BeliefParams, SensorParams
 
@@ -57,7 +61,8 @@ _FILTER = pymunk.ShapeFilter(mask=ENTITY_MASK)
 class Contact:
     """A believed thing at an estimated position."""
 
-    __slots__ = ("done", "flags", "hits", "id", "inspected", "last", "p", "w", "x", "y")
+    __slots__ = ("armed", "done", "flags", "hits", "id", "inspected", "last", "p", "seen", "w",
+                 "x", "y")
 
     def __init__(self, cid: int, x: float, y: float, w: float, p: list[float]):
         self.id = cid
@@ -68,6 +73,8 @@ class Contact:
         self.last = -1  # the look it was last associated in
         self.hits = 1
         self.flags = 0  # FOUND_TARGET | FOUND_MINE | FOUND_OBJECT | LIKELY, as last classified
+        self.seen = 0.0  # the time its belief was last updated (forgetting starts there)
+        self.armed: bool | None = None  # a believed mine's arming, once inspected
 
     @property
     def nothing(self) -> float:
@@ -86,7 +93,8 @@ class Contact:
 class Sensor:
     """A range-limited, misclassifying, false-alarming sonar that updates a belief."""
 
-    def __init__(self, sensor: SensorParams, belief: BeliefParams, rng: np.random.Generator):
+    def __init__(self, sensor: SensorParams, belief: BeliefParams, rng: np.random.Generator,
+                 area: tuple[float, float] = (600.0, 600.0)):
         self.params = sensor
         self.belief = belief
         self.rng = rng
@@ -100,9 +108,9 @@ class Sensor:
         r = sensor.max_range
         # chance that a false alarm lands within a gate of radius g: lam * g^2 / R^2
         self._fa_density = lam / (r * r) if r * r > 0 else 0.0
-        prior = belief.prior
-        cs = belief.clutter_share
-        self._prior = (prior[0] * (1 - cs), prior[0] * cs, prior[1], prior[2], prior[3])
+        self.prior = Prior(belief, sensor, area[0], area[1])
+        self._tau = belief.decay_s
+        self._flagged: dict[Contact, None] = {}  # contacts with flags, in the order flagged
         self._cell_size = max(10.0, 0.5 * r)
         self._reach = r + max(belief.gate, 3 * (sensor.sigma + sensor.sigma_per_m * r))
         self._min_threshold = min(belief.likely, belief.found)
@@ -190,16 +198,40 @@ class Sensor:
                 self.false_alarms += n
         return dets
 
-    def look(self, space: pymunk.Space, x: float, y: float, entities: Entities) -> bool:
-        """Sense once from ``(x, y)`` and update the belief; True when any contact changed."""
+    def look(self, space: pymunk.Space, x: float, y: float, entities: Entities,
+             now: float = 0.0) -> bool:
+        """Sense once from ``(x, y)`` at time ``now`` and update the belief; True when any
+        contact changed."""
         self.looks += 1
         dets = self.sample(space, x, y, entities)
         self.last_detections = dets
         self.detections += len(dets)
-        return self.update(x, y, dets)
+        return self.update(x, y, dets, now)
 
-    def update(self, x: float, y: float, dets: list[tuple[float, float, int, int]]) -> bool:
-        """Bayes-update the contacts with one look's detections from ``(x, y)``.
+    # --- forgetting ---------------------------------------------------------------------------
+    def forget(self, c: Contact, now: float) -> None:
+        """Predict ``c``'s belief forward to ``now`` (forgetting towards the prior)."""
+        dt = now - c.seen
+        if dt > 0.0 and self._tau:
+            c.seen = now
+            c.p = self.prior.forget(c.p, dt)
+
+    def age(self, now: float) -> bool:
+        """Forget up to ``now`` in every flagged, unhandled contact; True when flags changed."""
+        if not self._tau or not self._flagged:
+            return False
+        changed = False
+        for c in list(self._flagged):
+            if c.done:
+                del self._flagged[c]
+            elif c.seen < now:
+                self.forget(c, now)
+                changed |= self.classify(c)
+        return changed
+
+    def update(self, x: float, y: float, dets: list[tuple[float, float, int, int]],
+               now: float = 0.0) -> bool:
+        """Bayes-update the contacts with one look's detections from ``(x, y)`` at ``now``.
 
         Returns True when a contact crossed a belief threshold (its :attr:`Contact.flags`
         changed), appeared with flags or was forgotten with flags.
@@ -217,12 +249,15 @@ class Sensor:
             if dx * dx + dy * dy <= reach2:
                 near.append(c)
         if not near and not dets:
+            self.prior.searched(x, y)
             return False
-        changed = self._associate(x, y, dets, near) if dets else False
+        changed = self._associate(x, y, dets, near, now) if dets else False
+        self.prior.searched(x, y)
         inv_r0, pmax = 1.0 / sp.r0, sp.p_max
         sigma, sigma_per_m, gate0, fa_density = sp.sigma, sp.sigma_per_m, bp.gate, self._fa_density
         rmax2 = rmax * rmax
         drop = bp.drop
+        tau, forget = self._tau, self.prior.forget
         dropping = False
         for c in near:
             if c.last == look or c.done:
@@ -231,6 +266,9 @@ class Sensor:
             r2 = dx * dx + dy * dy
             if r2 > rmax2:
                 continue
+            if tau and now > c.seen:
+                c.p = forget(c.p, now - c.seen)
+                c.seen = now
             miss = 1.0 - pmax * math.exp(-r2 * inv_r0 * inv_r0)
             p = c.p
             g = 3.0 * (sigma + sigma_per_m * math.sqrt(r2))
@@ -258,11 +296,12 @@ class Sensor:
                     keep.append(c)
                 elif c.flags:
                     changed = True
+                    self._flagged.pop(c, None)
             self.contacts = keep
         return changed
 
     def _associate(self, x: float, y: float, dets: list[tuple[float, float, int, int]],
-                   near: list[Contact]) -> bool:
+                   near: list[Contact], now: float) -> bool:
         """Give each detection to the nearest free contact in its gate (or a new one)."""
         sp, bp = self.params, self.belief
         look = self.looks
@@ -280,9 +319,12 @@ class Sensor:
                         best, best_d2 = c, d2
             w = 1.0 / (s * s) if s > 0 else 1e12
             if best is None:
-                best = self.new_contact(dx, dy, w, list(self._prior))
+                best = self.new_contact(dx, dy, w, self.prior.at(gate, dx, dy))
+                best.seen = now
                 near.append(best)
             else:
+                if not best.done:
+                    self.forget(best, now)
                 best.hits += 1
                 tot = best.w + w
                 best.x = (best.x * best.w + dx * w) / tot
@@ -318,6 +360,10 @@ class Sensor:
             flags |= LIKELY
         if flags != c.flags:
             c.flags = flags
+            if flags:
+                self._flagged[c] = None
+            else:
+                self._flagged.pop(c, None)
             return True
         return False
 

@@ -1,10 +1,15 @@
-"""The water current's parameters (``task_params.current``) and their reading."""
+"""The water current's parameters (``task_params.current``) and their reading.
+
+``speed``, ``direction_deg``, ``shear`` and each vortex's ``x``, ``y``, ``radius`` and
+``speed`` may be ranges ``[lo, hi]`` drawn per world (:mod:`~marine_sim.params.family`).
+"""
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass
 
+from marine_sim.params.family import Ranges
 from marine_sim.params.reader import Section
 
 __all__ = ["CurrentParams", "Vortex", "read_current"]
@@ -38,26 +43,32 @@ class CurrentParams:
                 + sum(abs(v.speed) for v in self.vortices))
 
 
-def _vortices(s: Section) -> tuple[Vortex, ...]:
+def _vortices(s: Section, ranges: Ranges) -> tuple[Vortex, ...]:
     keys = ("x", "y", "radius", "speed")
     out = []
-    for item in s.items("vortices", keys, what="{x, y, radius, speed}"):
+    for i, item in enumerate(s.items("vortices", keys, what="{x, y, radius, speed}")):
         item.require(*keys, message="missing (a vortex needs x, y, radius, speed)")
-        out.append(Vortex(item.num("x", 0.0, minimum=None), item.num("y", 0.0, minimum=None),
-                          item.positive("radius", 1.0), item.num("speed", 0.0, minimum=None)))
+        at = ("current", "vortices", i)
+        out.append(Vortex(
+            ranges.take((*at, "x"), item.span("x", 0.0, minimum=None)),
+            ranges.take((*at, "y"), item.span("y", 0.0, minimum=None)),
+            ranges.take((*at, "radius"), item.span("radius", 1.0, positive=True)),
+            ranges.take((*at, "speed"), item.span("speed", 0.0, minimum=None))))
     return tuple(out)
 
 
-def read_current(root: Section) -> CurrentParams:
-    """The ``current`` section of ``root`` (defaults where absent)."""
+def read_current(root: Section, ranges: Ranges) -> CurrentParams:
+    """The ``current`` section of ``root`` (defaults where absent); ranged keys go to
+    ``ranges``."""
     d = CurrentParams()
     s = root.section("current", ("speed", "direction_deg", "shear", "vortices", "tidal_period_s",
                                  "tidal_amplitude", "tidal_phase_deg", "surface_factor"))
     return CurrentParams(
-        speed=s.num("speed", d.speed),
-        direction_deg=s.num("direction_deg", d.direction_deg, minimum=None),
-        shear=s.num("shear", d.shear, minimum=None),
-        vortices=_vortices(s),
+        speed=ranges.take(("current", "speed"), s.span("speed", d.speed)),
+        direction_deg=ranges.take(("current", "direction_deg"),
+                                  s.span("direction_deg", d.direction_deg, minimum=None)),
+        shear=ranges.take(("current", "shear"), s.span("shear", d.shear, minimum=None)),
+        vortices=_vortices(s, ranges),
         tidal_period_s=s.num("tidal_period_s", d.tidal_period_s),
         tidal_amplitude=s.prob("tidal_amplitude", d.tidal_amplitude),
         tidal_phase_deg=s.num("tidal_phase_deg", d.tidal_phase_deg, minimum=None),

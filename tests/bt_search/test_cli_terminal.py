@@ -109,7 +109,7 @@ def test_ctrl_c_stops_an_experiment_within_seconds_and_the_same_command_goes_on(
 def test_a_second_ctrl_c_ends_an_experiment_at_once(tmp_path: pathlib.Path) -> None:
     out = tmp_path / "exp"
     term = Terminal(_experiment(out), tmp_path, env())
-    term.wait_for(r"trials 0/6", timeout=180)
+    term.wait_for(r"trials [0-5]/6", timeout=180)  # any redraw before the last trial ends
     term.type(b"\x03\x03")
     assert term.finish(timeout=30) in (130, -2)
     res = subprocess.run(_experiment(out), capture_output=True, text=True, env=env(),

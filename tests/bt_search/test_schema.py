@@ -33,14 +33,21 @@ SCENARIOS = sorted(pathlib.Path(p) for p in shipped_scenarios().values())
 assert SCENARIOS, "no shipped scenario found"
 SCHEMA = scenario_schema()
 VALIDATOR = jsonschema.Draft202012Validator(SCHEMA)
-TASKS = ("multiplication", "marine")
+TASKS = ("multiplication", "marine", "pickplace")
 SCALARS = {"number", "integer", "boolean", "string"}
 
 Path = tuple[str | int, ...]
 
 
+def flat(schema: dict[str, Any]) -> dict[str, Any]:
+    """A value-or-range key (``oneOf``: a number, or a range [lo, hi]) as its number form."""
+    if "oneOf" not in schema:
+        return schema
+    return {**schema["oneOf"][0], **{k: v for k, v in schema.items() if k != "oneOf"}}
+
+
 def types(schema: dict[str, Any]) -> set[str]:
-    t = schema.get("type", ())
+    t = flat(schema).get("type", ())
     return {t} if isinstance(t, str) else set(t)
 
 
@@ -57,6 +64,7 @@ def walk(props: dict[str, Any], path: Path = (),
     one (a distribution) gets that mapping's value as its default. ``groups`` are left out:
     which names a group holds is the task's rule."""
     for key, prop in props.items():
+        prop = flat(prop)
         here = (*path, key)
         if isinstance(defaults, dict) and key in defaults and "default" not in prop:
             prop = {**prop, "default": defaults[key]}
@@ -74,6 +82,7 @@ def walk(props: dict[str, Any], path: Path = (),
 
 def sample(schema: dict[str, Any]) -> Any:
     """A valid value of ``schema`` alone: its default, else the least it allows."""
+    schema = flat(schema)
     if "default" in schema:
         return copy.deepcopy(schema["default"])
     t = types(schema)
@@ -125,6 +134,7 @@ def dotted(path: Path) -> str:
 
 def bad_values(schema: dict[str, Any]) -> list[Any]:
     """Values of a scalar key that JSON Schema and the validator both refuse."""
+    schema = flat(schema)
     t = types(schema)
     out: list[Any] = [["a", "list"]]
     if t & {"number", "integer"}:
@@ -162,6 +172,21 @@ def validator_error(doc: dict[str, Any]) -> str | None:
 
 
 CASES = [(task, path, s) for task in TASKS for path, s in walk(top_props(task))]
+CONTEXT: dict[Path, tuple[Path, Any]] = {
+    ("task_params", "coverage", "swath"): (("task_params", "coverage", "pattern"), "lanes"),
+}
+"""Keys valid only beside another key's value (a rule between keys, which stays in the
+validator): the sibling each is tested with."""
+
+
+def with_context(doc: dict[str, Any], path: Path) -> dict[str, Any]:
+    if path in CONTEXT:
+        where, value = CONTEXT[path]
+        node: Any = doc
+        for step in where[:-1]:
+            node = node.setdefault(step, {})
+        node[where[-1]] = value
+    return doc
 IDS = [f"{task}:{dotted(path)}" for task, path, _ in CASES]
 
 
@@ -209,18 +234,23 @@ def test_the_schema_lists_every_key_the_validator_reads() -> None:
 def test_describe_and_read_agree_on_the_key(task: str, path: Path,
                                             schema: dict[str, Any]) -> None:
     """The key's sample value passes both; bad values and an unknown key fail both."""
-    good = scenario_with(task, path, sample(schema))
+    good = with_context(scenario_with(task, path, sample(schema)), path)
     assert schema_ok(good), good
     assert validator_error(good) is None
     if "properties" in schema:
         value = {**sample(schema), "zzz_unknown": 1}
-        bad = [(scenario_with(task, path, value), f"{dotted(path)}.zzz_unknown: unknown key")]
+        bad = [(with_context(scenario_with(task, path, value), path),
+                f"{dotted(path)}.zzz_unknown: unknown key;")]
     else:
-        bad = [(scenario_with(task, path, v), f"{dotted(path)}: ") for v in bad_values(schema)]
+        bad = [(with_context(scenario_with(task, path, v), path), f"{dotted(path)}")
+               for v in bad_values(schema)]
     for doc, message in bad:
         assert not schema_ok(doc), doc
         error = validator_error(doc)
-        assert error is not None and error.startswith(f"s.yaml: {message}"), (doc, error)
+        assert error is not None, doc  # the key's path, or an item of its range ([0], [1])
+        starts = ((f"s.yaml: {message}",) if message.endswith(";") else
+                  (f"s.yaml: {message}: ", f"s.yaml: {message}["))
+        assert error.startswith(starts), (doc, error)
 
 
 @pytest.mark.parametrize(("doc", "message"), [
@@ -269,6 +299,10 @@ def test_invalid_scenarios_are_refused_by_both(doc: dict[str, Any], message: str
      "task_params.sensor.confusion.mine: probabilities must sum to 1"),
     ({"area": {"width": 100}, "comms": {"x": 150}},
      "task_params.comms.x: expected a number in [0, 100]"),
+    ({"coverage": {"swath": 80}}, "task_params.coverage.swath: only with coverage.pattern: "
+     "lanes"),
+    ({"belief": {"model": "calibrated", "clutter_share": 0.5}},
+     "task_params.belief.clutter_share: only with belief.model: fixed"),
 ])
 def test_rules_between_keys_stay_in_the_validator(params: dict[str, Any], message: str) -> None:
     """What JSON Schema cannot say: the schema lets these through, the validator does not."""

@@ -13,11 +13,11 @@ def test_a_minimal_marine_scenario_gets_the_headline_settings() -> None:
     minimal = scenario_from_text("name: m\ntask: marine\n").learning
     shipped = load_scenario_arg("marine").learning
     for key in ("rounds", "samples_per_round", "episodes_per_evaluation", "sa_iterations",
-                "validation_episodes", "validation_candidates", "method"):
+                "validation_episodes", "validation_candidates", "method", "batch_size"):
         assert getattr(minimal, key) == getattr(shipped, key), key
     assert (minimal.rounds, minimal.samples_per_round, minimal.episodes_per_evaluation,
             minimal.validation_episodes) == (20, 200, 8, 64)
-    assert minimal.batch_size == 1 and shipped.batch_size == 8  # the one documented gap
+    assert minimal.batch_size == 8
 
 
 def test_given_keys_win_and_other_tasks_keep_bt_search_defaults() -> None:

@@ -158,10 +158,14 @@ def test_the_params_schema_and_the_key_listing_agree() -> None:
         documented: object = listing
         for step in path.split(".")[1:]:
             documented = documented.get(step) if isinstance(documented, dict) else None
-        if "default" in prop and not isinstance(documented, dict):
-            assert documented == prop["default"], path
+        derived = isinstance(documented, str) and not isinstance(prop.get("default"), str)
+        if "default" in prop and not isinstance(documented, dict) and not derived:
+            assert documented == prop["default"], path  # (a formula documents a derived one)
         if docs[path]:
             assert prop["description"].startswith(docs[path]), path
     speed = schema["properties"]["current"]["properties"]["speed"]
-    assert speed == {"description": "uniform drift (m/s)", "type": "number", "minimum": 0,
-                     "default": 0.3}
+    number = {"type": "number", "minimum": 0}
+    assert speed == {"description": "uniform drift (m/s); ranged (a number, or a range "
+                     "[lo, hi] drawn per world)",
+                     "oneOf": [number, {"type": "array", "items": number, "minItems": 2,
+                                        "maxItems": 2}], "default": 0.3}

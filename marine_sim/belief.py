@@ -1,0 +1,124 @@
+"""The belief's prior for a new contact, and forgetting towards it (``belief.model``,
+``belief.decay_s``); the Bayes update itself is in :mod:`marine_sim.sensors`.
+
+**fixed** (the default): every new contact starts from ``belief.prior``, its ``nothing``
+split into clutter and empty by ``clutter_share``.
+
+**calibrated**: a new contact starts from the chance that a thing of each kind, not yet
+detected, lies in the detection's gate disc of radius ``g``:
+``P(k) = rho_k * u(x) * pi * g^2``, with ``rho_k`` the scenario's expected count of kind
+``k`` per m^2 of the area the entities are placed in (clutter included) and ``u(x)`` the
+share of things at the detection's spot ``x`` that every earlier look would have missed (the
+search-effort map): ``u(x) = prod_v (1 - p_d(|x - v|))`` over the positions ``v`` of the
+earlier looks within ``max_range`` of ``x`` (1 where nothing has looked yet; the looks are
+kept in buckets of ``max_range``, so this is exact at little cost). ``P(empty)`` is the
+rest. The false-alarm likelihood ``q_fa`` of the update is over the same disc, so the
+posterior after one detection is the share of such detections that the scenario's
+undetected entities and its false alarms produce.
+
+**Forgetting** (``decay_s`` = ``tau`` > 0, either model). Between looks the belief is
+predicted forward by stabilised exponential forgetting towards the prior ``pi`` of an
+unsearched gate of radius ``belief.gate``:
+``p_h(t + dt) ~ p_h(t)^a * pi_h^(1 - a)`` with ``a = exp(-dt / tau)``: the log-odds against
+the prior shrink by ``a``, so a contact without confirming looks drifts back to the prior,
+one resting on a detection or two within a fraction of ``tau``, a well-confirmed one more
+slowly. Forgetting composes exactly (two steps of ``dt1`` and ``dt2`` are one of
+``dt1 + dt2``), so it is applied lazily.
+"""
+
+from __future__ import annotations
+
+import math
+
+from marine_sim.params import BeliefParams, SensorParams
+
+__all__ = ["Prior"]
+
+_TINY = 1e-300  # forgetting keeps every hypothesis above this
+
+
+class Prior:
+    """A new contact's prior (:meth:`at`), the search-effort map (:meth:`searched`) and
+    forgetting (:meth:`forget`) for one episode's belief."""
+
+    def __init__(self, belief: BeliefParams, sensor: SensorParams, width: float,
+                 height: float):
+        self.calibrated = belief.model == "calibrated"
+        self.tau = belief.decay_s
+        self._density = belief.density
+        self._looks: dict[tuple[int, int], list[tuple[float, float]]] | None = None
+        if self.calibrated and sensor.max_range > 0:
+            self._looks = {}
+            self._range = sensor.max_range
+            self._inv_r0 = 1.0 / sensor.r0
+            self._p_max = sensor.p_max
+        p, cs = belief.prior, belief.clutter_share
+        self.base = (tuple(self._calibrated_prior(belief.gate, 1.0)) if self.calibrated
+                     else (p[0] * (1 - cs), p[0] * cs, p[1], p[2], p[3]))
+        """The prior over (empty, clutter, target, mine, object) of an unsearched gate."""
+        self._log_base = [math.log(max(v, _TINY)) for v in self.base]
+        self._dt = -1.0
+        self._pow: tuple[float, list[float]] = (1.0, [1.0] * 5)
+
+    def _calibrated_prior(self, gate: float, undetected: float) -> list[float]:
+        a = math.pi * gate * gate * undetected
+        q = [rho * a for rho in self._density]
+        tot = q[0] + q[1] + q[2] + q[3]
+        if tot > 0.5:  # a gate as large as the spacing of things: keep half for "empty"
+            q = [v * 0.5 / tot for v in q]
+            tot = 0.5
+        return [1.0 - tot, q[0], q[1], q[2], q[3]]
+
+    def at(self, gate: float, x: float, y: float) -> list[float]:
+        """The prior of a new contact at ``(x, y)`` whose detection had gate ``gate``."""
+        if not self.calibrated:
+            return list(self.base)
+        return self._calibrated_prior(gate, self.undetected(x, y))
+
+    def undetected(self, x: float, y: float) -> float:
+        """The search-effort map at ``(x, y)``: the share of things there that every look so
+        far would have missed (1 without looks)."""
+        looks = self._looks
+        if not looks:
+            return 1.0
+        r = self._range
+        cx, cy = int(x // r), int(y // r)
+        r2, k, pmax = r * r, self._inv_r0 * self._inv_r0, self._p_max
+        keep = 1.0
+        for gx in (cx - 1, cx, cx + 1):
+            for gy in (cy - 1, cy, cy + 1):
+                for vx, vy in looks.get((gx, gy), ()):
+                    d2 = (vx - x) ** 2 + (vy - y) ** 2
+                    if d2 <= r2:
+                        keep *= 1.0 - pmax * math.exp(-d2 * k)
+        return keep
+
+    def searched(self, x: float, y: float) -> None:
+        """A look was taken from ``(x, y)``: later priors in its range account for it."""
+        looks = self._looks
+        if looks is None:
+            return
+        r = self._range
+        key = (int(x // r), int(y // r))
+        bucket = looks.get(key)
+        if bucket is None:
+            looks[key] = [(x, y)]
+        else:
+            bucket.append((x, y))
+
+    def forget(self, p: list[float], dt: float) -> list[float]:
+        """``p`` predicted ``dt`` seconds forward (forgetting towards :attr:`base`)."""
+        if dt != self._dt:
+            a = math.exp(-dt / self.tau)
+            self._dt = dt
+            self._pow = (a, [math.exp((1.0 - a) * q) for q in self._log_base])
+        a, w = self._pow
+        v0, v1, v2, v3, v4 = p
+        t = _TINY
+        n0 = (v0 if v0 > t else t) ** a * w[0]
+        n1 = (v1 if v1 > t else t) ** a * w[1]
+        n2 = (v2 if v2 > t else t) ** a * w[2]
+        n3 = (v3 if v3 > t else t) ** a * w[3]
+        n4 = (v4 if v4 > t else t) ** a * w[4]
+        tot = n0 + n1 + n2 + n3 + n4
+        return [n0 / tot, n1 / tot, n2 / tot, n3 / tot, n4 / tot]

@@ -2,42 +2,31 @@
 
 Rounds (:func:`is_sa_round`): rounds 1 to ``initial_mcdags_rounds`` run MCDAGS, then the
 rounds alternate, simulated annealing from the best tree so far in the odd rounds and MCDAGS
-in the even ones (the authors' code; the paper's "i is odd or i < 10" read with 1-based
-rounds runs one initial MCDAGS round fewer). Shortcut subtrees from the MCDAGS rounds are
-retained and extend the grammar (``s -> z``); the global best is kept. Every MCDAGS round
-starts a new, empty DAG (Alg. 2, line 2) over the updated grammar. The learner owns the
-budget (distinct evaluations, wall time), the rounds and the event stream; the searches only
-decide. It is anytime: a budget or a stop request ends it cleanly at an
-evaluation boundary with the best tree so far.
+in the even ones (the authors' code; the design notes compare it with the paper's Alg. 1).
+Shortcut subtrees from the MCDAGS rounds are retained and extend the grammar
+(``s -> z``); the global best is kept. Every MCDAGS round starts a new, empty DAG (Alg. 2,
+line 2) over the updated grammar. The learner owns the budget (distinct evaluations, wall
+time), the rounds and the event stream; the searches only decide. It is anytime: a budget
+or a stop request ends it cleanly at an evaluation boundary with the best tree so far.
 
-The retained set (the paper's "shortcuts ∪ new_shortcuts", where it leaves how many
-open), and why:
+The retained set (the paper's "shortcuts ∪ new_shortcuts"; the reasons for each rule: the
+README's design notes):
 
 - candidates are the round's shortcuts (:meth:`DagSearch.shortcuts`) and the level-1
-  subtrees of the best tree found since the last reset (by definition among the most
-  promising; an SA round contributes through them when it improves the best tree);
-- subtrees without an action are dropped: b' pruning turns a subtree whose action was
-  never reached into a bare guard such as ``-> ( (0) )``, which Table I cannot derive
-  (every subtree holds an action) and which, in a fallback, stops the tree without acting;
+  subtrees of the best tree found since the last reset (an SA round contributes through
+  them when it improves the best tree);
+- subtrees without an action (b' leftovers such as ``-> ( (0) )``) are dropped;
 - at most ``max_shortcuts`` are kept, ranked by the reward of the tree they came from (then
-  by recency). An unbounded set grows by a few subtrees per round, each ``<s>`` then has
-  one child per shortcut and rollouts draw them uniformly, so after a few rounds the good
-  subtrees drown among the poor ones (measured: the best reward stalls);
+  by recency);
 - after ``shortcut_reset`` MCDAGS/SA rounds without a better tree than the best since the
-  last reset, the set is cleared, and that best is forgotten (not the global best, which is
-  kept and returned). A small set ranked by reward concentrates the search around the
-  incumbent, which is what makes it improve, but also holds it in the incumbent's local
-  optimum; clearing it turns the next rounds into an independent restart from the grammar
-  alone. The authors' code has the same intent (a periodic reset of the shortcut words);
-  the paper's restarts are there to escape local optima, and a restart that is handed the
-  incumbent's subtrees right away falls back into the same one.
+  last reset, the set is cleared and that best is forgotten (not the global best, which is
+  kept and returned), so the next rounds restart from the grammar alone.
 
 With ``climb_literals > 0``, every round ends with hill climbing (``bt_search.search.climb``)
 from the incumbent: the better of the round's best and the best since the last reset (the
 global best without restarts; each round's own best for ``random-climb``). Its best takes
 part in the retained set like the round's. A tree a climb ended at as a local optimum is
-not climbed from again. Off by default (the paper's Alg. 1); see ``bt_search.search.climb``
-for why.
+not climbed from again. Off by default (the paper's Alg. 1).
 
 The comparison methods are configurations of this one learner (the table
 ``bt_search.search.methods.METHODS``): the paper's seven and random search, plus

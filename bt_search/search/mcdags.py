@@ -18,52 +18,35 @@ applications (the structure and its statistics: :mod:`bt_search.search.dag`). On
    production application, up to ``backward_depth`` steps and ``backward_max`` words;
    wherever a word found is in the DAG, connect it to the new node along that chain of
    productions (so that every edge stays one production application). Words off the DAG
-   are only checked against the context rules when the search goes on through them, which
-   keeps this affordable when almost every reward is positive.
+   are checked against the context rules only when the search goes on through them.
 4. *Backpropagation*: the reward enters the mean of every ancestor; the visit count grows
    only on the selection path (``backprop="selection-path"``, the paper's rule) or at every
    ancestor (``"all-ancestors"``, the authors' code).
 
-Design choices where the paper leaves room (and why):
+Invariants and rules (the reasons: the README's design notes):
 
-- **A node's value is the mean over the set of rollouts in its sub-DAG.** "The reward f(b)
-  is incorporated into the averages of all ancestors": when an edge is added later (a
-  transposition or a backward edge), the ancestors it creates must see the rollouts already
-  made below it, otherwise a new connection carries no information until it is sampled
-  again. Each node keeps the ids of the rollouts below it, so merging never counts a rollout
-  twice however many paths lead to it (the double counting [14] warns about); the authors'
-  code merges the same way. Visits are not merged under the paper's rule: they count
-  selections through the node, which is what UCT's exploration term is about.
-- **UCT** (``selection``, :data:`UCT_FORMS`): ``"normalized"`` is
-  ``Q + c * sqrt(ln N(parent) / N(child))`` with unvisited children first, Q being the mean
-  normalised to [0, 1] by the smallest and largest rewards seen in this search (UCB1 assumes
-  rewards in [0, 1]; the normalisation lets one constant serve rewards in [0, 1] and in the
-  tens). ``"authors"`` is the authors' code's ``mean + c * sqrt(2 ln N(parent) / (N(child) +
-  u))`` on raw means, u drawn uniformly from (0, 1] at every evaluation of the formula (from
-  the search's generator), which breaks ties. ``c`` defaults per form (the README's design
-  notes say which form is the learner's default, and why).
-- **Expansion order**: untried productions in a random order (a uniform choice, as in the
-  authors' code), at any position, which is what makes transpositions possible.
-- **f is deterministic, so evaluated terminal words are exhausted.** Selecting a terminal
-  word again would only repeat a cached evaluation; a node whose productions are all tried
-  and whose children are all exhausted is exhausted too, and selection skips exhausted
-  children (when the root is exhausted, the search stops early).
-- **Resolved prefixes.** If a rollout's b' keeps only level-1 subtrees that were already
-  complete in the node's word (the first m items of the root list; the root never
-  reached anything still to be derived), then every completion of that node behaves the
-  same: same ticks, same reward. The prefix (the root's kind and those m items) is
-  recorded as resolved and every node with that root kind that starts with those items is
-  exhausted without further rollouts. The kind matters: a sequence root stops at a child
-  that fails or runs, a fallback at one that succeeds or runs, so a first child that
-  decides every tick under one kind of root may pass the tick on under the other. This
-  keeps the search out of plateaus such as a first subtree that always runs an action (a
-  "catch-all"), below which thousands of different trees all score the same.
+- A node's value is the mean over the *set* of rollouts in its sub-DAG: each node keeps the
+  ids of the rollouts below it, so an edge added later (a transposition or a backward edge)
+  brings them to its new ancestors, each rollout counted once however many paths lead to
+  it. Visits are not merged under the paper's rule: they count selections through the node.
+- **UCT** (``selection``, :data:`UCT_FORMS`, each with its default ``c``): ``"normalized"``
+  is ``Q + c * sqrt(ln N(parent) / N(child))`` with unvisited children first, Q being the
+  mean normalised to [0, 1] by the smallest and largest rewards seen in this search;
+  ``"authors"`` is ``mean + c * sqrt(2 ln N(parent) / (N(child) + u))`` on raw means, u
+  drawn uniformly from (0, 1] at every evaluation of the formula (from the search's
+  generator).
+- Expansion: untried productions in a random order, at any non-terminal position.
+- Exhaustion: an evaluated terminal word is exhausted, and so is a node whose productions
+  are all tried and whose children are all exhausted; selection skips exhausted children,
+  and the search stops early when the root is exhausted.
+- Resolved prefixes: if a rollout's b' keeps only level-1 subtrees that were already
+  complete in the node's word (the first m items of the root list), the prefix (the root's
+  kind and those m items) is recorded as resolved, and every node with that root kind that
+  starts with those items is exhausted without further rollouts.
 - **Shortcuts** (end of a round): at each DAG level (the derivation depth at which a node
   was made), the node whose own rollout scored best; its b' is split into level-1
-  subtrees (the default subtree is left out, it is always there). Using the node's own
-  rollout rather than the best one below it makes each level contribute a different tree
-  rather than the round's best again. Each shortcut carries the reward of its source tree,
-  which the learner uses to rank its retained set.
+  subtrees (the default subtree left out). Each shortcut carries the reward of its source
+  tree, which the learner uses to rank its retained set.
 
 With ``transpositions=False`` the same code is plain MCTS: every expansion makes a new node,
 identical words reached by different paths stay distinct, and there are no backward edges.

@@ -1,20 +1,19 @@
 """The roadmap: a seeded, connected PRM-style graph over waypoints, and its planners' queries.
 
 Construction (:meth:`Roadmap.build`): ``waypoints`` samples, one uniformly in each of a
-jittered grid of cells over the area (less a margin) — PRM sampling stratified so that the
-waypoints spread evenly — plus the *special* waypoints (base station, comms zone centre,
-drop-off) added by name. Each waypoint is joined to its ``k_nearest`` neighbours (edge weight
-= Euclidean length); then, while the graph has more than one connected component, the
-closest pair of waypoints across components is joined. So every special waypoint is
-reachable from every other.
+jittered grid of cells over the area (less a margin; stratified PRM sampling), plus the
+*special* waypoints (base station, comms zone centre, drop-off) added by name. Each waypoint
+is joined to its ``k_nearest`` neighbours (edge weight = Euclidean length); then, while the
+graph has more than one connected component, the closest pair of waypoints across components
+is joined. So every special waypoint is reachable from every other.
 
-Queries the planners use, in plain Python for speed (an episode plans dozens of times):
-``nearest`` waypoint, ``path`` / ``distances`` by Dijkstra (memoized per source: the roadmap
-is immutable and shared by every episode of the same world seed), ``coverage_order`` (a
-boustrophedon sweep: lanes of waypoints bottom to top, alternately left-to-right and
-right-to-left), ``neighbours`` and ``near`` (waypoints within the visit radius, by a bucket
-grid). :attr:`graph` gives the same graph as a ``networkx.Graph`` (node attribute ``pos``,
-edge attribute ``weight``) for users and pictures.
+Queries the planners use, in plain Python: ``nearest`` waypoint, ``path`` / ``distances`` by
+Dijkstra (memoized per source: the roadmap is immutable and shared by every episode of the
+same world seed), ``coverage_order`` (a boustrophedon sweep: lanes of waypoints bottom to
+top, alternately left-to-right and right-to-left), ``neighbours`` and ``near`` (waypoints
+within the visit radius, by a bucket grid). :attr:`graph` gives the same graph as a
+``networkx.Graph`` (node attribute ``pos``, edge attribute ``weight``) for users and
+pictures.
 """
 
 from __future__ import annotations

@@ -2,20 +2,18 @@
 
 :func:`search_benchmark` runs one learner per (method, seed) under a budget of distinct
 evaluations and summarises each method in one row; :func:`format_table` renders the rows
-as a Markdown table. ``bt-search bench SCENARIO --search`` calls these (the README's figures:
-``bt-search bench multiplication --search --seeds 10 --max-evaluations 50000
---methods ...`` with the paper's 8 methods and ``random-climb``).
+as a Markdown table. ``bt-search bench SCENARIO --search`` calls these (the README's Results
+give the commands behind its figures).
 
 How a trial runs:
 
 - the scenario's ``learning`` block is kept, except ``method``, ``max_evaluations`` (the
   budget) and ``rounds``, which is raised so that the budget, not the round count, ends the
-  trial (rounds count samples, and cache hits are samples that cost no evaluation);
+  trial;
 - the scenario's seed is replaced by the trial's seed, so every trial is deterministic: the
   same seed gives the same evaluations to the target on one worker or many;
 - with ``stop_at_target`` (the default) a trial stops at the first evaluation that reaches
-  ``target``: for a target that is the optimum (1.0 on the multiplication task) there is
-  nothing left to find, and it keeps the benchmark short;
+  ``target`` (meant for a target that is the optimum, 1.0 on the multiplication task);
 - a trial's answer (``chosen_tree``, ``normalized_reward``) is what ``learn`` gives
   (:func:`~bt_search.search.summary.summarise_run`); the target is measured on the search's
   best training reward, which is what the benchmark compares;

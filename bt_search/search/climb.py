@@ -5,8 +5,7 @@ subtree, when there is one, stays fixed at the right end). The neighbours of a s
 
 - every **insertion** of a small rule at every place: a rule is ``-> ( g1 ... gk [a] )``,
   at most ``max_literals`` guard literals (a condition or, where the grammar has negation,
-  its negation; distinct conditions, in the group's order, since the order of side-effect
-  free checks in a sequence does not change what it does) and one action, all from one
+  its negation; distinct conditions, in the group's order) and one action, all from one
   group, kept only if the grammar derives it (:func:`small_rules`);
 - every **removal** of one subtree.
 

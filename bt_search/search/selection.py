@@ -1,13 +1,12 @@
 """The final choice among a run's best trees, made on validation worlds.
 
-f(b) averages a few training worlds, so the search's top score is partly luck: with
-thousands of candidates, the maximum over noisy means favours trees that happened to suit
-those worlds. When ``learning.validation_episodes`` is set, the ``validation_candidates``
-distinct trees with the highest training reward are re-scored on that many validation
-worlds, disjoint from the training worlds and from the held-out worlds used for reports
-(seeds in [10^9, 2*10^9), which held-out seeds such as 100000.. never reach), and the one
-with the best validation mean is the run's answer. Its training reward, validation reward
-and the search's raw best are all reported (:func:`bt_search.search.summary.summarise_run`).
+When ``learning.validation_episodes`` is set (why: the README's design notes), the
+``validation_candidates`` distinct trees with the highest training reward are re-scored on
+that many validation worlds, disjoint from the training worlds and from the held-out worlds
+used for reports (seeds in [10^9, 2*10^9), which held-out seeds such as 100000.. never
+reach), and the one with the best validation mean is the run's answer. Its training reward,
+validation reward and the search's raw best are all reported
+(:func:`bt_search.search.summary.summarise_run`).
 """
 
 from __future__ import annotations

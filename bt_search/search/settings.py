@@ -4,9 +4,8 @@ Defaults follow the authors' configuration (50 rounds of 1000 samples, 10 initia
 rounds, backward edges 3 steps deep and at most 1000 ancestors, SA 1000 iterations with
 linear cooling), except the UCT rule (``selection: normalized``, with c = 0.5; the authors'
 rule is ``selection: authors``, c = 1.0; ``uct_c`` unset means the rule's own constant) and
-the bounded, resettable set of retained shortcuts (``max_shortcuts``, ``shortcut_reset``),
-both chosen by measurement on the multiplication task (see ``bt_search.search.learner`` and
-``bt_search.search.mcdags``). The rollout settings ``length_bias``, ``guarded_weight`` and
+the bounded, resettable set of retained shortcuts (``max_shortcuts``, ``shortcut_reset``);
+why: the README's design notes. The rollout settings ``length_bias``, ``guarded_weight`` and
 ``incumbent_weight`` default to the paper's uniform random rollouts, and ``climb_literals``
 to 0 (no hill climbing between rounds); ``bt_search/scenarios/multiplication.yaml`` sets all four.
 Every field can be set in the scenario's ``learning`` block and most on the command line.

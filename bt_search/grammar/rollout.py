@@ -49,14 +49,12 @@ def choose(grammar: Grammar, options: Sequence[Production], rng: np.random.Gener
            policy: RolloutPolicy = DEFAULT_ROLLOUT) -> Production:
     """The rollout policy: one of ``options`` (applicable productions of ``grammar``, not
     empty). When shortcuts compete with ordinary productions, a shortcut is taken with
-    probability ``policy.shortcut_weight`` (uniform among shortcuts), so that many retained
-    shortcuts do not crowd out fresh subtrees. A fresh level-1 subtree starts with
-    conditions (a guarded rule, ``-> ( l1 ... )``) with probability ``policy.guarded_weight``
-    when that is > 0 and the group offers both kinds; a subtree that starts with an action
-    always acts, so everything after it in the root's list is dead code (and b' drops it).
-    Otherwise production p is drawn with weight ``exp(-length_bias * d(p))``, d(p) being
+    probability ``policy.shortcut_weight`` (uniform among shortcuts). A fresh level-1
+    subtree starts with conditions (a guarded rule, ``-> ( l1 ... )``) with probability
+    ``policy.guarded_weight`` when that is > 0 and the group offers both kinds. Otherwise
+    production p is drawn with weight ``exp(-length_bias * d(p))``, d(p) being
     :attr:`Grammar.length_deltas`: ``length_bias = 0`` is uniform; larger values favour
-    small trees (parsimony) by making recursion stop sooner."""
+    small trees (parsimony) by making recursion stop sooner. Why: the README's design notes."""
     if len(options) == 1:
         return options[0]
     shortcuts = [p for p in options if p.shortcut]

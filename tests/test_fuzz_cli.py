@@ -215,6 +215,10 @@ CASES: dict[str, tuple[st.SearchStrategy[Any], Callable[[Any, Path], None]]] = {
 }
 
 
+TRIED: dict[str, int] = {}
+"""Cases run per property, so the long run can say how many it tried."""
+
+
 def _property(kind: str, examples: int) -> Callable[[Path], None]:
     strategy, check = CASES[kind]
 
@@ -228,6 +232,7 @@ def _property(kind: str, examples: int) -> Callable[[Path], None]:
                 shutil.rmtree(child)
             else:
                 child.unlink()
+        TRIED[kind] = TRIED.get(kind, 0) + 1
         check(case, tmp_path)
 
     return prop
@@ -241,4 +246,7 @@ def test_fuzz_cli(kind: str, tmp_path: Path) -> None:
 @pytest.mark.fuzz
 @pytest.mark.parametrize("kind", sorted(CASES))
 def test_fuzz_cli_long(kind: str, tmp_path: Path) -> None:
+    """Passing means at least ``FUZZ_EXAMPLES`` cases of the property ran, none failing."""
+    TRIED[kind] = 0
     _property(kind, LONG)(tmp_path)
+    assert TRIED[kind] >= LONG, f"{kind}: only {TRIED[kind]} cases ran"

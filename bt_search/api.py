@@ -194,6 +194,8 @@ def _drive(sc: Scenario, run: Mapping[str, Any], out: str | None, resuming: bool
                     folder.close()
             searched = learner.elapsed_seconds()
             answer = summarise_run(learner, result, stop)
+            if answer.final_choice_skipped and ex is not None:  # drop the episodes in flight
+                ex.shutdown(wait=False, cancel_futures=True)
             if folder is not None:
                 answer = dataclasses.replace(answer, folder=out)
                 write_run_outputs(folder, sc, answer)

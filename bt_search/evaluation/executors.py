@@ -56,6 +56,7 @@ class PebbleExecutor(Executor):
 
         self._pool = pebble.ProcessPool(max_workers=workers, initializer=_ignore_interrupts)
         self._timeout = timeout
+        self._shut = False
 
     def submit(self, fn: Callable[..., Any], /, *args: Any, **kwargs: Any) -> Future[Any]:
         fut: Future[Any] = self._pool.schedule(fn, args=args, kwargs=kwargs,
@@ -63,6 +64,11 @@ class PebbleExecutor(Executor):
         return fut
 
     def shutdown(self, wait: bool = True, *, cancel_futures: bool = False) -> None:
+        """Wait for the tasks, or (``cancel_futures`` or not ``wait``) kill the workers at
+        once; a second call does nothing."""
+        if self._shut:
+            return
+        self._shut = True
         if cancel_futures or not wait:
             self._pool.stop()
         else:

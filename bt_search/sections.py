@@ -10,8 +10,8 @@ call that reads it:
   bounds, choices, default, a one-line description) and return the default, so running a
   section's reader in describe mode yields that section's schema.
 
-In describe mode a number or count getter returns its default as a :class:`DescribedFloat`
-or :class:`DescribedInt` that remembers its key path: a bound taken from another key
+In describe mode a number or count getter returns its default tagged with its key path
+(:func:`bt_search.json_schema.described`): a bound taken from another key
 (``s.num("x", 0.0, maximum=width)``) is then described as that key, not frozen at its
 default. Rules between keys (a sum, an order, a physical limit) stay checks in the reader,
 after the getters; describe mode runs them on the defaults, which pass.
@@ -35,37 +35,9 @@ from bt_search.checks import (
     type_name,
 )
 from bt_search.errors import ScenarioError
+from bt_search.json_schema import Json, described, nullable, number_schema, plain
 
-__all__ = ["DIALECT", "DescribedFloat", "DescribedInt", "Section", "describe", "distribution",
-           "join_path"]
-
-DIALECT = "https://json-schema.org/draft/2020-12/schema"
-"""The JSON Schema dialect of every schema made here."""
-
-Json = dict[str, Any]
-
-
-class DescribedFloat(float):
-    """A default returned in describe mode, remembering the key path it was read from."""
-
-    key_path: str
-
-    def __new__(cls, value: float, key_path: str) -> DescribedFloat:
-        made = super().__new__(cls, value)
-        made.key_path = key_path
-        return made
-
-
-class DescribedInt(int):
-    """A default returned in describe mode, remembering the key path it was read from."""
-
-    key_path: str
-
-    def __new__(cls, value: int, key_path: str) -> DescribedInt:
-        made = super().__new__(cls, value)
-        made.key_path = key_path
-        return made
-
+__all__ = ["Section", "describe", "distribution", "join_path"]
 
 def join_path(where: str, key: str) -> str:
     """The key path of ``key`` under ``where`` (``where`` empty: the top level)."""
@@ -112,8 +84,8 @@ class Section:
     def num(self, key: str, default: float, *, minimum: float | None = 0.0,
             maximum: float | None = None, positive: bool = False, doc: str = "") -> float:
         """A number in ``[minimum, maximum]`` (None: unbounded; ``positive``: > minimum)."""
-        if self._note(key, _number(minimum, maximum, positive, False), default, doc):
-            return DescribedFloat(default, self.path(key))
+        if self._note(key, number_schema(minimum, maximum, positive, False), default, doc):
+            return described(float(default), self.path(key))
         if key not in self.data:
             return default
         return float(check_number(self.data[key], self.path(key), minimum=minimum,
@@ -122,7 +94,7 @@ class Section:
     def num_or_none(self, key: str, *, minimum: float | None = 0.0, positive: bool = False,
                     doc: str = "") -> float | None:
         """Like :meth:`num`, or None when absent or null (no limit)."""
-        if self._note(key, _nullable(_number(minimum, None, positive, False)), None, doc):
+        if self._note(key, nullable(number_schema(minimum, None, positive, False)), None, doc):
             return None
         value = self.data.get(key)
         if value is None:
@@ -135,14 +107,14 @@ class Section:
         """A value or a range: a number (returned as ``(v, v)``) or a list ``[lo, hi]`` with
         ``lo <= hi``, each in ``[minimum, maximum]`` (``positive``: > minimum; ``integer``:
         whole numbers); a world seed draws a ranged value uniformly from it."""
-        one = _number(minimum, maximum, positive, integer)
+        one = number_schema(minimum, maximum, positive, integer)
         note = one.pop("note", "")
         schema: Json = {"oneOf": [one, {"type": "array", "items": one, "minItems": 2,
                                         "maxItems": 2}]}
         schema["note"] = " ".join(x for x in (note, "(a number, or a range [lo, hi] drawn per "
                                           "world)") if x)
         if self._note(key, schema, default, doc):
-            d = DescribedFloat(default, self.path(key))
+            d = described(float(default), self.path(key))
             return (d, d)
         if key not in self.data:
             return (default, default)
@@ -168,8 +140,8 @@ class Section:
 
     def prob(self, key: str, default: float, *, doc: str = "") -> float:
         """A probability in [0, 1]."""
-        if self._note(key, _number(0.0, 1.0, False, False), default, doc):
-            return DescribedFloat(default, self.path(key))
+        if self._note(key, number_schema(0.0, 1.0, False, False), default, doc):
+            return described(float(default), self.path(key))
         if key not in self.data:
             return default
         return check_probability(self.data[key], self.path(key))
@@ -177,8 +149,8 @@ class Section:
     def count(self, key: str, default: int, minimum: int = 0, maximum: int | None = 10_000, *,
               doc: str = "") -> int:
         """An integer in ``[minimum, maximum]`` (``maximum`` None: unbounded)."""
-        if self._note(key, _number(minimum, maximum, False, True), default, doc):
-            return DescribedInt(default, self.path(key))
+        if self._note(key, number_schema(minimum, maximum, False, True), default, doc):
+            return described(default, self.path(key))
         if key not in self.data:
             return default
         return check_int(self.data[key], self.path(key), minimum=minimum, maximum=maximum)
@@ -186,7 +158,7 @@ class Section:
     def count_or_none(self, key: str, *, minimum: int = 0, maximum: int | None = None,
                       doc: str = "") -> int | None:
         """Like :meth:`count`, or None when absent or null (no limit)."""
-        if self._note(key, _nullable(_number(minimum, maximum, False, True)), None, doc):
+        if self._note(key, nullable(number_schema(minimum, maximum, False, True)), None, doc):
             return None
         value = self.data.get(key)
         if value is None:
@@ -327,7 +299,7 @@ class Section:
             types = prop.get("type", ())
             if not (entry.default is _UNSET or key in self.required
                     or (entry.default is None and "null" not in types)):
-                prop["default"] = _plain(entry.default)
+                prop["default"] = plain(entry.default)
             props[key] = prop
         out: Json = {"type": ["object", "null"] if self.nullable else "object",
                      "properties": props, "additionalProperties": False}
@@ -368,45 +340,6 @@ class _Entry:
     schema: Json | Section
     default: Any
     doc: str
-
-
-def _number(minimum: float | None, maximum: float | None, exclusive: bool,
-            integer: bool) -> Json:
-    """The schema of a bounded number; a bound read from another key becomes a note."""
-    out: Json = {"type": "integer" if integer else "number"}
-    notes = []
-    for bound, word, name in ((minimum, "more than" if exclusive else "at least",
-                               "exclusiveMinimum" if exclusive else "minimum"),
-                              (maximum, "at most", "maximum")):
-        if bound is None:
-            continue
-        path = getattr(bound, "key_path", None)
-        if path is None:
-            out[name] = _plain(bound)
-        else:
-            notes.append(f"{word} {path}")
-    if notes:
-        out["note"] = f"({', '.join(notes)})"
-    return out
-
-
-def _nullable(schema: Json) -> Json:
-    return {**schema, "type": [schema["type"], "null"]}
-
-
-def _plain(value: Any) -> Any:
-    """``value`` as plain JSON types (described defaults are float and int subclasses)."""
-    if isinstance(value, bool) or value is None or isinstance(value, str):
-        return value
-    if isinstance(value, int):
-        return int(value)
-    if isinstance(value, float):
-        return int(value) if value.is_integer() and abs(value) < 2**53 else float(value)
-    if isinstance(value, Mapping):
-        return {str(k): _plain(v) for k, v in value.items()}
-    if isinstance(value, list | tuple):
-        return [_plain(v) for v in value]
-    raise TypeError(f"not a JSON value: {value!r}")
 
 
 def _resolve(entry: Json | Section) -> Json:

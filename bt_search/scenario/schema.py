@@ -13,8 +13,8 @@ from __future__ import annotations
 
 from typing import Any
 
+from bt_search.json_schema import DIALECT
 from bt_search.scenario.top_level import describe_top_level
-from bt_search.sections import DIALECT
 from bt_search.tasks import registry
 
 __all__ = ["SCHEMA_ID", "scenario_schema"]

@@ -37,6 +37,7 @@ class Action:
         self.world = world
         self._running = False
         self._goal: tuple[float, float] | None = None
+        self._start = -1.0  # world time since which hold()'s condition has held; -1: not
 
     @property
     def running(self) -> bool:
@@ -59,6 +60,16 @@ class Action:
         self._goal = None
         self.world.vehicle.release(self)
         self.reset()
+
+    def hold(self, ready: bool) -> float | None:
+        """Seconds of world time that ``ready`` has held without a break, or None (and the
+        clock restarts) when it does not hold now."""
+        if not ready:
+            self._start = -1.0
+            return None
+        if self._start < 0.0:
+            self._start = self.world.time
+        return self.world.time - self._start
 
     def act(self, fresh: bool) -> Status:
         """One tick of the action's own logic (``fresh``: (re)plan from scratch)."""
@@ -97,10 +108,6 @@ class GoToComms(Action):
 class Report(Action):
     name = "report"
 
-    def __init__(self, world: World):
-        super().__init__(world)
-        self._start = -1.0
-
     def act(self, fresh: bool) -> Status:
         w = self.world
         if fresh:
@@ -110,12 +117,8 @@ class Report(Action):
         w.vehicle.surface()
         c = w.params.comms
         self.travel(c.x, c.y, fresh)
-        if not w.vehicle.at_surface:
-            self._start = -1.0
-            return RUNNING
-        if self._start < 0.0:
-            self._start = w.time
-        if w.time - self._start >= w.params.work.report_s - _EPS:
+        held = self.hold(w.vehicle.at_surface)
+        if held is not None and held >= w.params.work.report_s - _EPS:
             w.report()
             return SUCCESS
         return RUNNING
@@ -130,7 +133,6 @@ class _WorkAtContact(Action):
     def __init__(self, world: World):
         super().__init__(world)
         self._target: Contact | None = None
-        self._start = -1.0
         self._duration = float(getattr(world.params.work, self.work_time))
 
     def _candidates(self) -> list[Contact]:
@@ -160,12 +162,10 @@ class _WorkAtContact(Action):
             self._target = t
         w.vehicle.dive()
         d = self.travel(t.x, t.y, replan)
-        if d > w.params.work.work_radius or not w.vehicle.submerged:
-            self._start = -1.0
+        held = self.hold(d <= w.params.work.work_radius and w.vehicle.submerged)
+        if held is None:
             return RUNNING
-        if self._start < 0.0:
-            self._start = w.time
-        verdict = self._progress(t, w.time - self._start)
+        verdict = self._progress(t, held)
         if verdict is None:
             return RUNNING
         self._target = None
@@ -223,10 +223,6 @@ class PickUp(_WorkAtContact):
 class TakeToDropOff(Action):
     name = "take_to_drop_off"
 
-    def __init__(self, world: World):
-        super().__init__(world)
-        self._start = -1.0
-
     def act(self, fresh: bool) -> Status:
         w = self.world
         if fresh:
@@ -235,12 +231,8 @@ class TakeToDropOff(Action):
             return FAILURE
         z = w.params.drop_off
         w.vehicle.dive()
-        if self.travel(z.x, z.y, fresh) > z.radius:
-            self._start = -1.0
-            return RUNNING
-        if self._start < 0.0:
-            self._start = w.time
-        if w.time - self._start >= w.params.work.drop_off_s - _EPS:
+        held = self.hold(self.travel(z.x, z.y, fresh) <= z.radius)
+        if held is not None and held >= w.params.work.drop_off_s - _EPS:
             w.deliver()
             return SUCCESS
         return RUNNING

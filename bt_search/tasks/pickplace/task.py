@@ -47,11 +47,6 @@ def scenario_groups(scenario: int) -> tuple[Group, ...]:
     return (*(_fetch(t, (f"cube{t}_placed", "task_done")) for t in tables), DELIVER)
 
 
-CONDITION_NAMES = ("have_block", "task_done", "cube0_placed", "cube1_placed", "cube2_placed",
-                   "table0_visited", "table1_visited", "table2_visited")
-"""Every condition the trees may use; the peer's notation adds a '?' (``have_block?``)."""
-
-
 def from_peer(tokens: str) -> Tree:
     """A tree written in the peer's token notation (``f(``, ``s(``, ``)``, leaf names, the
     conditions ending in ``?``), in ours."""

@@ -31,6 +31,7 @@ from functools import partial
 import pymunk
 
 from marine_sim.current import CurrentField
+from marine_sim.drag import exact_period, reference_period
 from marine_sim.params import VehicleParams
 
 try:  # pymunk's own cffi bindings: the same C calls as the Body properties, without Vec2d
@@ -66,8 +67,12 @@ class Vehicle:
     """A drifting, thrust- and turn-limited vehicle with a waypoint pilot."""
 
     def __init__(self, params: VehicleParams, current: CurrentField, surface_factor: float,
-                 space: pymunk.Space, x: float, y: float, heading: float, dt: float):
+                 space: pymunk.Space, x: float, y: float, heading: float, dt: float,
+                 integrator: str = "stepped"):
         self.params = params
+        self.integrator = integrator
+        self._integrate = reference_period if integrator == "reference" else exact_period
+        self._v_end = (0.0, 0.0)
         self.current = current
         self.dt = dt
         self.body = pymunk.Body(params.mass, pymunk.moment_for_circle(params.mass, 0, 1.0))
@@ -82,6 +87,9 @@ class Vehicle:
         self._drag_cap = params.mass / dt  # drag coefficient that would stop u in one step
         self._dive_rate = dt / params.dive_time_s if params.dive_time_s > 0 else 2.0
         self._surface_rate = dt / params.surface_time_s if params.surface_time_s > 0 else 2.0
+        self._dive_speed = self._dive_rate / dt  # depth fraction per second
+        self._surface_speed = self._surface_rate / dt
+        self._t0 = self._d0 = self._rate = 0.0  # the period being planned (begin_period)
         self._wr2 = params.waypoint_radius ** 2
         self._c1, self._c2 = params.drag_linear, params.drag_quadratic
         self._vmax2 = params.max_speed ** 2
@@ -117,6 +125,7 @@ class Vehicle:
             get_p, get_v = _lib.cpBodyGetPosition, _lib.cpBodyGetVelocity
             get_a, set_f = _lib.cpBodyGetAngle, _lib.cpBodySetForce
             set_w, step = _lib.cpBodySetAngularVelocity, _lib.cpSpaceStep
+            set_v = _lib.cpBodySetVelocity
 
             def state() -> tuple[float, float, float, float]:
                 p = get_p(cbody)
@@ -127,6 +136,7 @@ class Vehicle:
             self._angle: Callable[[], float] = partial(get_a, cbody)
             self._set_force: Callable[[tuple[float, float]], None] = partial(set_f, cbody)
             self._set_omega: Callable[[float], None] = partial(set_w, cbody)
+            self._set_velocity: Callable[[tuple[float, float]], None] = partial(set_v, cbody)
             self.space_step: Callable[[float], None] = partial(step, cspace)
         else:
             def state() -> tuple[float, float, float, float]:
@@ -140,19 +150,25 @@ class Vehicle:
             def set_omega(w: float) -> None:
                 body.angular_velocity = w
 
+            def set_velocity(v: tuple[float, float]) -> None:
+                body.velocity = v
+
             self._state = state
             self._angle = lambda: body.angle
             self._set_force = set_force
             self._set_omega = set_omega
+            self._set_velocity = set_velocity
             self.space_step = space.step if space is not None else _no_space
 
     def __deepcopy__(self, memo: dict[int, object]) -> Vehicle:
         new = object.__new__(Vehicle)
         memo[id(self)] = new
-        skip = {"_state", "_angle", "_set_force", "_set_omega", "space_step", "_cbody"}
+        skip = {"_state", "_angle", "_set_force", "_set_omega", "_set_velocity", "space_step",
+                "_cbody", "_integrate"}
         for k, v in self.__dict__.items():
             if k not in skip:
                 setattr(new, k, copy.deepcopy(v, memo))
+        new._integrate = self._integrate
         new.bind(new.body.space)  # None when the body was copied without its space
         return new
 
@@ -222,9 +238,49 @@ class Vehicle:
             cy *= k
         return cx, cy
 
-    # --- physics ---------------------------------------------------------------------------
+    # --- the pilot --------------------------------------------------------------------------
+    def aim(self, px: float, py: float, ux: float, uy: float, cx: float,
+            cy: float) -> tuple[float, float] | None:
+        """The force the pilot wants at ``(px, py)`` with water velocity ``(ux, uy)`` in
+        current ``(cx, cy)``: the thrust holding the crabbing water velocity ``w`` against
+        drag plus a term closing the velocity error (None: no waypoints). Advances past
+        reached waypoints."""
+        wps = self.waypoints
+        if not wps:
+            return None
+        # the waypoint, advancing past reached ones
+        last = len(wps) - 1
+        i = self.index
+        gx, gy = wps[i]
+        dx, dy = gx - px, gy - py
+        d2 = dx * dx + dy * dy
+        while i < last and d2 < self._wr2:
+            i += 1
+            gx, gy = wps[i]
+            dx, dy = gx - px, gy - py
+            d2 = dx * dx + dy * dy
+        self.index = i
+        # crab: water velocity w = s e - c whose ground track heads along e
+        if d2 > 1e-12:
+            dist = math.sqrt(d2)
+            ex, ey = dx / dist, dy / dist
+            dc = ex * cx + ey * cy
+            disc = dc * dc - (cx * cx + cy * cy) + self._vmax2
+            s = dc + math.sqrt(disc) if disc > 0.0 else 0.0
+            if i == last and s > _ARRIVAL_GAIN * dist:
+                s = _ARRIVAL_GAIN * dist
+            wx, wy = s * ex - cx, s * ey - cy
+        else:
+            wx, wy = -cx, -cy
+        # thrust holding w against drag, plus closing the velocity error
+        kd = self._c1 + self._c2 * math.sqrt(wx * wx + wy * wy)
+        a = self._track
+        return kd * wx + a * (wx - ux), kd * wy + a * (wy - uy)
+
+    # --- physics, integrator "stepped" ----------------------------------------------------
     def step(self, t: float) -> None:
-        """Apply drag and thrust for the coming ``space.step`` at time ``t``.
+        """Apply drag and thrust for the coming ``space.step`` at time ``t`` (the
+        ``stepped`` integrator: forces set every physics step, pymunk's semi-implicit Euler).
 
         Written out in local floats: it runs every physics step.
         """
@@ -250,37 +306,9 @@ class Vehicle:
         if k > self._drag_cap:
             k = self._drag_cap
         fx, fy = -k * ux, -k * uy
-        wps = self.waypoints
-        if wps:
-            # the waypoint, advancing past reached ones
-            last = len(wps) - 1
-            i = self.index
-            gx, gy = wps[i]
-            dx, dy = gx - px, gy - py
-            d2 = dx * dx + dy * dy
-            while i < last and d2 < self._wr2:
-                i += 1
-                gx, gy = wps[i]
-                dx, dy = gx - px, gy - py
-                d2 = dx * dx + dy * dy
-            self.index = i
-            # crab: water velocity w = s e - c whose ground track heads along e
-            if d2 > 1e-12:
-                dist = math.sqrt(d2)
-                ex, ey = dx / dist, dy / dist
-                dc = ex * cx + ey * cy
-                disc = dc * dc - (cx * cx + cy * cy) + self._vmax2
-                s = dc + math.sqrt(disc) if disc > 0.0 else 0.0
-                if i == last and s > _ARRIVAL_GAIN * dist:
-                    s = _ARRIVAL_GAIN * dist
-                wx, wy = s * ex - cx, s * ey - cy
-            else:
-                wx, wy = -cx, -cy
-            # thrust holding w against drag, plus closing the velocity error
-            kd = c1 + c2 * math.sqrt(wx * wx + wy * wy)
-            a = self._track
-            tx = kd * wx + a * (wx - ux)
-            ty = kd * wy + a * (wy - uy)
+        force = self.aim(px, py, ux, uy, cx, cy) if self.waypoints else None
+        if force is not None:
+            tx, ty = force
             h = _lib.cpBodyGetAngle(cbody) if cbody is not None else self._angle()
             ch, sh = math.cos(h), math.sin(h)
             thrust = tx * ch + ty * sh  # the desired force along the heading
@@ -312,6 +340,81 @@ class Vehicle:
         self.distance += math.sqrt(vx * vx + vy * vy) * self.dt
         if d != self.depth_target:
             self._change_depth()
+
+    # --- physics, integrators "exact" and "reference" ---------------------------------------
+    def begin_period(self, t: float) -> None:
+        """Plan the control period starting at time ``t`` (``exact``, ``reference``): the
+        pilot's command from the state now, the motion over the period integrated
+        (:mod:`marine_sim.drag`), the body's velocity set to the period's mean so that the
+        coming ``space.step(dt)`` moves it there; :meth:`end_period` then sets the end
+        velocity."""
+        h = self.dt
+        cbody = self._cbody
+        if cbody is not None:
+            pos = _lib.cpBodyGetPosition(cbody)
+            vel = _lib.cpBodyGetVelocity(cbody)
+            px, py, vx, vy = pos.x, pos.y, vel.x, vel.y
+            theta = _lib.cpBodyGetAngle(cbody)
+        else:
+            px, py, vx, vy = self._state()
+            theta = self._angle()
+        d0 = self.depth
+        moving = d0 != self.depth_target
+        if self._steady and d0 >= 1.0 and not moving:
+            cx, cy = self._steady_uv
+            current = None
+        else:
+            self._t0, self._d0 = t, d0
+            self._rate = (0.0 if not moving else self._dive_speed
+                          if self.depth_target > d0 else -self._surface_speed)
+            cx, cy = self._current_in_period(px, py, 0.0)
+            current = self._current_in_period
+        thrust = omega = 0.0
+        force = self.aim(px, py, vx - cx, vy - cy, cx, cy) if self.waypoints else None
+        if force is not None:
+            tx, ty = force
+            if tx * tx + ty * ty > 1e-12:
+                ch, sh = math.cos(theta), math.sin(theta)
+                err = math.atan2(ty * ch - tx * sh, tx * ch + ty * sh)
+                turn = self._max_turn
+                if err > turn:
+                    err = turn
+                elif err < -turn:
+                    err = -turn
+                omega = err * self._inv_dt
+                # thrust: the wanted force along the heading at mid-period, forward only
+                mid = theta + 0.5 * err
+                thrust = tx * math.cos(mid) + ty * math.sin(mid)
+                if thrust < 0.0:
+                    thrust = 0.0
+                elif thrust > self._tmax:
+                    thrust = self._tmax
+        dx, dy, vxe, vye, dist = self._integrate(px, py, vx, vy, complex(cx, cy), current,
+                                                  thrust, theta, omega, h, self.params.mass,
+                                                  self._c1, self._c2)
+        self._set_omega(omega)
+        inv = self._inv_dt
+        self._set_velocity((dx * inv, dy * inv))
+        self._v_end = (vxe, vye)
+        self.distance += dist
+        if moving:
+            self._change_depth()
+
+    def end_period(self) -> None:
+        """After the period's ``space.step``: the body's velocity is the period's end
+        velocity."""
+        self._set_velocity(self._v_end)
+
+    def _current_in_period(self, x: float, y: float, s: float) -> tuple[float, float]:
+        """The water velocity acting on the vehicle at ``(x, y)``, ``s`` seconds into the
+        period planned by :meth:`begin_period` (its depth changing at the dive or surface
+        rate)."""
+        cx, cy = self.current.at(x, y, self._t0 + s)
+        d = self._d0 + self._rate * s
+        if d < 1.0:
+            k = 1.0 + (self._surface_factor - 1.0) * (1.0 - (d if d > 0.0 else 0.0))
+            return cx * k, cy * k
+        return cx, cy
 
     def _change_depth(self) -> None:
         if self.depth_target > self.depth:

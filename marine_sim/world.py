@@ -112,7 +112,9 @@ class World:
         self.space = space
         self.current = CurrentField(params.current, params.width, params.height)
         self.vehicle = Vehicle(params.vehicle, self.current, params.current.surface_factor,
-                               space, params.base.x, params.base.y, layout.heading, self.dt)
+                               space, params.base.x, params.base.y, layout.heading, self.dt,
+                               params.integrator)
+        self._stepped = params.integrator == "stepped"
         self.entities = Entities(layout.placement, params.entities.radius, space)
         self.sensor = Sensor(params.sensor, params.belief, sensor_rng,
                              (params.width, params.height))
@@ -199,12 +201,22 @@ class World:
     def step_physics(self, n: int) -> None:
         """Advance ``n`` physics steps."""
         dt = self.dt
-        vstep, space_step = self.vehicle.step, self.vehicle.space_step
+        vehicle = self.vehicle
+        space_step = vehicle.space_step
         steps = self.steps
-        for _ in range(n):
-            vstep(steps * dt)
-            space_step(dt)
-            steps += 1
+        if self._stepped:
+            vstep = vehicle.step
+            for _ in range(n):
+                vstep(steps * dt)
+                space_step(dt)
+                steps += 1
+        else:
+            begin, end = vehicle.begin_period, vehicle.end_period
+            for _ in range(n):
+                begin(steps * dt)
+                space_step(dt)
+                end()
+                steps += 1
         self.steps = steps
         self.time = steps * dt
 

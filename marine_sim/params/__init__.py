@@ -22,9 +22,15 @@ Every key, with its default (the defaults are the scenario ``marine-fixed``)::
 
     area:            {width: 600, height: 600}          # m
     duration_s:      900          # episode length (s); it also ends when nothing is left to do
-    physics_dt_s:    0.5          # pymunk step (s)
     tick_period_s:   2.0          # the tree is ticked (and the sonar looks) every tick period,
                                   #   a whole multiple of the physics step
+    integrator:      exact        # how the vehicle moves between physics steps: exact (the
+                                  #   pilot's command held over each step, the drag equation
+                                  #   solved in closed form), reference (the same, by fine RK4),
+                                  #   stepped (forces every step, pymunk's semi-implicit Euler:
+                                  #   the model before 0.6)
+    physics_dt_s:    2.0          # the pilot's control period and pymunk step (s); by default
+                                  #   the tick period (stepped: 0.5)
     current:
       speed:           0.3        # uniform drift (m/s); ranged
       direction_deg:   90         # where the uniform drift flows to (deg, ccw from east); ranged

@@ -45,8 +45,9 @@ class MarineParams:
     width: float = 600.0
     height: float = 600.0
     duration_s: float = 900.0
-    physics_dt_s: float = 0.5
+    physics_dt_s: float = 2.0
     tick_period_s: float = 2.0
+    integrator: str = "exact"
     current: CurrentParams = field(default_factory=CurrentParams)
     vehicle: VehicleParams = field(default_factory=VehicleParams)
     sensor: SensorParams = field(default_factory=SensorParams)
@@ -82,9 +83,14 @@ class MarineParams:
         return math.floor(self.duration_s / self.tick_period_s + 1e-9)
 
 
-_TOP_KEYS = ("area", "duration_s", "physics_dt_s", "tick_period_s", "current", "vehicle",
-             "sensor", "belief", "entities", "comms", "base", "drop_off", "roadmap", "work",
-             "coverage")
+INTEGRATORS = ("exact", "stepped", "reference")
+"""How the vehicle's motion is integrated (:mod:`marine_sim.drag`, :class:`~marine_sim.vehicle.Vehicle`)."""
+STEPPED_DT = 0.5
+"""``physics_dt_s`` by default under the ``stepped`` integrator (the others: one step a tick)."""
+
+_TOP_KEYS = ("area", "duration_s", "physics_dt_s", "tick_period_s", "integrator", "current",
+             "vehicle", "sensor", "belief", "entities", "comms", "base", "drop_off", "roadmap",
+             "work", "coverage")
 
 
 def parse_params(task_params: Mapping[str, object] | None) -> MarineParams:
@@ -106,8 +112,9 @@ def read_params(root: Section) -> MarineParams:
     d = MarineParams()
     area = root.section("area", ("width", "height"))
     width, height = area.positive("width", d.width), area.positive("height", d.height)
-    dt = root.positive("physics_dt_s", d.physics_dt_s)
     tick = root.positive("tick_period_s", d.tick_period_s)
+    integrator = root.choice("integrator", d.integrator, INTEGRATORS)
+    dt = root.positive("physics_dt_s", STEPPED_DT if integrator == "stepped" else tick)
     ratio = tick / dt
     if ratio < 1.0 - 1e-9 or abs(ratio - round(ratio)) > 1e-6 * max(1.0, ratio):
         raise ScenarioError(f"{root.path('tick_period_s')}: expected a whole multiple of "
@@ -123,6 +130,7 @@ def read_params(root: Section) -> MarineParams:
     entities = read_entities(root, ranges)
     params = MarineParams(
         width=width, height=height, duration_s=duration, physics_dt_s=dt, tick_period_s=tick,
+        integrator=integrator,
         current=current, vehicle=vehicle, sensor=sensor,
         belief=_calibrate(read_belief(root), entities, ranges, width, height),
         entities=entities,

@@ -9,8 +9,9 @@ seed: 0
 task_params:
   area: {width: 600, height: 600}          # m
   duration_s: 900
-  physics_dt_s: 0.5
   tick_period_s: 2.0                       # tree ticks and sonar looks
+  integrator: exact                        # the drag equation solved over each control period
+  physics_dt_s: 2.0                        # control period = pymunk step (stepped: 0.5)
   current:
     speed: 0.3                             # m/s
     direction_deg: 90                      # flowing north (ccw from east)

@@ -17,7 +17,9 @@ def test_defaults() -> None:
     assert parse_params({}) == MarineParams()
     assert parse_params(None) == MarineParams()
     p = MarineParams()
-    assert p.steps_per_tick == 4 and p.n_ticks == 450
+    assert p.integrator == "exact" and p.steps_per_tick == 1 and p.n_ticks == 450
+    stepped = parse_params({"integrator": "stepped"})
+    assert stepped.physics_dt_s == 0.5 and stepped.steps_per_tick == 4
 
 
 @pytest.mark.parametrize("params,message", [
@@ -50,8 +52,9 @@ def test_defaults() -> None:
     ({"duration_s": 0}, r"^task_params\.duration_s: expected a number > 0, got 0"),
     ({"physics_dt_s": 0}, r"^task_params\.physics_dt_s: expected a number > 0, got 0"),
     ({"tick_period_s": -1}, r"^task_params\.tick_period_s: expected a number > 0"),
-    ({"tick_period_s": 1.2}, r"^task_params\.tick_period_s: expected a whole multiple of "
-                             r"physics_dt_s \(0\.5\), got 1\.2"),
+    ({"tick_period_s": 1.2, "physics_dt_s": 0.5},
+     r"^task_params\.tick_period_s: expected a whole multiple of physics_dt_s \(0\.5\), got "
+     r"1\.2"),
     ({"duration_s": 1.0}, r"^task_params\.duration_s: expected at least one tick period"),
     ({"roadmap": {"waypoints": 0}}, r"^task_params\.roadmap\.waypoints: expected a positive"),
     ({"comms": {"radius": 0}}, r"^task_params\.comms\.radius: expected a number > 0"),

@@ -130,14 +130,15 @@ def test_surfacing_and_diving_take_their_times() -> None:
     v.surface()
     world.step_physics(1)
     assert v.depth_state is DepthState.SURFACING
-    world.step_physics(int(p.surface_time_s / world.dt) - 2)
+    surfacing = math.ceil(p.surface_time_s / world.dt - 1e-9)  # physics steps it takes
+    world.step_physics(surfacing - 2)
     assert not v.at_surface
     world.step_physics(1)
     assert v.at_surface and v.depth_state is DepthState.AT_SURFACE
     v.dive()
     world.step_physics(1)
     assert v.depth_state is DepthState.DIVING and not v.submerged
-    world.step_physics(int(p.dive_time_s / world.dt) - 1)
+    world.step_physics(math.ceil(p.dive_time_s / world.dt - 1e-9) - 1)
     assert v.submerged
 
 

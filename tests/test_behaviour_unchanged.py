@@ -24,7 +24,7 @@ SMALL_MARINE = """\
 name: marine-small
 task: marine
 seed: 3
-task_params: {duration_s: 240}
+task_params: {duration_s: 240, integrator: stepped}
 learning: {method: mcdags-sa, rounds: 12, samples_per_round: 6, episodes_per_evaluation: 2,
            sa_iterations: 8,
            validation_episodes: 3, validation_candidates: 3}
@@ -42,6 +42,8 @@ CASES = [
        ["--method", m, "--rounds", "14", "--samples-per-round", "20",
         "--max-evaluations", "400"]) for m in MULTIPLICATION_METHODS],
     ("marine-small", SMALL_MARINE, ["--max-evaluations", "90"]),
+    ("marine-small-exact", SMALL_MARINE.replace(", integrator: stepped", ""),
+     ["--max-evaluations", "90"]),
 ]
 
 

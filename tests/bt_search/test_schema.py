@@ -291,7 +291,7 @@ def test_invalid_scenarios_are_refused_by_both(doc: dict[str, Any], message: str
     ({"current": {"speed": 2.4}}, "task_params.current.speed: the current reaches"),
     ({"belief": {"found": 0.5, "likely": 0.6}}, "task_params.belief.likely: expected a "
      "probability <= belief.found"),
-    ({"tick_period_s": 1.2}, "task_params.tick_period_s: expected a whole multiple"),
+    ({"tick_period_s": 1.2, "physics_dt_s": 0.5}, "task_params.tick_period_s: expected a whole multiple"),
     ({"duration_s": 1.0}, "task_params.duration_s: expected at least one tick period"),
     ({"vehicle": {"max_thrust": 50}}, "task_params.vehicle.max_thrust: 50 N cannot hold"),
     ({"sensor": {"confusion": {"mine": {"clutter": 0.5, "target": 0.5, "mine": 0.5,

@@ -81,3 +81,15 @@ def test_a_whole_route_stays_within_the_bound_of_the_reference(dt: float, bound:
         exact, ref = _track(seed, "exact", dt), _track(seed, "reference", dt)
         assert float(np.max(np.hypot(*(exact - ref).T))) < bound
         assert np.ptp(exact[:, 0]) > 300  # the route was really flown
+
+
+def test_the_control_period_is_a_coarser_pilot_than_a_continuous_one() -> None:
+    """Not integration error but the model: the pilot's command held for 2 s departs from a
+    pilot updated every 20 ms (``stepped`` at 0.02 s) by up to 11-17 m at lane turns on these
+    routes; at 0.5 s by 1-3.5 m (the old ``stepped`` 0.5 s model: 9-10 m)."""
+    for seed in (100000, 100001, 100002):
+        continuous = _track(seed, "stepped", 0.02)
+        off = {dt: float(np.max(np.hypot(*(_track(seed, "exact", dt) - continuous).T)))
+               for dt in (2.0, 0.5)}
+        old = float(np.max(np.hypot(*(_track(seed, "stepped", 0.5) - continuous).T)))
+        assert 5.0 < off[2.0] < 20.0 and off[0.5] < 5.0 and 5.0 < old < 12.0

@@ -30,7 +30,7 @@ import cmath
 import math
 from collections.abc import Callable
 
-__all__ = ["Period", "exact_period", "reference_period"]
+__all__ = ["Period", "exact_period", "held_command", "reference_period"]
 
 Period = tuple[float, float, float, float, float]
 """``(dx, dy, vx, vy, distance)``: the displacement over the period, the ground velocity at
@@ -38,6 +38,25 @@ its end and the distance travelled over ground during it."""
 
 CurrentAt = Callable[[float, float, float], tuple[float, float]]
 """The water velocity at ``(x, y)`` at ``s`` seconds into the period (depth included)."""
+
+
+def held_command(tx: float, ty: float, theta: float, max_turn: float, h: float,
+                 max_thrust: float) -> tuple[float, float]:
+    """The ``(thrust, omega)`` the pilot holds for a period of ``h`` seconds from heading
+    ``theta`` when it wants the force ``(tx, ty)``: turn towards it (at most ``max_turn``
+    radians in the period) and thrust, forward only and at most ``max_thrust``, by the
+    wanted force's component along the heading at mid-period."""
+    if tx * tx + ty * ty <= 1e-12:
+        return 0.0, 0.0
+    ch, sh = math.cos(theta), math.sin(theta)
+    err = math.atan2(ty * ch - tx * sh, tx * ch + ty * sh)  # heading error in (-pi, pi]
+    if err > max_turn:
+        err = max_turn
+    elif err < -max_turn:
+        err = -max_turn
+    mid = theta + 0.5 * err
+    thrust = tx * math.cos(mid) + ty * math.sin(mid)
+    return (0.0 if thrust < 0.0 else min(thrust, max_thrust)), err / h
 
 
 def exact_period(px: float, py: float, vx: float, vy: float, c0: complex,

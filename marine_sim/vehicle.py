@@ -31,7 +31,7 @@ from functools import partial
 import pymunk
 
 from marine_sim.current import CurrentField
-from marine_sim.drag import exact_period, reference_period
+from marine_sim.drag import exact_period, held_command, reference_period
 from marine_sim.params import VehicleParams
 
 try:  # pymunk's own cffi bindings: the same C calls as the Body properties, without Vec2d
@@ -369,26 +369,9 @@ class Vehicle:
                           if self.depth_target > d0 else -self._surface_speed)
             cx, cy = self._current_in_period(px, py, 0.0)
             current = self._current_in_period
-        thrust = omega = 0.0
         force = self.aim(px, py, vx - cx, vy - cy, cx, cy) if self.waypoints else None
-        if force is not None:
-            tx, ty = force
-            if tx * tx + ty * ty > 1e-12:
-                ch, sh = math.cos(theta), math.sin(theta)
-                err = math.atan2(ty * ch - tx * sh, tx * ch + ty * sh)
-                turn = self._max_turn
-                if err > turn:
-                    err = turn
-                elif err < -turn:
-                    err = -turn
-                omega = err * self._inv_dt
-                # thrust: the wanted force along the heading at mid-period, forward only
-                mid = theta + 0.5 * err
-                thrust = tx * math.cos(mid) + ty * math.sin(mid)
-                if thrust < 0.0:
-                    thrust = 0.0
-                elif thrust > self._tmax:
-                    thrust = self._tmax
+        thrust, omega = (0.0, 0.0) if force is None else held_command(
+            force[0], force[1], theta, self._max_turn, h, self._tmax)
         dx, dy, vxe, vye, dist = self._integrate(px, py, vx, vy, complex(cx, cy), current,
                                                   thrust, theta, omega, h, self.params.mass,
                                                   self._c1, self._c2)

@@ -59,6 +59,10 @@ def summary_lines(result: RunResult, seconds: float) -> list[str]:
             else "training"
         lines.append(f"  normalized {_figure(result.normalized_reward, None)} the {basis} "
                      "reward over the manual design's")
+    if (result.validated and result.manual_validation_reward and result.validation_reward
+            is not None and result.validation_reward < result.manual_validation_reward):
+        lines.append("below the manual design on the validation worlds: prefer the manual "
+                     "design, or learn longer or on more worlds (--episodes-per-evaluation)")
     if result.final_choice_skipped:
         lines.append("the final choice on validation worlds was skipped (Ctrl-C): this is the "
                      "search's best on the training worlds")

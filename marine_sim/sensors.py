@@ -42,6 +42,7 @@ All randomness comes from one ``numpy.random.Generator``, drawn in blocks.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 
 import numpy as np
 import pymunk
@@ -123,6 +124,11 @@ class Sensor:
         self._next_id = 0
         self.last_detections: list[tuple[float, float, int, int]] = []
         """The last look's detections: ``(x, y, label, kind)``, kind -1 for a false alarm."""
+        self.bb_query: Callable[[pymunk.Space, pymunk.BB, pymunk.ShapeFilter],
+                                list[pymunk.Shape]] = pymunk.Space.bb_query
+        """The sensor's only pymunk call, ``bb_query(space, bb, filter)`` (the unbound
+        ``Space.bb_query``): an attribute so that profiling can record the queries
+        (:mod:`marine_sim.pymunk_calls`) without slowing the plain path."""
 
     # --- random numbers in blocks -----------------------------------------------------------
     def _uniform(self) -> float:
@@ -170,7 +176,7 @@ class Sensor:
             x0, y0 = key[0] * cell_size - rmax, key[1] * cell_size - rmax
             bb = pymunk.BB(x0, y0, x0 + cell_size + 2 * rmax, y0 + cell_size + 2 * rmax)
             index, exs, eys, kinds = entities.index, entities.xs, entities.ys, entities.kinds
-            found = sorted(index[shape] for shape in space.bb_query(bb, _FILTER))
+            found = sorted(index[shape] for shape in self.bb_query(space, bb, _FILTER))
             self._cands = [(exs[i], eys[i], kinds[i]) for i in found]
         rmax2 = rmax * rmax
         inv_r0 = 1.0 / sp.r0

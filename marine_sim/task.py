@@ -9,6 +9,10 @@
     result.reward, result.info["reports"], result.activated
     task.profile_episode(task.manual_tree, seed=100000)           # timings for the benchmark
 
+:meth:`MarineTask.profile_episode` splits an episode's time into pymunk itself (its calls
+recorded and replayed, :mod:`marine_sim.pymunk_calls`), the vehicle's Python, sensing and
+belief, the tree and setup.
+
 An episode builds world ``seed``: its parameters drawn from the scenario's family (the
 ranged keys, from the family stream of ``SeedSequence(seed)``; the parameters themselves
 when nothing is ranged), its layout from the layout stream, its sensor and random-walk
@@ -34,6 +38,7 @@ from bt_search.tree.model import Tree, parse
 from marine_sim.behaviours import leaf_factory
 from marine_sim.episode import Clock, play
 from marine_sim.params import MarineParams, parse_params
+from marine_sim.pymunk_calls import PymunkCalls
 from marine_sim.trace import Recorder
 from marine_sim.world import Layout, World, family_stream, streams
 
@@ -153,15 +158,26 @@ class MarineTask:
 
     # --- benchmark -------------------------------------------------------------------------------
     def profile_episode(self, tree: Tree, seed: int, runtime: str = "fast") -> dict[str, float]:
-        """Run one episode like :meth:`episode` and time its parts (seconds).
+        """Run episode ``seed`` like :meth:`episode` and time its parts (seconds), for
+        ``bt-search bench``.
 
-        ``physics_seconds``: vehicle forces + ``space.step``; ``sensing_seconds``: the sonar
-        looks (spatial queries, belief update) and visit marking; ``tree_seconds``: ticking
-        the tree (the leaves' logic and planning included); ``setup_seconds``: building the
-        world (layout from the cache when warm) and binding the tree; ``baseline_seconds``:
-        building a fresh world of the same seed and running the same number of bare steps
-        and looks in it with the vehicle passive (physics + current + sensing only, no tree,
-        no pilot), for the "at most 2x" target.
+        The episode runs three times. Timed (a :class:`~marine_sim.episode.Clock`):
+        ``seconds`` (all of it, setup included), ``setup_seconds`` (building the world, its
+        layout from the cache when warm, and binding the tree), ``tree_seconds`` (ticking
+        the tree, the leaves' logic and planning included), ``physics_clock_seconds``
+        (:meth:`World.step_physics`: the vehicle's forces and pilot around the space steps)
+        and ``sensing_clock_seconds`` (:meth:`World.sense`: visit marking, the sonar looks
+        with their spatial queries, the belief update). Recorded, untimed: the same episode
+        again (same seed, same calls) with its pymunk calls logged
+        (:class:`~marine_sim.pymunk_calls.PymunkCalls`). Replayed on a fresh world of the
+        seed: ``pymunk_step_seconds`` and ``pymunk_query_seconds``, pymunk alone.
+
+        The parts of ``seconds`` that follow: ``pymunk_seconds`` (replayed steps and
+        queries), ``vehicle_seconds`` (physics clock less the replayed steps),
+        ``sensing_seconds`` (sensing clock less the replayed queries), ``tree_seconds`` and
+        ``setup_seconds``; what is left is the loop itself and halting the tree. Also
+        ``steps``, ``ticks``, ``reward``, and the replayed calls ``pymunk_steps`` (equal to
+        ``steps``), ``pymunk_queries`` and ``pymunk_removals``.
         """
         perf = time.perf_counter
         t0 = perf()
@@ -171,18 +187,19 @@ class MarineTask:
         clock = Clock()
         play(world, runner, clock=clock)
         total = perf() - t0
-        ticks, steps = world.ticks, world.steps
-        a = perf()
-        base = self.world(seed)
-        for _ in range(ticks):
-            base.sense()
-            base.step_physics(self.params.steps_per_tick)
-        t_base = perf() - a
-        return {"steps": float(steps), "ticks": float(ticks), "seconds": total,
-                "physics_seconds": clock.physics + clock.sensing,
-                "step_seconds": clock.physics, "sensing_seconds": clock.sensing,
-                "tree_seconds": clock.tree, "setup_seconds": t_setup,
-                "baseline_seconds": t_base, "reward": world.reward}
+        calls = PymunkCalls()
+        recorded = self.world(seed)
+        calls.attach(recorded)
+        play(recorded, build_runner(tree, leaf_factory(recorded), runtime))
+        t_step, t_query = calls.replay(self.world(seed))
+        return {"steps": float(world.steps), "ticks": float(world.ticks), "seconds": total,
+                "setup_seconds": t_setup, "tree_seconds": clock.tree,
+                "physics_clock_seconds": clock.physics, "sensing_clock_seconds": clock.sensing,
+                "pymunk_step_seconds": t_step, "pymunk_query_seconds": t_query,
+                "pymunk_seconds": t_step + t_query, "vehicle_seconds": clock.physics - t_step,
+                "sensing_seconds": clock.sensing - t_query,
+                "pymunk_steps": float(calls.steps), "pymunk_queries": float(calls.queries),
+                "pymunk_removals": float(calls.removals), "reward": world.reward}
 
 
 def make_task(params: Mapping[str, object] | None = None) -> MarineTask:

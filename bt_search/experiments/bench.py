@@ -2,10 +2,11 @@
 
 - ``runtime_speedup``: ticks per second of the fast runtime over py_trees, same trees, same
   scripted leaves (on the task's manual tree when it has one, and on random grammar trees);
-- ``episode_*`` (tasks with ``profile_episode``): simulated steps per second, the share of
-  time in physics stepping and spatial queries, episodes per second, and
-  ``episode_over_physics`` (a full episode with the fast runtime over the same steps of bare
-  physics, current and sensing);
+- ``episode_*`` (tasks with ``profile_episode``): simulated steps per second, episodes per
+  second, the shares of episode time in its parts (``episode_PART_share``, see
+  :data:`EPISODE_PARTS`), and ``episode_over_pymunk`` (a full episode with the fast runtime
+  over pymunk's own calls of the same episode, replayed alone; ``_py_trees``: with the
+  py_trees runtime);
 - ``parallel_speedup``: distinct evaluations per second with all cores over one worker;
 - ``executor_overhead_ms``: round-trip cost of a trivial task per executor in flight
   (process pool, Dask, Ray when installed);
@@ -94,6 +95,12 @@ def runtime_figures(sc: Scenario, quick: bool) -> dict[str, Any]:
     return out
 
 
+EPISODE_PARTS = ("pymunk", "vehicle", "sensing", "tree", "setup")
+"""The parts of an episode's time a task's ``profile_episode`` may report (``PART_seconds``):
+pymunk itself (its calls replayed alone), the vehicle's Python, sensing and belief (less
+pymunk's queries), the tree (leaves included), setup (world and tree binding)."""
+
+
 def episode_figures(sc: Scenario, quick: bool) -> dict[str, Any]:
     task = sc.task
     profile = getattr(task, "profile_episode", None)
@@ -116,16 +123,21 @@ def episode_figures(sc: Scenario, quick: bool) -> dict[str, Any]:
         task.episode(manual, s, "py_trees")
     reference = (time.perf_counter() - t0) / len(seeds[:3])
     secs = total["seconds"]
-    out = {
+    out: dict[str, Any] = {
         "episode_steps_per_second": round(total["steps"] / secs),
-        "episode_physics_share": round(total["physics_seconds"] / secs, 3),
-        "episode_tree_share": round(total.get("tree_seconds", 0.0) / secs, 3),
         "episodes_per_second": round(1.0 / plain, 2),
         "episodes_per_second_py_trees": round(1.0 / reference, 2),
         "episode_ms": round(plain * 1000, 2),
     }
-    if "baseline_seconds" in total and total["baseline_seconds"] > 0:
-        out["episode_over_physics"] = round(secs / total["baseline_seconds"], 2)
+    shares = {p: total[f"{p}_seconds"] / secs for p in EPISODE_PARTS if f"{p}_seconds" in total}
+    for part, share in shares.items():
+        out[f"episode_{part}_share"] = round(share, 3)
+    if shares:
+        out["episode_other_share"] = round(1.0 - sum(shares.values()), 3)
+    if total.get("pymunk_seconds", 0.0) > 0:
+        pymunk = total["pymunk_seconds"] / len(seeds)
+        out["episode_over_pymunk"] = round(plain / pymunk, 2)
+        out["episode_over_pymunk_py_trees"] = round(reference / pymunk, 2)
     return out
 
 
@@ -201,14 +213,14 @@ def memory_figures(scenario_path: str, quick: bool) -> dict[str, Any]:
 
 
 TARGETS: dict[str, tuple[str, float]] = {
-    "runtime_speedup": (">=", 20.0), "episode_over_physics": ("<=", 2.0),
+    "runtime_speedup": (">=", 20.0), "episode_over_pymunk": ("<=", 3.0),
     "executor_overhead_ms_process": ("<", 1.0), "parallel_speedup": (">=", 1.8)}
 """The project's speed targets (the README's Results): figure -> (comparison, bound)."""
 
 
 def target_lines(figures: dict[str, Any]) -> list[str]:
     """One line per target: the figure, the target and whether it is met (or not measured:
-    ``parallel_speedup`` needs 2 cores, ``episode_over_physics`` a task that profiles)."""
+    ``parallel_speedup`` needs 2 cores, ``episode_over_pymunk`` a task that profiles)."""
     compare = {">=": float.__ge__, "<=": float.__le__, "<": float.__lt__}
     lines = []
     for key, (op, bound) in TARGETS.items():

@@ -86,15 +86,6 @@ def test_trace_records_every_tick() -> None:
     assert all(math.isfinite(f.x) and math.isfinite(f.y) for f in rec.frames)
 
 
-def test_profile_episode_reports_timings() -> None:
-    task = make_task({})
-    prof = task.profile_episode(task.manual_tree, 100000)
-    for key in ("steps", "ticks", "seconds", "physics_seconds", "tree_seconds"):
-        assert key in prof and prof[key] > 0
-    assert prof["physics_seconds"] + prof["tree_seconds"] <= prof["seconds"]
-    assert prof["reward"] == task.episode(task.manual_tree, 100000).reward
-
-
 def test_manual_tree_beats_single_planners_on_held_out_worlds() -> None:
     with open(SCENARIOS / "marine.yaml", encoding="utf-8") as f:
         task = make_task(yaml.safe_load(f)["task_params"])

@@ -177,6 +177,8 @@ def cmd_bench(args: argparse.Namespace) -> int:
         print(json.dumps(figures, indent=2, sort_keys=True))
     else:
         for key, value in figures.items():
+            if isinstance(value, dict):  # machine, baseline
+                value = ", ".join(f"{k} {v}" for k, v in value.items())
             print(f"{key}: {value}")
         print("targets (README, Results):")
         for line in target_lines(figures):

@@ -1,16 +1,18 @@
 """``bt-search bench``: speed figures measured side by side in one run, as ratios where possible.
 
+Every timing is repeated and reported as its median with its range (``NAME_min``,
+``NAME_max``); ratios are measured in alternating rounds (:mod:`bt_search.experiments.measure`);
+``machine`` says what the figures were measured on.
+
 - ``runtime_speedup``: ticks per second of the fast runtime over py_trees, same trees, same
   scripted leaves (on the task's manual tree when it has one, and on random grammar trees);
-- ``episode_*`` (tasks with ``profile_episode``): simulated steps per second, episodes per
-  second, the shares of episode time in its parts (``episode_PART_share``, see
-  :data:`EPISODE_PARTS`), and ``episode_over_pymunk`` (a full episode with the fast runtime
-  over pymunk's own calls of the same episode, replayed alone; ``_py_trees``: with the
-  py_trees runtime);
+- ``episode_*`` (tasks with ``profile_episode``): the manual tree's episodes, their parts
+  and ``episode_over_pymunk`` (:mod:`bt_search.experiments.episode_bench`);
 - ``parallel_speedup``: distinct evaluations per second with all cores over one worker;
 - ``executor_overhead_ms``: round-trip cost of a trivial task per executor in flight
   (process pool, Dask, Ray when installed);
-- ``peak_rss_mb``: peak memory of a default ``learn`` run (bounded by a small budget).
+- ``peak_rss_mb``: peak memory of a default ``learn`` run (bounded by a small budget; its
+  ``learn_seconds_measured`` is one run, not repeated).
 """
 
 from __future__ import annotations
@@ -20,18 +22,23 @@ import json
 import logging
 import os
 import resource
+import statistics
 import subprocess
 import sys
 import tempfile
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from concurrent.futures import Executor
+from contextlib import ExitStack
+from functools import partial
 from typing import Any
 
 import numpy as np
 
 from bt_search.evaluation.evaluator import Evaluator, training_seeds
 from bt_search.evaluation.executors import default_workers, make_executor
+from bt_search.experiments.episode_bench import episode_figures
+from bt_search.experiments.measure import alternate, machine, ratios, repeats, spread
 from bt_search.grammar.core import make_grammar
 from bt_search.grammar.rollout import random_tree
 from bt_search.runtime.leaf import Status
@@ -75,6 +82,10 @@ def ticks_per_second(tree: Tree, runtime: str, ticks: int) -> float:
     return ticks / (time.perf_counter() - t0)
 
 
+def _mean_rate(trees: list[Tree], runtime: str, ticks: int) -> float:
+    return sum(ticks_per_second(t, runtime, ticks) for t in trees) / len(trees)
+
+
 def runtime_figures(sc: Scenario, quick: bool) -> dict[str, Any]:
     out: dict[str, Any] = {}
     trees: dict[str, list[Tree]] = {}
@@ -84,60 +95,18 @@ def runtime_figures(sc: Scenario, quick: bool) -> dict[str, Any]:
     g = make_grammar("structured", sc.groups, sc.default_action)
     rng = np.random.default_rng(1)
     trees["random"] = [random_tree(g, rng) for _ in range(10 if quick else 40)]
+    ticks = 300 if quick else 2000
     for label, group in trees.items():
-        ticks = 300 if quick else 2000
-        fast = sum(ticks_per_second(t, "fast", ticks * 4) for t in group) / len(group)
-        ref = sum(ticks_per_second(t, "py_trees", ticks) for t in group) / len(group)
-        out[f"runtime_speedup_{label}"] = round(fast / ref, 1)
-        out[f"ticks_per_second_fast_{label}"] = round(fast)
-        out[f"ticks_per_second_py_trees_{label}"] = round(ref)
-    out["runtime_speedup"] = min(v for k, v in out.items() if k.startswith("runtime_speedup_"))
-    return out
-
-
-EPISODE_PARTS = ("pymunk", "vehicle", "sensing", "tree", "setup")
-"""The parts of an episode's time a task's ``profile_episode`` may report (``PART_seconds``):
-pymunk itself (its calls replayed alone), the vehicle's Python, sensing and belief (less
-pymunk's queries), the tree (leaves included), setup (world and tree binding)."""
-
-
-def episode_figures(sc: Scenario, quick: bool) -> dict[str, Any]:
-    task = sc.task
-    profile = getattr(task, "profile_episode", None)
-    manual = task.manual_tree
-    if profile is None or manual is None:
-        return {}
-    seeds = [sc.evaluation.seed + k for k in range(3 if quick else 10)]
-    for s in seeds[:2]:
-        profile(manual, s)  # warm the layout caches
-    total: dict[str, float] = {}
-    for s in seeds:
-        for k, v in profile(manual, s).items():
-            total[k] = total.get(k, 0.0) + float(v)
-    t0 = time.perf_counter()
-    for s in seeds:
-        task.episode(manual, s, "fast")
-    plain = (time.perf_counter() - t0) / len(seeds)
-    t0 = time.perf_counter()
-    for s in seeds[:3]:
-        task.episode(manual, s, "py_trees")
-    reference = (time.perf_counter() - t0) / len(seeds[:3])
-    secs = total["seconds"]
-    out: dict[str, Any] = {
-        "episode_steps_per_second": round(total["steps"] / secs),
-        "episodes_per_second": round(1.0 / plain, 2),
-        "episodes_per_second_py_trees": round(1.0 / reference, 2),
-        "episode_ms": round(plain * 1000, 2),
-    }
-    shares = {p: total[f"{p}_seconds"] / secs for p in EPISODE_PARTS if f"{p}_seconds" in total}
-    for part, share in shares.items():
-        out[f"episode_{part}_share"] = round(share, 3)
-    if shares:
-        out["episode_other_share"] = round(1.0 - sum(shares.values()), 3)
-    if total.get("pymunk_seconds", 0.0) > 0:
-        pymunk = total["pymunk_seconds"] / len(seeds)
-        out["episode_over_pymunk"] = round(plain / pymunk, 2)
-        out["episode_over_pymunk_py_trees"] = round(reference / pymunk, 2)
+        rates = alternate({"fast": partial(_mean_rate, group, "fast", ticks * 4),
+                           "py_trees": partial(_mean_rate, group, "py_trees", ticks)},
+                          repeats(quick))
+        out.update(spread(f"runtime_speedup_{label}", ratios(rates["fast"], rates["py_trees"]),
+                          1))
+        out[f"ticks_per_second_fast_{label}"] = round(statistics.median(rates["fast"]))
+        out[f"ticks_per_second_py_trees_{label}"] = round(statistics.median(rates["py_trees"]))
+    worst = min(trees, key=lambda label: out[f"runtime_speedup_{label}"])
+    for suffix in ("", "_min", "_max"):  # the figure of the trees it is smallest on
+        out[f"runtime_speedup{suffix}"] = out[f"runtime_speedup_{worst}{suffix}"]
     return out
 
 
@@ -146,7 +115,6 @@ def _trivial(x: int) -> int:
 
 
 def executor_overhead_ms(ex: Executor, n: int) -> float:
-    list(ex.map(_trivial, range(20)))  # warm up
     t0 = time.perf_counter()
     futures = [ex.submit(_trivial, i) for i in range(n)]
     for f in futures:
@@ -164,37 +132,52 @@ def _quiet_clusters() -> None:
 
 def executor_figures(quick: bool, workers: int) -> dict[str, Any]:
     out: dict[str, Any] = {}
-    n = 200 if quick else 1000
+    n = 200 if quick else 500
     _quiet_clusters()
     for kind in ("process", "dask", "ray"):
         try:
             with make_executor(kind, workers) as ex:
                 if ex is None:
                     continue
-                out[f"executor_overhead_ms_{kind}"] = round(executor_overhead_ms(ex, n), 3)
+                list(ex.map(_trivial, range(20)))  # warm up
+                costs = [executor_overhead_ms(ex, n) for _ in range(repeats(quick))]
+                out.update(spread(f"executor_overhead_ms_{kind}", costs, 3))
         except Exception as e:  # an extra that is not installed, or a cluster that fails
             out[f"executor_overhead_ms_{kind}"] = f"unavailable: {type(e).__name__}: {e}"[:120]
     return out
 
 
+def _evaluation_rate(ev: Evaluator, chunks: Iterator[list[str]]) -> float:
+    """Evaluations per second of the next chunk of trees."""
+    texts = next(chunks)
+    t0 = time.perf_counter()
+    ev.evaluate_many(texts)
+    return len(texts) / (time.perf_counter() - t0)
+
+
 def parallel_figures(sc: Scenario, quick: bool, workers: int) -> dict[str, Any]:
+    """The same random grammar trees evaluated with one worker and with ``workers``, in
+    rounds: each round a new share of the trees, on both (every tree is distinct)."""
     g = make_grammar("structured", sc.groups, sc.default_action)
     rng = np.random.default_rng(2)
     n = 40 if quick else 160
     texts = list(dict.fromkeys(str(random_tree(g, rng)) for _ in range(n * 2)))[:n]
     seeds = training_seeds(sc.seed, sc.learning.episodes_per_evaluation)
-    rates = {}
-    for w in (1, workers):
-        with make_executor("process" if w > 1 else "serial", w) as ex:
-            ev = Evaluator(sc.task_id, sc.task_params, seeds, ex)
+    rounds = repeats(quick)
+    chunks = [texts[r::rounds] for r in range(rounds)]
+    with ExitStack() as stack:
+        sides: dict[int, Callable[[], float]] = {}
+        for w in dict.fromkeys((1, workers)):
+            ex = stack.enter_context(make_executor("process" if w > 1 else "serial", w))
             if ex is not None:
                 ex.submit(_trivial, 0).result()
-            t0 = time.perf_counter()
-            ev.evaluate_many(texts)
-            rates[w] = len(texts) / (time.perf_counter() - t0)
-    return {"evaluations_per_second_1_worker": round(rates[1], 1),
-            f"evaluations_per_second_{workers}_workers": round(rates[workers], 1),
-            "parallel_speedup": round(rates[workers] / rates[1], 2), "workers": workers}
+            sides[w] = partial(_evaluation_rate, Evaluator(sc.task_id, sc.task_params, seeds,
+                                                           ex), iter(chunks))
+        rates = alternate({str(w): side for w, side in sides.items()}, rounds)
+    one, many = rates["1"], rates[str(workers)]
+    return {**spread("evaluations_per_second_1_worker", one, 1),
+            **spread(f"evaluations_per_second_{workers}_workers", many, 1),
+            **spread("parallel_speedup", ratios(many, one), 2), "workers": workers}
 
 
 def memory_figures(scenario_path: str, quick: bool) -> dict[str, Any]:
@@ -237,7 +220,8 @@ def target_lines(figures: dict[str, Any]) -> list[str]:
 def run_bench(args: argparse.Namespace) -> dict[str, Any]:
     sc = load_scenario(args.scenario)
     workers = args.workers or default_workers()
-    figures: dict[str, Any] = {"scenario": sc.name, "cores": default_workers()}
+    figures: dict[str, Any] = {"scenario": sc.name, "cores": default_workers(),
+                               "repeats": repeats(args.quick), "machine": machine()}
     figures.update(runtime_figures(sc, args.quick))
     figures.update(episode_figures(sc, args.quick))
     figures.update(parallel_figures(sc, args.quick, workers))

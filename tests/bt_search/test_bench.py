@@ -6,8 +6,11 @@ from __future__ import annotations
 import json
 import os
 import pathlib
+import platform
 import subprocess
 import sys
+
+import yaml
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 
@@ -22,7 +25,12 @@ def test_bench_quick_json_on_multiplication() -> None:
     for key in ("runtime_speedup", "parallel_speedup", "executor_overhead_ms_process",
                 "peak_rss_mb"):
         assert isinstance(figures[key], float), key
+    for key in ("runtime_speedup", "parallel_speedup", "executor_overhead_ms_process"):
+        assert figures[f"{key}_min"] <= figures[key] <= figures[f"{key}_max"], key
     assert figures["runtime_speedup"] > 1.0  # compiled closures beat py_trees by far
+    assert figures["repeats"] == 3
+    assert {"cpu", "cores", "python", "numpy", "pymunk", "chipmunk"} <= set(figures["machine"])
+    assert not any(k.startswith("episode_") for k in figures)  # the task does not profile
 
 
 def _bench(*args: str) -> subprocess.CompletedProcess[str]:
@@ -86,3 +94,58 @@ def test_bench_search_rejects_a_bad_setting_in_one_line() -> None:
         res = _bench("--search", "--methods", "mcdags", "--seeds", "1", "--set", item)
         assert res.returncode == 2, item
         assert message in res.stderr and len(res.stderr.strip().splitlines()) == 1, res.stderr
+
+
+# --- episode figures, side by side, and the machine ------------------------------------------
+def _short(tmp_path: pathlib.Path, name: str) -> pathlib.Path:
+    """Shipped scenario ``name`` with one-minute episodes (fast to time)."""
+    from bt_search.io.scenario_files import scenario_path
+
+    with open(scenario_path(name), encoding="utf-8") as f:
+        data = yaml.safe_load(f)
+    data["task_params"]["duration_s"] = 60
+    path = tmp_path / f"{name}-short.yaml"
+    path.write_text(yaml.safe_dump(data), encoding="utf-8")
+    return path
+
+
+def _spread_keys(figures: dict, key: str) -> None:
+    assert figures[f"{key}_min"] <= figures[key] <= figures[f"{key}_max"], key
+
+
+def test_alternate_reverses_the_order_every_other_round() -> None:
+    from bt_search.experiments.measure import alternate, spread
+
+    calls: list[str] = []
+    out = alternate({"a": lambda: calls.append("a") or 1.0,
+                     "b": lambda: calls.append("b") or 2.0}, 4)
+    assert calls == ["a", "b", "b", "a", "a", "b", "b", "a"]
+    assert out == {"a": [1.0] * 4, "b": [2.0] * 4}
+    assert spread("x", [3.0, 1.0, 2.0], 1, 10.0) == {"x": 20.0, "x_min": 10.0, "x_max": 30.0}
+
+
+def test_machine_names_the_cpu_and_the_libraries() -> None:
+    from bt_search.experiments.measure import machine
+
+    m = machine()
+    assert m["cores"] >= 1 and m["cpu"] and m["python"].split()[1] == platform.python_version()
+    import numpy
+    import pymunk
+
+    assert (m["numpy"], m["pymunk"], m["chipmunk"]) == (numpy.__version__, pymunk.version,
+                                                         pymunk.chipmunk_version)
+    json.dumps(m)
+
+
+def test_episode_figures_split_the_episode_into_parts(tmp_path: pathlib.Path) -> None:
+    from bt_search.experiments.episode_bench import EPISODE_PARTS, episode_figures
+    from bt_search.scenario.loader import load_scenario
+
+    figures = episode_figures(load_scenario(_short(tmp_path, "marine")), quick=True)
+    shares = [figures[f"episode_{p}_share"] for p in (*EPISODE_PARTS, "other")]
+    assert all(s > 0 for s in shares[:-1]) and abs(sum(shares) - 1.0) < 0.01
+    for key in ("episode_ms", "episode_ms_py_trees", "episode_pymunk_ms", "episode_over_pymunk",
+                "episode_over_pymunk_py_trees"):
+        _spread_keys(figures, key)
+    assert figures["episode_over_pymunk"] > 1  # an episode is more than its pymunk calls
+    assert "episode_over_physics" not in figures and "episode_physics_share" not in figures

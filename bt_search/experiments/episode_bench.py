@@ -1,0 +1,85 @@
+"""The episode figures of ``bt-search bench``: what one episode of the task's manual tree
+costs and what it spends its time on.
+
+- :func:`episode_figures` (tasks with ``profile_episode``): per round, the episodes with the
+  fast runtime, the same with py_trees, and the task's profile of the same episodes, one
+  after the other (:func:`~bt_search.experiments.measure.alternate`). ``episode_ms`` and
+  ``episodes_per_second(_py_trees)`` come from the plain episodes; ``episode_PART_share``
+  (:data:`EPISODE_PARTS`, and ``episode_other_share`` for the rest: the loop itself) from
+  the profiles of all rounds together;
+  ``episode_over_pymunk(_py_trees)`` is the plain episodes' time over the time of their
+  pymunk calls replayed alone (``pymunk_seconds`` of the profile: the same worlds, steps
+  and queries), per round.
+"""
+
+from __future__ import annotations
+
+import statistics
+import time
+from typing import Any
+
+from bt_search.experiments.measure import alternate, ratios, repeats, spread
+from bt_search.scenario.loader import Scenario
+from bt_search.tasks.base import Task
+from bt_search.tree.model import Tree
+
+__all__ = ["EPISODE_PARTS", "episode_figures", "episode_seconds"]
+
+EPISODE_PARTS = ("pymunk", "vehicle", "sensing", "tree", "setup")
+"""The parts of an episode's time a task's ``profile_episode`` may report (``PART_seconds``):
+pymunk itself (its calls replayed alone), the vehicle's Python (forces and pilot around the
+steps), sensing and belief (less pymunk's queries), the tree (its leaves' logic included),
+setup (building the world and binding the tree)."""
+
+
+def episode_seconds(task: Task, tree: Tree, seeds: list[int], runtime: str) -> float:
+    """Seconds to run ``tree``'s episodes on ``seeds``."""
+    t0 = time.perf_counter()
+    for s in seeds:
+        task.episode(tree, s, runtime)
+    return time.perf_counter() - t0
+
+
+def episode_figures(sc: Scenario, quick: bool) -> dict[str, Any]:
+    task = sc.task
+    profile = getattr(task, "profile_episode", None)
+    manual = task.manual_tree
+    if profile is None or manual is None:
+        return {}
+    seeds = [sc.evaluation.seed + k for k in range(3 if quick else 10)]
+    for s in seeds:
+        profile(manual, s)  # warm the layout caches
+    profiles: list[dict[str, float]] = []
+
+    def profiled() -> float:
+        total: dict[str, float] = {}
+        for s in seeds:
+            for k, v in profile(manual, s).items():
+                total[k] = total.get(k, 0.0) + float(v)
+        profiles.append(total)
+        return total.get("pymunk_seconds", 0.0)
+
+    times = alternate({"fast": lambda: episode_seconds(task, manual, seeds, "fast"),
+                       "py_trees": lambda: episode_seconds(task, manual, seeds, "py_trees"),
+                       "profile": profiled}, repeats(quick))
+    n = len(seeds)
+    out: dict[str, Any] = {
+        **spread("episode_ms", times["fast"], 2, 1000 / n),
+        **spread("episode_ms_py_trees", times["py_trees"], 2, 1000 / n),
+        "episodes_per_second": round(n / statistics.median(times["fast"]), 2),
+        "episodes_per_second_py_trees": round(n / statistics.median(times["py_trees"]), 2),
+        "episode_steps_per_second": round(statistics.median(
+            p["steps"] / p["seconds"] for p in profiles))}
+    pooled = {k: sum(p[k] for p in profiles) for k in profiles[0]}
+    parts = [p for p in EPISODE_PARTS if f"{p}_seconds" in pooled]
+    for part in parts:
+        out[f"episode_{part}_share"] = round(pooled[f"{part}_seconds"] / pooled["seconds"], 3)
+    if parts:
+        out["episode_other_share"] = round(1.0 - sum(
+            pooled[f"{p}_seconds"] for p in parts) / pooled["seconds"], 3)
+    if min(times["profile"]) > 0:
+        out.update(spread("episode_pymunk_ms", times["profile"], 3, 1000 / n))
+        out.update(spread("episode_over_pymunk", ratios(times["fast"], times["profile"]), 2))
+        out.update(spread("episode_over_pymunk_py_trees",
+                          ratios(times["py_trees"], times["profile"]), 2))
+    return out

@@ -172,6 +172,11 @@ def cmd_bench(args: argparse.Namespace) -> int:
     from bt_search.experiments.bench import run_bench, target_lines
 
     args.scenario = scenario_path(args.scenario)
+    if args.compare_scenario is not None:
+        try:
+            args.compare_scenario = scenario_path(args.compare_scenario)
+        except UserInputError as e:
+            raise UserInputError(f"--compare-scenario: {e}") from None
     figures = run_bench(args)
     if args.json:
         print(json.dumps(figures, indent=2, sort_keys=True))

@@ -165,6 +165,9 @@ def build_parser() -> argparse.ArgumentParser:
     b.add_argument("--json", action="store_true", help="print the figures as JSON")
     b.add_argument("--quick", action="store_true", help="fewer repetitions")
     b.add_argument("--workers", type=_positive_int)
+    b.add_argument("--compare-scenario", metavar="OTHER",
+                   help="also time the manual tree's episodes on OTHER (a scenario file or "
+                   "name), alternately with SCENARIO's: episode_cost_ratio")
     b.add_argument("--search", action="store_true",
                    help="search quality instead of speed: how often and how fast each method "
                    "reaches --target")

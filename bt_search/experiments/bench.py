@@ -8,6 +8,7 @@ Every timing is repeated and reported as its median with its range (``NAME_min``
   scripted leaves (on the task's manual tree when it has one, and on random grammar trees);
 - ``episode_*`` (tasks with ``profile_episode``): the manual tree's episodes, their parts
   and ``episode_over_pymunk`` (:mod:`bt_search.experiments.episode_bench`);
+- ``episode_cost_ratio`` (``--compare-scenario OTHER``): this scenario's episode over OTHER's;
 - ``parallel_speedup``: distinct evaluations per second with all cores over one worker;
 - ``executor_overhead_ms``: round-trip cost of a trivial task per executor in flight
   (process pool, Dask, Ray when installed);
@@ -35,9 +36,10 @@ from typing import Any
 
 import numpy as np
 
+from bt_search.errors import UserInputError
 from bt_search.evaluation.evaluator import Evaluator, training_seeds
 from bt_search.evaluation.executors import default_workers, make_executor
-from bt_search.experiments.episode_bench import episode_figures
+from bt_search.experiments.episode_bench import compare_figures, episode_figures, manual_tree
 from bt_search.experiments.measure import alternate, machine, ratios, repeats, spread
 from bt_search.grammar.core import make_grammar
 from bt_search.grammar.rollout import random_tree
@@ -218,12 +220,26 @@ def target_lines(figures: dict[str, Any]) -> list[str]:
 
 
 def run_bench(args: argparse.Namespace) -> dict[str, Any]:
+    """Every figure for ``args.scenario`` (a file); with ``args.compare_scenario`` (a file)
+    the side-by-side figures too, checked first: a bad one fails in a line before anything is
+    measured."""
     sc = load_scenario(args.scenario)
+    other_path = getattr(args, "compare_scenario", None)
+    other = None
+    if other_path is not None:
+        manual_tree(sc, "--compare-scenario")
+        try:
+            other = load_scenario(other_path)
+        except UserInputError as e:
+            raise UserInputError(f"--compare-scenario: {e}") from None
+        manual_tree(other, "--compare-scenario")
     workers = args.workers or default_workers()
     figures: dict[str, Any] = {"scenario": sc.name, "cores": default_workers(),
                                "repeats": repeats(args.quick), "machine": machine()}
     figures.update(runtime_figures(sc, args.quick))
     figures.update(episode_figures(sc, args.quick))
+    if other is not None:
+        figures.update(compare_figures(sc, other, args.quick))
     figures.update(parallel_figures(sc, args.quick, workers))
     figures.update(executor_figures(args.quick, workers))
     figures.update(memory_figures(args.scenario, args.quick))

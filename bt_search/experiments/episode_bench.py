@@ -1,5 +1,5 @@
 """The episode figures of ``bt-search bench``: what one episode of the task's manual tree
-costs and what it spends its time on.
+costs, what it spends its time on, and how it compares with another scenario's.
 
 - :func:`episode_figures` (tasks with ``profile_episode``): per round, the episodes with the
   fast runtime, the same with py_trees, and the task's profile of the same episodes, one
@@ -10,26 +10,42 @@ costs and what it spends its time on.
   ``episode_over_pymunk(_py_trees)`` is the plain episodes' time over the time of their
   pymunk calls replayed alone (``pymunk_seconds`` of the profile: the same worlds, steps
   and queries), per round.
+- :func:`compare_figures` (``--compare-scenario OTHER``): the manual tree's episodes on this
+  scenario and on OTHER, alternately; ``episode_cost_ratio`` is this scenario's time per
+  episode over OTHER's.
 """
 
 from __future__ import annotations
 
 import statistics
 import time
+from functools import partial
 from typing import Any
 
+from bt_search.errors import UserInputError
 from bt_search.experiments.measure import alternate, ratios, repeats, spread
 from bt_search.scenario.loader import Scenario
 from bt_search.tasks.base import Task
 from bt_search.tree.model import Tree
 
-__all__ = ["EPISODE_PARTS", "episode_figures", "episode_seconds"]
+__all__ = ["EPISODE_PARTS", "compare_figures", "episode_figures", "episode_seconds",
+           "manual_tree"]
 
 EPISODE_PARTS = ("pymunk", "vehicle", "sensing", "tree", "setup")
 """The parts of an episode's time a task's ``profile_episode`` may report (``PART_seconds``):
 pymunk itself (its calls replayed alone), the vehicle's Python (forces and pilot around the
 steps), sensing and belief (less pymunk's queries), the tree (its leaves' logic included),
 setup (building the world and binding the tree)."""
+
+
+def manual_tree(sc: Scenario, flag: str) -> Tree:
+    """The tree ``flag``'s figures time: the scenario's manual design (one-line error when
+    its task has none)."""
+    tree = sc.task.manual_tree
+    if tree is None:
+        raise UserInputError(f"{flag}: scenario {sc.name!r} (task {sc.task_id}) has no manual "
+                             "tree to time; expected a scenario whose task has one (marine)")
+    return tree
 
 
 def episode_seconds(task: Task, tree: Tree, seeds: list[int], runtime: str) -> float:
@@ -83,3 +99,19 @@ def episode_figures(sc: Scenario, quick: bool) -> dict[str, Any]:
         out.update(spread("episode_over_pymunk_py_trees",
                           ratios(times["py_trees"], times["profile"]), 2))
     return out
+
+
+def compare_figures(sc: Scenario, other: Scenario, quick: bool) -> dict[str, Any]:
+    """``sc``'s manual tree's episodes against ``other``'s, alternately (fast runtime, each
+    scenario's own held-out seeds)."""
+    n = 8 if quick else 20
+    runs = {label: partial(episode_seconds, s.task, manual_tree(s, "--compare-scenario"),
+                           [s.evaluation.seed + k for k in range(n)], "fast")
+            for label, s in (("this", sc), ("other", other))}
+    for run in runs.values():
+        run()  # warm the layout caches
+    times = alternate(runs, repeats(quick))
+    return {"compare_scenario": other.name,
+            **spread("compare_episode_ms", times["this"], 2, 1000 / n),
+            **spread("compare_episode_ms_other", times["other"], 2, 1000 / n),
+            **spread("episode_cost_ratio", ratios(times["this"], times["other"]), 3)}

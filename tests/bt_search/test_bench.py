@@ -149,3 +149,32 @@ def test_episode_figures_split_the_episode_into_parts(tmp_path: pathlib.Path) ->
         _spread_keys(figures, key)
     assert figures["episode_over_pymunk"] > 1  # an episode is more than its pymunk calls
     assert "episode_over_physics" not in figures and "episode_physics_share" not in figures
+
+
+def test_compare_scenario_times_both_scenarios(tmp_path: pathlib.Path) -> None:
+    from bt_search.experiments.episode_bench import compare_figures
+    from bt_search.scenario.loader import load_scenario
+
+    family, fixed = (load_scenario(_short(tmp_path, n)) for n in ("marine", "marine-fixed"))
+    figures = compare_figures(family, fixed, quick=True)
+    assert figures["compare_scenario"] == "marine-fixed"
+    for key in ("compare_episode_ms", "compare_episode_ms_other", "episode_cost_ratio"):
+        _spread_keys(figures, key)
+
+
+def test_bench_rejects_bad_side_by_side_flags_in_one_line(tmp_path: pathlib.Path) -> None:
+    not_python = tmp_path / "python"
+    not_python.write_text("#!/bin/sh\necho hello\n")
+    not_python.chmod(0o755)
+    fixed = str(_short(tmp_path, "marine-fixed"))
+    for args, message in (
+            ((fixed, "--compare-scenario", "marine-nowhere"), "--compare-scenario: marine-nowhere: "),
+            ((fixed, "--compare-scenario", str(not_python)), "--compare-scenario: "),
+            ((str(ROOT / "bt_search" / "scenarios" / "multiplication.yaml"),
+              "--compare-scenario", fixed), "--compare-scenario: scenario 'multiplication'")):
+        res = subprocess.run([sys.executable, "-m", "bt_search", "bench", *args, "--quick"],
+                             capture_output=True, text=True, timeout=120, check=False,
+                             env=dict(os.environ, PYTHONPATH=str(ROOT)))
+        assert res.returncode == 2, (args, res.stderr)
+        assert message in res.stderr and len(res.stderr.strip().splitlines()) == 1, res.stderr
+        assert "Traceback" not in res.stderr and not res.stdout

@@ -168,6 +168,10 @@ def build_parser() -> argparse.ArgumentParser:
     b.add_argument("--compare-scenario", metavar="OTHER",
                    help="also time the manual tree's episodes on OTHER (a scenario file or "
                    "name), alternately with SCENARIO's: episode_cost_ratio")
+    b.add_argument("--baseline-python", metavar="PATH",
+                   help="also time the same episodes with the python of another venv where an "
+                   "older bt-search is installed (README, Speed): "
+                   "episode_throughput_vs_baseline")
     b.add_argument("--search", action="store_true",
                    help="search quality instead of speed: how often and how fast each method "
                    "reaches --target")

@@ -9,6 +9,8 @@ Every timing is repeated and reported as its median with its range (``NAME_min``
 - ``episode_*`` (tasks with ``profile_episode``): the manual tree's episodes, their parts
   and ``episode_over_pymunk`` (:mod:`bt_search.experiments.episode_bench`);
 - ``episode_cost_ratio`` (``--compare-scenario OTHER``): this scenario's episode over OTHER's;
+- ``episode_throughput_vs_baseline`` (``--baseline-python PATH``): the same episodes in an
+  older installation over ours (:mod:`bt_search.experiments.baseline`);
 - ``parallel_speedup``: distinct evaluations per second with all cores over one worker;
 - ``executor_overhead_ms``: round-trip cost of a trivial task per executor in flight
   (process pool, Dask, Ray when installed);
@@ -39,6 +41,7 @@ import numpy as np
 from bt_search.errors import UserInputError
 from bt_search.evaluation.evaluator import Evaluator, training_seeds
 from bt_search.evaluation.executors import default_workers, make_executor
+from bt_search.experiments.baseline import baseline_figures, probe
 from bt_search.experiments.episode_bench import compare_figures, episode_figures, manual_tree
 from bt_search.experiments.measure import alternate, machine, ratios, repeats, spread
 from bt_search.grammar.core import make_grammar
@@ -221,10 +224,11 @@ def target_lines(figures: dict[str, Any]) -> list[str]:
 
 def run_bench(args: argparse.Namespace) -> dict[str, Any]:
     """Every figure for ``args.scenario`` (a file); with ``args.compare_scenario`` (a file)
-    the side-by-side figures too, checked first: a bad one fails in a line before anything is
-    measured."""
+    and ``args.baseline_python`` (an interpreter) the side-by-side figures too. Those two are
+    checked first: a bad one fails in a line before anything is measured."""
     sc = load_scenario(args.scenario)
-    other_path = getattr(args, "compare_scenario", None)
+    other_path, python = (getattr(args, "compare_scenario", None),
+                          getattr(args, "baseline_python", None))
     other = None
     if other_path is not None:
         manual_tree(sc, "--compare-scenario")
@@ -233,6 +237,11 @@ def run_bench(args: argparse.Namespace) -> dict[str, Any]:
         except UserInputError as e:
             raise UserInputError(f"--compare-scenario: {e}") from None
         manual_tree(other, "--compare-scenario")
+    baseline: dict[str, Any] = {}
+    if python is not None:
+        manual_tree(sc, "--baseline-python")
+        baseline = probe(python)
+        log.info("bench: baseline %s runs bt-search %s", python, baseline.get("bt_search"))
     workers = args.workers or default_workers()
     figures: dict[str, Any] = {"scenario": sc.name, "cores": default_workers(),
                                "repeats": repeats(args.quick), "machine": machine()}
@@ -240,6 +249,9 @@ def run_bench(args: argparse.Namespace) -> dict[str, Any]:
     figures.update(episode_figures(sc, args.quick))
     if other is not None:
         figures.update(compare_figures(sc, other, args.quick))
+    if python is not None:
+        seeds = [sc.evaluation.seed + k for k in range(5 if args.quick else 10)]
+        figures.update(baseline_figures(args.scenario, python, seeds, repeats(args.quick)))
     figures.update(parallel_figures(sc, args.quick, workers))
     figures.update(executor_figures(args.quick, workers))
     figures.update(memory_figures(args.scenario, args.quick))

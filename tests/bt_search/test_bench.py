@@ -162,16 +162,38 @@ def test_compare_scenario_times_both_scenarios(tmp_path: pathlib.Path) -> None:
         _spread_keys(figures, key)
 
 
+def test_baseline_python_times_the_same_episodes_in_a_subprocess(tmp_path: pathlib.Path) -> None:
+    """sys.executable as the baseline: the worker path end to end, offline and fast."""
+    from bt_search.experiments.baseline import baseline_figures, probe
+
+    hello = probe(sys.executable)
+    assert hello["bt_search"] and hello["python_version"] == platform.python_version()
+    figures = baseline_figures(str(_short(tmp_path, "marine-fixed")), sys.executable,
+                               [100000, 100001], 2)
+    assert figures["baseline"]["python"] == sys.executable
+    assert figures["baseline_same_tree"] and figures["baseline_same_rewards"]
+    for key in ("episode_ms_ours", "episode_ms_baseline", "episode_throughput_vs_baseline"):
+        _spread_keys(figures, key)
+    json.dumps(figures)
+
+
 def test_bench_rejects_bad_side_by_side_flags_in_one_line(tmp_path: pathlib.Path) -> None:
     not_python = tmp_path / "python"
     not_python.write_text("#!/bin/sh\necho hello\n")
     not_python.chmod(0o755)
     fixed = str(_short(tmp_path, "marine-fixed"))
     for args, message in (
+            ((fixed, "--baseline-python", str(tmp_path / "nowhere")),
+             "--baseline-python " + str(tmp_path / "nowhere") + ": no such executable file"),
+            ((fixed, "--baseline-python", str(tmp_path)), "no such executable file"),
+            ((fixed, "--baseline-python", str(not_python)), "it does not run bt-search"),
             ((fixed, "--compare-scenario", "marine-nowhere"), "--compare-scenario: marine-nowhere: "),
             ((fixed, "--compare-scenario", str(not_python)), "--compare-scenario: "),
             ((str(ROOT / "bt_search" / "scenarios" / "multiplication.yaml"),
-              "--compare-scenario", fixed), "--compare-scenario: scenario 'multiplication'")):
+              "--compare-scenario", fixed), "--compare-scenario: scenario 'multiplication'"),
+            ((fixed, "--baseline-python", sys.executable, "--compare-scenario",
+              str(ROOT / "bt_search" / "scenarios" / "multiplication.yaml")),
+             "has no manual tree")):
         res = subprocess.run([sys.executable, "-m", "bt_search", "bench", *args, "--quick"],
                              capture_output=True, text=True, timeout=120, check=False,
                              env=dict(os.environ, PYTHONPATH=str(ROOT)))

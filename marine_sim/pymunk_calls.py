@@ -13,13 +13,15 @@ makes into pymunk, in order:
   the replayed queries see the same shapes as the recorded ones.
 
 :meth:`PymunkCalls.replay` then makes exactly those calls on a fresh world of the same seed
-(the same bodies and shapes) in tight loops with no other Python around them: the steps
-through the world's own ``space_step`` (pymunk's cffi ``cpSpaceStep`` when available, as
-the episode does, else ``Space.step``), the queries through ``Space.bb_query``, and times
-steps and queries separately. Between two removals the steps run first, then the queries;
-the replayed vehicle gets no force, so it stays put (its one dynamic shape costs the step
-the same either way). Recording wraps attributes of one world only: the plain episode path
-is unchanged, and the recorded episode is the same episode (same seed, same result)::
+(the same bodies and shapes) in tight loops with no other Python around them, and times
+steps and queries separately: the steps through pymunk's cffi
+``lib.cpSpaceStep(space._space, dt)`` when pymunk has it (what the vehicle's fast path
+calls), else ``Space.step``; the queries through ``Space.bb_query``. Between two removals
+the steps run first, then the queries; the replayed vehicle gets no force, so it stays put
+(its one dynamic shape costs a step about the same either way). The replay is pymunk's cost
+with warm caches, so at most what the same calls cost inside the episode. Recording wraps
+attributes of one world only: the plain episode path is unchanged, and the recorded
+episode is the same episode (same seed, same result)::
 
     calls = PymunkCalls()
     world = task.world(seed)
@@ -31,11 +33,20 @@ is unchanged, and the recorded episode is the same episode (same seed, same resu
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
+from functools import partial
 
 import pymunk
 
 from marine_sim.world import World
+
+try:  # pymunk's own cffi bindings, the call under Space.step
+    from pymunk._chipmunk_cffi import lib as _lib
+
+    _SPACE_STEP = getattr(_lib, "cpSpaceStep", None)
+except ImportError:  # pragma: no cover - another pymunk layout
+    _SPACE_STEP = None
 
 __all__ = ["PymunkCalls"]
 
@@ -97,7 +108,10 @@ class PymunkCalls:
     def replay(self, world: World) -> tuple[float, float]:
         """Make the recorded calls on ``world`` (fresh, of the recorded episode's seed) and
         return the seconds spent in the steps and in the queries."""
-        space, step, shapes = world.space, world.vehicle.space_step, world.entities.shapes
+        space, shapes = world.space, world.entities.shapes
+        step: Callable[[float], None] = (partial(_SPACE_STEP, space._space)
+                                         if _SPACE_STEP is not None and hasattr(space, "_space")
+                                         else space.step)
         bb_query = pymunk.Space.bb_query
         perf = time.perf_counter
         stepping = querying = 0.0

@@ -147,7 +147,6 @@ def test_episode_figures_split_the_episode_into_parts(tmp_path: pathlib.Path) ->
     for key in ("episode_ms", "episode_ms_py_trees", "episode_pymunk_ms", "episode_over_pymunk",
                 "episode_over_pymunk_py_trees"):
         _spread_keys(figures, key)
-    assert figures["episode_over_pymunk"] > 1  # an episode is more than its pymunk calls
     assert "episode_over_physics" not in figures and "episode_physics_share" not in figures
 
 

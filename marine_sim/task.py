@@ -76,6 +76,7 @@ fails on every uninspected mine, so the guard ``! ( (is_armed) )`` would succeed
 the vehicle idle; ``disarm`` inspects first and sets inert mines aside itself."""
 
 _LAYOUT_CACHE = 256
+_REPLAYS = 3
 _log = logging.getLogger(__name__)
 
 
@@ -161,7 +162,7 @@ class MarineTask:
         """Run episode ``seed`` like :meth:`episode` and time its parts (seconds), for
         ``bt-search bench``.
 
-        The episode runs three times. Timed (a :class:`~marine_sim.episode.Clock`):
+        The episode runs twice. Timed (a :class:`~marine_sim.episode.Clock`):
         ``seconds`` (all of it, setup included), ``setup_seconds`` (building the world, its
         layout from the cache when warm, and binding the tree), ``tree_seconds`` (ticking
         the tree, the leaves' logic and planning included), ``physics_clock_seconds``
@@ -170,7 +171,9 @@ class MarineTask:
         with their spatial queries, the belief update). Recorded, untimed: the same episode
         again (same seed, same calls) with its pymunk calls logged
         (:class:`~marine_sim.pymunk_calls.PymunkCalls`). Replayed on a fresh world of the
-        seed: ``pymunk_step_seconds`` and ``pymunk_query_seconds``, pymunk alone.
+        seed, three times (a replay lasts about a millisecond, so one preemption would double
+        it; each figure is the fastest of the three): ``pymunk_step_seconds`` and
+        ``pymunk_query_seconds``, pymunk alone.
 
         The parts of ``seconds`` that follow: ``pymunk_seconds`` (replayed steps and
         queries), ``vehicle_seconds`` (physics clock less the replayed steps),
@@ -191,7 +194,8 @@ class MarineTask:
         recorded = self.world(seed)
         calls.attach(recorded)
         play(recorded, build_runner(tree, leaf_factory(recorded), runtime))
-        t_step, t_query = calls.replay(self.world(seed))
+        replays = [calls.replay(self.world(seed)) for _ in range(_REPLAYS)]
+        t_step, t_query = min(r[0] for r in replays), min(r[1] for r in replays)
         return {"steps": float(world.steps), "ticks": float(world.ticks), "seconds": total,
                 "setup_seconds": t_setup, "tree_seconds": clock.tree,
                 "physics_clock_seconds": clock.physics, "sensing_clock_seconds": clock.sensing,

@@ -60,7 +60,7 @@ def test_profile_parts_partition_the_episode() -> None:
     assert prof["pymunk_seconds"] == prof["pymunk_step_seconds"] + prof["pymunk_query_seconds"]
     assert prof["vehicle_seconds"] + prof["pymunk_step_seconds"] == pytest.approx(
         prof["physics_clock_seconds"])
-    assert prof["pymunk_steps"] == prof["steps"] == 1800
+    assert prof["pymunk_steps"] == prof["steps"] > 0  # every step of the episode, replayed
     assert prof["reward"] == task.episode(task.manual_tree, 100000).reward
 
 

@@ -172,6 +172,10 @@ def build_parser() -> argparse.ArgumentParser:
                    help="also time the same episodes with the python of another venv where an "
                    "older bt-search is installed (README, Speed): "
                    "episode_throughput_vs_baseline")
+    b.add_argument("--baseline-scenario", metavar="FILE",
+                   help="with --baseline-python: the scenario file the baseline loads (default: "
+                   "SCENARIO's file; an older version's own copy when the file has keys it "
+                   "does not know)")
     b.add_argument("--search", action="store_true",
                    help="search quality instead of speed: how often and how fast each method "
                    "reaches --target")

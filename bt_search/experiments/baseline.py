@@ -8,7 +8,9 @@ interpreter (ours), one with PATH (the baseline, started isolated, ``python -I``
 neither ``PYTHONPATH`` nor the current folder brings this checkout into it). Each loads the
 same scenario file and runs the task's manual tree on the same seeds with the fast runtime,
 through API that every version has (``load_scenario(path).task``, ``task.manual_tree``,
-``task.episode(tree, seed, "fast")``), warming its layout caches on them first. A worker
+``task.episode(tree, seed, "fast")``), warming its layout caches on them first. When the
+file has keys the older version does not know, ``--baseline-scenario FILE`` gives the
+baseline another file (its own copy of the scenario, say), the seeds staying the same. A worker
 gets its scenario and seeds as JSON in argv, a line ``run`` on stdin per batch, and answers
 in JSON lines on stdout (nothing it is sent is evaluated or unpickled, nothing it answers
 either). The bench alternates a batch of ours and a batch of the baseline's
@@ -17,7 +19,7 @@ either). The bench alternates a batch of ours and a batch of the baseline's
 - ``episode_throughput_vs_baseline``: the baseline's time per episode over ours, per round,
   median (above 1: ours is faster), with ``_min``/``_max``;
 - ``episode_ms_ours``, ``episode_ms_baseline``: milliseconds per episode, median and range;
-- ``baseline``: the baseline's interpreter and versions; ``baseline_same_tree`` and
+- ``baseline``: the baseline's interpreter, scenario file and versions; ``baseline_same_tree`` and
   ``baseline_same_rewards``: whether both ran the same manual tree and earned the same
   rewards on every seed (False when the simulator's results changed between the versions).
 """
@@ -153,21 +155,28 @@ class _Worker:
         self.errors.close()
 
 
-def baseline_figures(scenario_path: str, python: str, seeds: list[int],
-                     rounds: int) -> dict[str, Any]:
+def baseline_figures(scenario_path: str, python: str, seeds: list[int], rounds: int,
+                     baseline_scenario: str | None = None) -> dict[str, Any]:
     """Alternate ``rounds`` batches of the scenario's manual-tree episodes on ``seeds`` in our
-    interpreter and in ``python`` (the baseline); the figures above."""
-    request = {"scenario": os.path.abspath(scenario_path), "seeds": seeds}
+    interpreter and in ``python`` (the baseline); the figures above. ``baseline_scenario``:
+    the file the baseline loads instead (an older version may not know a newer file's keys;
+    its own copy of the scenario then stands in)."""
+    ours_file = os.path.abspath(scenario_path)
+    base_file = os.path.abspath(baseline_scenario or scenario_path)
     workers: list[_Worker] = []
     with tempfile.TemporaryDirectory() as folder:
         try:
+            workers.append(_Worker(_command(sys.executable, False, {
+                "scenario": ours_file, "seeds": seeds}), folder, "bench (ours)"))
             try:
-                workers.append(_Worker(_command(sys.executable, False, request), folder,
-                                       "bench (ours)"))
-                workers.append(_Worker(_command(python, True, request), folder,
-                                       f"--baseline-python {python}"))
-            except BtSearchError as e:  # the scenario does not load, or has no manual tree
-                raise UserInputError(str(e)) from None
+                workers.append(_Worker(_command(python, True, {
+                    "scenario": base_file, "seeds": seeds}), folder,
+                    f"--baseline-python {python}"))
+            except BtSearchError as e:  # the scenario does not load there
+                hint = "" if baseline_scenario else (
+                    "; an older version's own scenario file can be given with "
+                    "--baseline-scenario")
+                raise UserInputError(f"{e}{hint}") from None
             ours, base = workers
             times = alternate({"ours": ours.batch, "baseline": base.batch}, rounds)
         finally:
@@ -177,8 +186,8 @@ def baseline_figures(scenario_path: str, python: str, seeds: list[int],
         log.warning("--baseline-python %s imports the same bt_search as this run (%s)",
                     python, ours.hello["module"])
     n = len(seeds)
-    return {"baseline": {"python": python, **{k: v for k, v in base.hello.items()
-                                              if k != "tree"}},
+    return {"baseline": {"python": python, "scenario": base_file,
+                         **{k: v for k, v in base.hello.items() if k != "tree"}},
             "baseline_same_tree": base.hello["tree"] == ours.hello["tree"],
             "baseline_same_rewards": base.rewards == ours.rewards,
             **spread("episode_ms_ours", times["ours"], 2, 1000 / n),

@@ -224,11 +224,13 @@ def target_lines(figures: dict[str, Any]) -> list[str]:
 
 def run_bench(args: argparse.Namespace) -> dict[str, Any]:
     """Every figure for ``args.scenario`` (a file); with ``args.compare_scenario`` (a file)
-    and ``args.baseline_python`` (an interpreter) the side-by-side figures too. Those two are
-    checked first: a bad one fails in a line before anything is measured."""
+    and ``args.baseline_python`` (an interpreter; ``args.baseline_scenario``, the file it
+    loads) the side-by-side figures too. Those are checked first: a bad one fails in a line
+    before anything is measured."""
     sc = load_scenario(args.scenario)
-    other_path, python = (getattr(args, "compare_scenario", None),
-                          getattr(args, "baseline_python", None))
+    other_path, python, base_file = (getattr(args, "compare_scenario", None),
+                                     getattr(args, "baseline_python", None),
+                                     getattr(args, "baseline_scenario", None))
     other = None
     if other_path is not None:
         manual_tree(sc, "--compare-scenario")
@@ -238,6 +240,9 @@ def run_bench(args: argparse.Namespace) -> dict[str, Any]:
             raise UserInputError(f"--compare-scenario: {e}") from None
         manual_tree(other, "--compare-scenario")
     baseline: dict[str, Any] = {}
+    if base_file is not None and (python is None or not os.path.isfile(base_file)):
+        raise UserInputError(f"--baseline-scenario {base_file}: " + (
+            "no such file" if python is not None else "only with --baseline-python"))
     if python is not None:
         manual_tree(sc, "--baseline-python")
         baseline = probe(python)
@@ -251,7 +256,8 @@ def run_bench(args: argparse.Namespace) -> dict[str, Any]:
         figures.update(compare_figures(sc, other, args.quick))
     if python is not None:
         seeds = [sc.evaluation.seed + k for k in range(5 if args.quick else 10)]
-        figures.update(baseline_figures(args.scenario, python, seeds, repeats(args.quick)))
+        figures.update(baseline_figures(args.scenario, python, seeds, repeats(args.quick),
+                                        base_file))
     figures.update(parallel_figures(sc, args.quick, workers))
     figures.update(executor_figures(args.quick, workers))
     figures.update(memory_figures(args.scenario, args.quick))

@@ -10,6 +10,7 @@ import platform
 import subprocess
 import sys
 
+import pytest
 import yaml
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
@@ -167,13 +168,32 @@ def test_baseline_python_times_the_same_episodes_in_a_subprocess(tmp_path: pathl
 
     hello = probe(sys.executable)
     assert hello["bt_search"] and hello["python_version"] == platform.python_version()
-    figures = baseline_figures(str(_short(tmp_path, "marine-fixed")), sys.executable,
-                               [100000, 100001], 2)
+    ours = _short(tmp_path, "marine-fixed")
+    theirs = tmp_path / "baseline" / ours.name  # the baseline's own copy of the scenario
+    theirs.parent.mkdir()
+    theirs.write_text(ours.read_text(encoding="utf-8"), encoding="utf-8")
+    figures = baseline_figures(str(ours), sys.executable, [100000, 100001], 2, str(theirs))
     assert figures["baseline"]["python"] == sys.executable
+    assert figures["baseline"]["scenario"] == str(theirs)
     assert figures["baseline_same_tree"] and figures["baseline_same_rewards"]
     for key in ("episode_ms_ours", "episode_ms_baseline", "episode_throughput_vs_baseline"):
         _spread_keys(figures, key)
     json.dumps(figures)
+
+
+def test_a_scenario_the_baseline_cannot_load_is_one_line_naming_it(tmp_path: pathlib.Path) -> None:
+    from bt_search.errors import UserInputError
+    from bt_search.experiments.baseline import baseline_figures
+
+    ours = _short(tmp_path, "marine-fixed")
+    newer = tmp_path / "newer.yaml"  # a key the baseline does not know
+    newer.write_text(ours.read_text(encoding="utf-8").replace(
+        "task_params:\n", "task_params:\n  warp_drive: 9\n"), encoding="utf-8")
+    with pytest.raises(UserInputError) as err:
+        baseline_figures(str(ours), sys.executable, [100000], 1, str(newer))
+    message = str(err.value)
+    assert message.startswith(f"--baseline-python {sys.executable}: the worker stopped: ")
+    assert "warp_drive" in message and "\n" not in message
 
 
 def test_bench_rejects_bad_side_by_side_flags_in_one_line(tmp_path: pathlib.Path) -> None:
@@ -186,6 +206,10 @@ def test_bench_rejects_bad_side_by_side_flags_in_one_line(tmp_path: pathlib.Path
              "--baseline-python " + str(tmp_path / "nowhere") + ": no such executable file"),
             ((fixed, "--baseline-python", str(tmp_path)), "no such executable file"),
             ((fixed, "--baseline-python", str(not_python)), "it does not run bt-search"),
+            ((fixed, "--baseline-scenario", fixed), "--baseline-scenario " + fixed
+             + ": only with --baseline-python"),
+            ((fixed, "--baseline-python", sys.executable, "--baseline-scenario",
+              str(tmp_path / "nowhere.yaml")), "nowhere.yaml: no such file"),
             ((fixed, "--compare-scenario", "marine-nowhere"), "--compare-scenario: marine-nowhere: "),
             ((fixed, "--compare-scenario", str(not_python)), "--compare-scenario: "),
             ((str(ROOT / "bt_search" / "scenarios" / "multiplication.yaml"),

@@ -4,7 +4,8 @@
 section's dataclass and reader in its module (:mod:`~marine_sim.params.current`,
 :mod:`~marine_sim.params.vehicle`, :mod:`~marine_sim.params.sonar` for sensor and belief,
 :mod:`~marine_sim.params.layout` for zones, entities and roadmap,
-:mod:`~marine_sim.params.work`, :mod:`~marine_sim.params.coverage`); the names of kinds,
+:mod:`~marine_sim.params.work`, :mod:`~marine_sim.params.coverage`,
+:mod:`~marine_sim.params.obstacles` for obstacles and collision); the names of kinds,
 labels and classes in :mod:`~marine_sim.params.kinds`; ranged keys and drawing a world's
 values in :mod:`~marine_sim.params.family`; all are re-exported here.
 
@@ -115,6 +116,14 @@ Every key, with its default (the defaults are the scenario ``marine-fixed``)::
       pattern:       roadmap      # roadmap: the roadmap's rows; lanes: straight lanes over the
                                   #   area (marine_sim.sweep), swath apart
       swath:         2 * min(sensor.r0, sensor.max_range)   # lane spacing (m), lanes only
+    obstacles:       []           # list of static shapes the vehicle collides with: a disc
+                                  #   {x, y, radius} (a shoal) or a box {x, y, width, height,
+                                  #   angle_deg} (a pier, a wreck; width along its axis, which
+                                  #   points angle_deg ccw from east); each number ranged;
+                                  #   none: the vehicle collides with nothing (marine_sim.obstacles)
+    collision:                    # a contact with an obstacle beginning
+      penalty:       0            # reward lost per collision
+      end_episode:   false        # the first collision ends the episode
 
 Validation errors name the key path: ``task_params.current.speed: expected a number >= 0,
 got -1``. The vehicle can beat any current slower than its ``max_speed`` (it crabs at full
@@ -130,11 +139,13 @@ from marine_sim.params.family import Drawn
 from marine_sim.params.kinds import CLASSES, KINDS, LABELS
 from marine_sim.params.layout import EntityParams, RoadmapParams, Zone
 from marine_sim.params.marine import MarineParams, parse_params
+from marine_sim.params.obstacles import CollisionParams, Obstacle
 from marine_sim.params.sonar import BeliefParams, SensorParams
 from marine_sim.params.vehicle import VehicleParams
 from marine_sim.params.work import WorkParams
 
-__all__ = ["CLASSES", "KINDS", "LABELS", "BeliefParams", "CoverageParams", "CurrentParams",
+__all__ = ["CLASSES", "KINDS", "LABELS", "BeliefParams", "CollisionParams", "CoverageParams",
+           "CurrentParams",
            "Drawn", "EntityParams",
-           "MarineParams", "RoadmapParams", "SensorParams", "VehicleParams", "Vortex",
+           "MarineParams", "Obstacle", "RoadmapParams", "SensorParams", "VehicleParams", "Vortex",
            "WorkParams", "Zone", "parse_params"]

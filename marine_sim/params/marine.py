@@ -26,6 +26,12 @@ from marine_sim.params.layout import (
     read_roadmap,
     read_zone,
 )
+from marine_sim.params.obstacles import (
+    CollisionParams,
+    Obstacle,
+    read_collision,
+    read_obstacles,
+)
 from marine_sim.params.reader import ROOT, Section, key_docs
 from marine_sim.params.sonar import BeliefParams, SensorParams, read_belief, read_sensor
 from marine_sim.params.vehicle import VehicleParams, read_vehicle
@@ -59,6 +65,9 @@ class MarineParams:
     roadmap: RoadmapParams = field(default_factory=RoadmapParams)
     work: WorkParams = field(default_factory=WorkParams)
     coverage: CoverageParams = field(default_factory=CoverageParams)
+    obstacles: tuple[Obstacle, ...] = ()
+    """Static shapes the vehicle collides with (none: it collides with nothing)."""
+    collision: CollisionParams = field(default_factory=CollisionParams)
     family: tuple[Drawn, ...] = ()
     """The keys given as ranges (empty: every world is laid out alike)."""
 
@@ -91,7 +100,7 @@ STEPPED_DT = 0.5
 
 _TOP_KEYS = ("area", "duration_s", "physics_dt_s", "tick_period_s", "integrator", "current",
              "vehicle", "sensor", "belief", "entities", "comms", "base", "drop_off", "roadmap",
-             "work", "coverage")
+             "work", "coverage", "obstacles", "collision")
 
 
 def parse_params(task_params: Mapping[str, object] | None) -> MarineParams:
@@ -139,7 +148,9 @@ def read_params(root: Section) -> MarineParams:
         base=read_zone(root, "base", d.base, width, height, False, ranges),
         drop_off=read_zone(root, "drop_off", d.drop_off, width, height, True, ranges),
         roadmap=read_roadmap(root), work=read_work(root),
-        coverage=read_coverage(root, sensor.r0, sensor.max_range), family=tuple(ranges.items),
+        coverage=read_coverage(root, sensor.r0, sensor.max_range),
+        obstacles=read_obstacles(root, ranges, width, height), collision=read_collision(root),
+        family=tuple(ranges.items),
     )
     _check_current_beatable(worst_case(params, params.family, ("current",)))
     return params

@@ -25,6 +25,8 @@ from collections.abc import Mapping
 import networkx as nx
 import numpy as np
 
+from bt_search.errors import ScenarioError
+from marine_sim.obstacles import Obstacles
 from marine_sim.params import RoadmapParams
 
 
@@ -54,12 +56,18 @@ class Roadmap:
         self._ncy = int(height // self._cell) + 1
         self._buckets = self._bucket()
         self._near: dict[int, list[int]] = {}
+        self.obstacles: Obstacles | None = None
+        """With obstacles, :meth:`route` only takes legs clear of them."""
 
     # --- construction ----------------------------------------------------------------------
     @classmethod
     def build(cls, params: RoadmapParams, width: float, height: float,
-              special: Mapping[str, tuple[float, float]], rng: np.random.Generator) -> Roadmap:
-        """Sample and connect a roadmap over ``[0, width] x [0, height]``."""
+              special: Mapping[str, tuple[float, float]], rng: np.random.Generator,
+              obstacles: Obstacles | None = None,
+              clearance: tuple[float, float] = (0.0, 0.0)) -> Roadmap:
+        """Sample and connect a roadmap over ``[0, width] x [0, height]``; with
+        ``obstacles``, in free space (``clearance``: of a waypoint, of an edge;
+        :func:`_connect_free`)."""
         m = min(params.margin, 0.45 * width, 0.45 * height)
         w, h = width - 2 * m, height - 2 * m
         n = params.waypoints
@@ -73,9 +81,15 @@ class Roadmap:
         names = list(special)
         xs = [float(v) for v in px] + [float(special[k][0]) for k in names]
         ys = [float(v) for v in py] + [float(special[k][1]) for k in names]
-        edges = _connect(np.array(xs), np.array(ys), params.k_nearest)
-        return cls(xs, ys, edges, {k: n + i for i, k in enumerate(names)}, ch,
-                   params.visit_radius, width, height)
+        ids = {k: n + i for i, k in enumerate(names)}
+        if obstacles is None:
+            edges = _connect(np.array(xs), np.array(ys), params.k_nearest)
+        else:
+            xs, ys, edges, ids = _connect_free(xs, ys, ids, params.k_nearest, obstacles,
+                                               clearance)
+        made = cls(xs, ys, edges, ids, ch, params.visit_radius, width, height)
+        made.obstacles = obstacles
+        return made
 
     def _sweep(self, lane: float) -> list[int]:
         lane = max(lane, 1e-6)
@@ -200,6 +214,9 @@ class Roadmap:
         itself; the first waypoint is skipped when the vehicle is already past it, and the
         roadmap is skipped altogether when the goal is closer than the path's first leg.
         """
+        obs = self.obstacles
+        if obs is not None:
+            return self._route_clear(obs, x, y, gx, gy)
         a, b = self.nearest(x, y), self.nearest(gx, gy)
         direct = math.hypot(gx - x, gy - y)
         if a == b or direct <= math.hypot(self.xs[a] - x, self.ys[a] - y):
@@ -218,6 +235,40 @@ class Roadmap:
                 out.pop()
             out.append((gx, gy))
         return out
+
+    def _route_clear(self, obs: Obstacles, x: float, y: float, gx: float,
+                     gy: float) -> list[tuple[float, float]]:
+        """:meth:`route` among obstacles: straight to the goal when that leg is clear; else
+        from the nearest waypoint in clear sight of the vehicle to the nearest one in clear
+        sight of the goal (the nearest ones when none is), along the roadmap, then the goal;
+        the first waypoint is skipped when the leg past it is clear and shorter."""
+        if obs.clear(x, y, gx, gy, _SIGHT):
+            return [(gx, gy)]
+        a, b = self._nearest_clear(obs, x, y), self._nearest_clear(obs, gx, gy)
+        nodes = self.path(a, b)
+        if len(nodes) > 1:
+            n1 = nodes[1]
+            if obs.clear(x, y, self.xs[n1], self.ys[n1], _SIGHT) and math.hypot(
+                    self.xs[n1] - x, self.ys[n1] - y) <= math.hypot(
+                    self.xs[n1] - self.xs[a], self.ys[n1] - self.ys[a]):
+                nodes = nodes[1:]
+        out = [(self.xs[i], self.ys[i]) for i in nodes]
+        if math.hypot(gx - out[-1][0], gy - out[-1][1]) > 1e-9:
+            out.append((gx, gy))
+        return out
+
+    def _nearest_clear(self, obs: Obstacles, x: float, y: float) -> int:
+        """The nearest of the :data:`_CANDIDATES` waypoints nearest to ``(x, y)`` whose leg to
+        it is clear (the nearest when none is)."""
+        order = np.argsort((self._xa - x) ** 2 + (self._ya - y) ** 2, kind="stable")
+        for i in order[:_CANDIDATES].tolist():
+            if obs.clear(x, y, self.xs[i], self.ys[i], _SIGHT):
+                return int(i)
+        return int(order[0])
+
+
+_SIGHT = 1.0  # m: a route's legs off the roadmap keep this from the obstacles
+_CANDIDATES = 12
 
 
 def _connect(xs: np.ndarray, ys: np.ndarray, k: int) -> list[tuple[int, int]]:
@@ -251,3 +302,81 @@ def _connect(xs: np.ndarray, ys: np.ndarray, k: int) -> list[tuple[int, int]]:
         edges.add((min(a, b), max(a, b)))
         parent[find(a)] = find(b)
     return sorted(edges)
+
+
+def _connect_free(xs: list[float], ys: list[float], ids: dict[str, int], k: int,
+                  obstacles: Obstacles, clearance: tuple[float, float]
+                  ) -> tuple[list[float], list[float], list[tuple[int, int]], dict[str, int]]:
+    """:func:`_connect` in free space: the sampled waypoints within ``clearance[0]`` of an
+    obstacle are dropped; each waypoint is joined to its ``k`` nearest whose edge keeps
+    ``clearance[1]`` from every obstacle; then, while the base's component is not
+    everything, its closest clear pair to another component is joined; waypoints that no
+    clear edge reaches are dropped. Raises ScenarioError when a special waypoint is among
+    them."""
+    special = set(ids.values())
+    keep = [i for i in range(len(xs)) if i in special or obstacles.free(xs[i], ys[i],
+                                                                         clearance[0])]
+    renum = {old: new for new, old in enumerate(keep)}
+    xs, ys = [xs[i] for i in keep], [ys[i] for i in keep]
+    ids = {name: renum[i] for name, i in ids.items()}
+    n = len(xs)
+    xa, ya = np.array(xs), np.array(ys)
+    d = np.hypot(xa[:, None] - xa[None, :], ya[:, None] - ya[None, :])
+    np.fill_diagonal(d, np.inf)
+    order = np.argsort(d, axis=1, kind="stable").tolist()
+    c = clearance[1]
+
+    def clear(a: int, b: int) -> bool:
+        return obstacles.clear(xs[a], ys[a], xs[b], ys[b], c)
+
+    edges: set[tuple[int, int]] = set()
+    for a in range(n):
+        joined = 0
+        for b in order[a][:n - 1]:
+            if joined >= k:
+                break
+            if clear(a, b):
+                edges.add((min(a, b), max(a, b)))
+                joined += 1
+    root = ids.get("base", 0)
+    while True:
+        seen = _component(n, edges, root)
+        if len(seen) == n:
+            break
+        inside = sorted(seen)
+        outside = [i for i in range(n) if i not in seen]
+        sub = d[np.ix_(inside, outside)]
+        flat = np.argsort(sub, axis=None, kind="stable").tolist()
+        joined = False
+        for f in flat:
+            a, b = inside[f // len(outside)], outside[f % len(outside)]
+            if clear(a, b):
+                edges.add((min(a, b), max(a, b)))
+                joined = True
+                break
+        if not joined:  # the rest is walled off: drop it
+            lost = [name for name, i in ids.items() if i not in seen]
+            if lost:
+                raise ScenarioError(f"task_params.obstacles: no clear path from base to "
+                                    f"{', '.join(lost)} (the obstacles wall it off)")
+            renum = {old: new for new, old in enumerate(inside)}
+            xs, ys = [xs[i] for i in inside], [ys[i] for i in inside]
+            edges = {(renum[a], renum[b]) for a, b in edges if a in renum and b in renum}
+            ids = {name: renum[i] for name, i in ids.items()}
+            break
+    return xs, ys, sorted(edges), ids
+
+
+def _component(n: int, edges: set[tuple[int, int]], root: int) -> set[int]:
+    """The waypoints connected to ``root``."""
+    adj: list[list[int]] = [[] for _ in range(n)]
+    for a, b in edges:
+        adj[a].append(b)
+        adj[b].append(a)
+    seen, stack = {root}, [root]
+    while stack:
+        for b in adj[stack.pop()]:
+            if b not in seen:
+                seen.add(b)
+                stack.append(b)
+    return seen

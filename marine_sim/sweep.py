@@ -13,19 +13,26 @@ within ``r0`` with the default swath), or has reached it; the sweep heads for th
 unswept point at or after its pointer in the pattern's order (then the ones skipped before
 it), so what was swept in passing (on the way to a contact, say) is not swept again. Once
 every point is swept, all are unswept again and the order reverses: the next sweep starts
-where the last one ended.
+where the last one ended. With obstacles, the points inside one (or too close to it) are
+left out of the pattern.
 """
 
 from __future__ import annotations
 
 import math
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from marine_sim.obstacles import Obstacles
 
 __all__ = ["LaneSweep", "lanes"]
 
 
 def lanes(width: float, height: float, margin: float, swath: float,
-          start: tuple[float, float]) -> list[tuple[float, float]]:
-    """The sweep's points, in visiting order (see the module docstring)."""
+          start: tuple[float, float], obstacles: Obstacles | None = None,
+          clearance: float = 0.0) -> list[tuple[float, float]]:
+    """The sweep's points, in visiting order (see the module docstring); with
+    ``obstacles``, less the points within ``clearance`` of one."""
     m = min(margin, 0.45 * width, 0.45 * height)
     x0, x1, y0, y1 = m, width - m, m, height - m
     n = max(1, math.ceil((y1 - y0) / swath - 1e-9))
@@ -42,6 +49,8 @@ def lanes(width: float, height: float, margin: float, swath: float,
                 best_d = d
                 best = [(x, y) for k, y in enumerate(rows)
                         for x in (cols if k % 2 == 0 else cols[::-1])]
+    if obstacles is not None:
+        best = [(x, y) for x, y in best if obstacles.free(x, y, clearance)]
     return best
 
 

@@ -37,10 +37,11 @@ from bt_search.tasks.base import EpisodeResult
 from bt_search.tree.model import Tree, parse
 from marine_sim.behaviours import leaf_factory
 from marine_sim.episode import Clock, play
+from marine_sim.layout import Layout, family_stream, streams
 from marine_sim.params import MarineParams, parse_params
 from marine_sim.pymunk_calls import PymunkCalls
 from marine_sim.trace import Recorder
-from marine_sim.world import Layout, World, family_stream, streams
+from marine_sim.world import World
 
 GROUPS = (
     Group("comms", ("go_to_comms", "report"), ("in_comms", "target_found", "at_surface")),

@@ -50,7 +50,8 @@ instead of the ``Body`` properties: the same Chipmunk calls, hence bit-identical
 use only the public API."""
 
 CAT_VEHICLE = 0x10
-"""ShapeFilter category of the vehicle; it collides with nothing (mask 0)."""
+"""ShapeFilter category of the vehicle; it collides with nothing (mask 0) unless the world
+has obstacles (:class:`marine_sim.obstacles.Collider`)."""
 
 _ARRIVAL_GAIN = 0.3  # 1/s: ground speed per metre to go on the final waypoint
 _TRACK_TIME = 2.0  # s: time constant closing the water-velocity error

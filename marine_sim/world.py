@@ -1,10 +1,11 @@
 """The world of one episode: pymunk space, current, vehicle, entities, sensor, clock, rewards.
 
-A :class:`Layout` (roadmap, entity placement) is drawn from the world seed's *layout*
-stream and is immutable, so episodes of the same seed share it. A :class:`World` adds the
-mutable state of one episode. The episode loop (:func:`marine_sim.episode.play`) calls,
-every tick period, :meth:`World.sense` (pose, visited waypoints, one sonar look), then ticks
-the tree, then :meth:`World.step_physics` for the steps until the next tick.
+A :class:`~marine_sim.layout.Layout` (roadmap, entity placement, obstacles) is drawn from
+the world seed's *layout* stream and is immutable, so episodes of the same seed share it. A
+:class:`World` adds the mutable state of one episode. The episode loop
+(:func:`marine_sim.episode.play`) calls, every tick period, :meth:`World.sense` (pose,
+visited waypoints, one sonar look), then ticks the tree, then :meth:`World.step_physics` for
+the steps until the next tick.
 
 Rewards (each entity counts once, never negative): +3 per target reported (at the surface,
 in comms), +3 per armed mine disarmed, +3 per object picked up, +2 per object delivered.
@@ -12,71 +13,32 @@ Reporting a contact that is no real target, disarming an inert mine, or disarmin
 up where nothing is, earns nothing. :attr:`World.finished` is true once every target is
 reported, every armed mine disarmed and every object delivered.
 
-Randomness: ``numpy.random.SeedSequence(seed).spawn(4)`` gives the layout, sensor,
-random-walk and family streams (:func:`streams`, :func:`family_stream`: the family stream
-draws the world's ranged parameters); there is no global random state.
+With obstacles (:mod:`marine_sim.obstacles`) the vehicle collides with them: ``info()``
+then has ``collisions`` (contacts begun), each costing ``collision.penalty`` of reward (the
+reward may then go negative), and with ``collision.end_episode`` the first one ends the
+episode (:attr:`World.finished`). Randomness: :mod:`marine_sim.layout`'s streams.
 """
 
 from __future__ import annotations
 
 import copy
 import math
-from dataclasses import dataclass
 
 import numpy as np
 import pymunk
 
 from marine_sim.current import CurrentField
-from marine_sim.entities import DONE, MINE, OBJECT, TARGET, Entities, Placement
+from marine_sim.entities import DONE, MINE, OBJECT, TARGET, Entities
 from marine_sim.firelog import FireLog
+from marine_sim.layout import NODE_CLEARANCE, Layout
+from marine_sim.obstacles import Collider
 from marine_sim.params import MarineParams
-from marine_sim.roadmap import Roadmap
 from marine_sim.sensors import FOUND_MINE, FOUND_OBJECT, FOUND_TARGET, LIKELY, Contact, Sensor
 from marine_sim.sweep import LaneSweep, lanes
 from marine_sim.vehicle import Vehicle
 
 REWARD_REPORT, REWARD_DISARM, REWARD_PICK_UP, REWARD_DELIVER = 3.0, 3.0, 3.0, 2.0
 _BLOCK = 1024
-
-
-@dataclass(frozen=True)
-class Layout:
-    """The immutable part of one world: roadmap, where the entities are (and which mines are
-    inert: ``round(entities.inert_share * mines)`` of them, drawn last, only when the share
-    is > 0), the vehicle's initial heading."""
-
-    roadmap: Roadmap
-    placement: Placement
-    heading: float
-
-    @classmethod
-    def generate(cls, params: MarineParams, rng: np.random.Generator) -> Layout:
-        special = {"base": (params.base.x, params.base.y),
-                   "comms": (params.comms.x, params.comms.y),
-                   "drop_off": (params.drop_off.x, params.drop_off.y)}
-        roadmap = Roadmap.build(params.roadmap, params.width, params.height, special, rng)
-        placement = Placement.sample(params.entities, params.width, params.height, rng)
-        heading = float(rng.uniform(-math.pi, math.pi))
-        share = params.entities.inert_share
-        if share > 0.0:
-            mines = [i for i, k in enumerate(placement.kinds) if k == MINE]
-            inert = rng.permutation(len(mines))[:round(share * len(mines))]
-            placement = Placement(placement.kinds, placement.xs, placement.ys,
-                                  frozenset(mines[int(j)] for j in inert))
-        return cls(roadmap, placement, heading)
-
-
-def streams(seed: int) -> tuple[np.random.Generator, np.random.Generator, np.random.Generator]:
-    """The layout, sensor and random-walk generators of world ``seed``."""
-    layout, sensor, walk = np.random.SeedSequence(seed).spawn(3)
-    return (np.random.default_rng(layout), np.random.default_rng(sensor),
-            np.random.default_rng(walk))
-
-
-def family_stream(seed: int) -> np.random.Generator:
-    """The generator world ``seed`` draws its ranged parameters from (the fourth child of
-    ``SeedSequence(seed)``, so the other three streams are those of :func:`streams`)."""
-    return np.random.default_rng(np.random.SeedSequence(seed).spawn(4)[3])
 
 
 class Uniforms:
@@ -115,6 +77,9 @@ class World:
                                space, params.base.x, params.base.y, layout.heading, self.dt,
                                params.integrator)
         self._stepped = params.integrator == "stepped"
+        obstacles = layout.obstacles
+        self.collider = (Collider(obstacles, self.vehicle, space, params.collision)
+                         if obstacles is not None else None)
         self.entities = Entities(layout.placement, params.entities.radius, space)
         self.sensor = Sensor(params.sensor, params.belief, sensor_rng,
                              (params.width, params.height))
@@ -130,7 +95,9 @@ class World:
         self.sweep = 0  # coverage: position in the roadmap's sweep order
         cov = params.coverage
         self.lanes = (LaneSweep(lanes(params.width, params.height, params.entities.margin,
-                                      cov.swath, (params.base.x, params.base.y)), cov.swath)
+                                      cov.swath, (params.base.x, params.base.y), obstacles,
+                                      NODE_CLEARANCE + params.vehicle.waypoint_radius),
+                                cov.swath)
                       if cov.pattern == "lanes" else None)
         """coverage ``lanes``: the sweep's progress (None: ``roadmap``)."""
         self.log: FireLog | None = None  # what the conditions fired on, when asked
@@ -204,7 +171,15 @@ class World:
         vehicle = self.vehicle
         space_step = vehicle.space_step
         steps = self.steps
-        if self._stepped:
+        collider = self.collider
+        if collider is not None:  # with obstacles (marine_sim.obstacles)
+            prepare = vehicle.step if self._stepped else vehicle.begin_period
+            advance = collider.stepped if self._stepped else collider.period
+            for _ in range(n):
+                prepare(steps * dt)
+                self.reward -= advance(dt)
+                steps += 1
+        elif self._stepped:
             vstep = vehicle.step
             for _ in range(n):
                 vstep(steps * dt)
@@ -222,8 +197,9 @@ class World:
 
     @property
     def finished(self) -> bool:
-        """Nothing left to earn."""
-        return self.remaining == 0
+        """Nothing left to earn (or a collision ended the episode)."""
+        c = self.collider
+        return self.remaining == 0 or (c is not None and c.end_episode and c.collisions > 0)
 
     def copy(self) -> World:
         """An independent copy (the space, vehicle, belief and streams; the layout is shared)."""
@@ -388,8 +364,8 @@ class World:
         return True
 
     def info(self) -> dict[str, float]:
-        """Figures of the episode so far."""
-        return {
+        """Figures of the episode so far (``collisions`` only with obstacles)."""
+        out = {
             "reward": self.reward, "reports": self.reports, "false_reports": self.false_reports,
             "disarms": self.disarms, "failed_disarms": self.failed_disarms,
             "inspections": self.inspections, "inert_found": self.inert_found,
@@ -401,3 +377,6 @@ class World:
             "false_alarms": self.sensor.false_alarms, "contacts": len(self.sensor.contacts),
             "visited": self.n_visited, "finished": float(self.finished),
         }
+        if self.collider is not None:
+            out["collisions"] = self.collider.collisions
+        return out

@@ -63,7 +63,9 @@ class Coverage(Explore):
     """The roadmap's sweep order, or (``coverage.pattern: lanes``) the world's
     :class:`~marine_sim.sweep.LaneSweep`: straight to its target point, with the point after
     it queued so that the pilot does not slow down; a point within twice the waypoint radius
-    counts as reached (swept). :attr:`node` is then the index of the lane point headed for."""
+    counts as reached (swept); among obstacles, along the roadmap when the straight leg is not
+    clear (:meth:`~marine_sim.roadmap.Roadmap.route`). :attr:`node` is then the index of the
+    lane point headed for."""
 
     name = "coverage"
 
@@ -79,7 +81,10 @@ class Coverage(Explore):
             sweep.sweep_point(i)
             i = sweep.target()
         if fresh or i != self._node or w.vehicle.owner is not self:
-            w.vehicle.command(self, [sweep.points[i], sweep.points[sweep.after(i)]])
+            legs = [sweep.points[i], sweep.points[sweep.after(i)]]
+            if w.roadmap.obstacles is not None:  # around them when the leg is not clear
+                legs[:1] = w.roadmap.route(w.x, w.y, *legs[0])
+            w.vehicle.command(self, legs)
             self._node = i
         return RUNNING
 

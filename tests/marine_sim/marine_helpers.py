@@ -6,10 +6,11 @@ from collections.abc import Mapping, Sequence
 
 from bt_search.runtime.leaf import Leaf, Status
 from marine_sim.entities import Placement
+from marine_sim.layout import Layout, streams
 from marine_sim.params import KINDS, MarineParams, parse_params
 from marine_sim.roadmap import Roadmap
 from marine_sim.sensors import CLUTTER_H, EMPTY, MINE_H, OBJECT_H, TARGET_H, Contact
-from marine_sim.world import Layout, World, streams
+from marine_sim.world import World
 
 QUIET = {"current": {"speed": 0.0}, "sensor": {"max_range": 0}}
 """No current, no sonar: beliefs stay as the test sets them."""

@@ -12,10 +12,13 @@ segment, each with a clearance; :meth:`~Obstacles.near` a cheap bounding-box tes
 (radius :data:`VEHICLE_RADIUS`) solid, colliding with obstacles only, and steps the control
 periods: under the ``exact`` and ``reference`` integrators a period whose planned path (the
 segment to the period's end, padded by the vehicle's radius and :data:`SUBSTEP_M`) comes
-near an obstacle is stepped in pymunk substeps of at most :data:`SUBSTEP_M` of travel, so
-the 2 m vehicle cannot tunnel through a thin pier; when a contact changed the body's
+near an obstacle is stepped in pymunk substeps of at most :data:`SUBSTEP_M` of travel (at
+twice the vehicle's ``max_speed``, the most its ground speed reaches: the current is
+slower; always as many, since pymunk warm-starts a contact from the step before, scaled by
+the ratio of the step lengths), so the 2 m vehicle cannot tunnel through a thin pier; when a contact changed the body's
 velocity, the vehicle keeps pymunk's post-contact velocity instead of the planned end
-velocity (so a current pushing into an obstacle holds the vehicle against it, sliding along
+velocity, and a period that starts touching an obstacle loses the part of its planned motion
+into it (so a current pushing into an obstacle holds the vehicle against it, sliding along
 it without friction). Under ``stepped`` each physics step is a pymunk step as before. A
 *collision* is a contact beginning: the vehicle's centre within its radius plus
 :data:`CONTACT_M` of an obstacle after a step, not so after the step before; each costs
@@ -129,6 +132,30 @@ class Obstacles:
             best = min(best, _point_box(x, y, box))
         return best
 
+    def normal(self, x: float, y: float) -> tuple[float, float, float]:
+        """``(d, nx, ny)``: the signed distance to the nearest obstacle and the unit normal
+        pointing out of it towards ``(x, y)``."""
+        best = (math.inf, 1.0, 0.0)
+        for cx, cy, r in self.discs:
+            dx, dy = x - cx, y - cy
+            h = math.hypot(dx, dy)
+            if h - r < best[0]:
+                best = (h - r, dx / h, dy / h) if h > 0.0 else (-r, 1.0, 0.0)
+        for box in self.boxes:
+            d = _point_box(x, y, box)
+            if d < best[0]:
+                cx, cy, ux, uy, hw, hh = box
+                a, b = (x - cx) * ux + (y - cy) * uy, -(x - cx) * uy + (y - cy) * ux
+                if d > 0.0:  # from the nearest point of the box
+                    la = a - max(-hw, min(hw, a))
+                    lb = b - max(-hh, min(hh, b))
+                else:  # out through the nearest side
+                    la, lb = ((math.copysign(1.0, a), 0.0) if hw - abs(a) <= hh - abs(b)
+                              else (0.0, math.copysign(1.0, b)))
+                h = math.hypot(la, lb)
+                best = (d, (la * ux - lb * uy) / h, (la * uy + lb * ux) / h)
+        return best
+
     def free(self, x: float, y: float, clearance: float = 0.0) -> bool:
         """``(x, y)`` is farther than ``clearance`` from every obstacle."""
         return self.distance(x, y) > clearance
@@ -190,6 +217,8 @@ class Collider:
         shape.elasticity = 0.0
         shape.filter = pymunk.ShapeFilter(categories=CAT_VEHICLE, mask=CAT_OBSTACLE)
         self._reach = shape.radius + CONTACT_M
+        self._substeps = max(1, math.ceil(2.0 * vehicle.params.max_speed * vehicle.dt
+                                          / SUBSTEP_M))
 
     def period(self, dt: float) -> float:
         """Step the period :meth:`Vehicle.begin_period` planned (``exact``, ``reference``),
@@ -204,12 +233,20 @@ class Collider:
             v.end_period()
             self.touching = False  # farther than its radius and SUBSTEP_M from every one
             return 0.0
-        k = max(1, math.ceil(math.hypot(vx, vy) * dt / SUBSTEP_M))
+        held = False
+        if self.touching:  # the planned motion loses its part into the obstacle touched
+            d, nx, ny = self.obstacles.normal(x, y)
+            into = vx * nx + vy * ny
+            if d <= self._reach and into < 0.0:
+                vx, vy = vx - into * nx, vy - into * ny
+                v.body.velocity = (vx, vy)
+                held = True
+        k = self._substeps
         h = dt / k
         for _ in range(k):
             v.space_step(h)
         _, _, wx, wy = v.state()
-        if wx == vx and wy == vy:  # no contact changed it: the planned end velocity
+        if not held and wx == vx and wy == vy:  # no contact: the planned end velocity
             v.end_period()
         return self._contact()
 

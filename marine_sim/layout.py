@@ -24,9 +24,10 @@ import numpy as np
 
 from bt_search.errors import ScenarioError
 from marine_sim.entities import MINE, Placement
-from marine_sim.obstacles import VEHICLE_RADIUS, Obstacles
+from marine_sim.obstacles import Obstacles
 from marine_sim.params import MarineParams
 from marine_sim.roadmap import Roadmap
+from marine_sim.vehicle import VEHICLE_RADIUS
 
 __all__ = ["EDGE_CLEARANCE", "ENTITY_CLEARANCE", "NODE_CLEARANCE", "Layout", "family_stream",
            "streams"]

@@ -9,22 +9,22 @@ segment, each with a clearance; :meth:`~Obstacles.near` a cheap bounding-box tes
 :data:`CAT_OBSTACLE`, no friction, no bounce).
 
 :class:`Collider` is one episode's vehicle against them. It makes the vehicle's circle
-(radius :data:`VEHICLE_RADIUS`) solid, colliding with obstacles only, and steps the control
-periods: under the ``exact`` and ``reference`` integrators a period whose planned path (the
-segment to the period's end, padded by the vehicle's radius and :data:`SUBSTEP_M`) comes
-near an obstacle is stepped in pymunk substeps of at most :data:`SUBSTEP_M` of travel (at
-twice the vehicle's ``max_speed``, the most its ground speed reaches: the current is
-slower; always as many, since pymunk warm-starts a contact from the step before, scaled by
-the ratio of the step lengths), so the 2 m vehicle cannot tunnel through a thin pier; when a contact changed the body's
-velocity, the vehicle keeps pymunk's post-contact velocity instead of the planned end
-velocity, and a period that starts touching an obstacle loses the part of its planned motion
-into it (so a current pushing into an obstacle holds the vehicle against it, sliding along
-it without friction). Under ``stepped`` each physics step is a pymunk step as before. A
-*collision* is a contact beginning: the vehicle's centre within its radius plus
-:data:`CONTACT_M` of an obstacle after a step, not so after the step before; each costs
-``collision.penalty`` of reward and, with ``collision.end_episode``, ends the episode.
-Without obstacles there is no collider: the vehicle collides with nothing (mask 0), as
-before.
+(radius :data:`~marine_sim.vehicle.VEHICLE_RADIUS`) solid, colliding with obstacles only,
+and steps the control periods. Under the ``exact`` and ``reference`` integrators a period
+whose planned path (the segment to the period's end, padded by the vehicle's radius and
+:data:`SUBSTEP_M`) comes near an obstacle is stepped in pymunk substeps of at most
+:data:`SUBSTEP_M` of travel at twice the vehicle's ``max_speed`` (more than its ground speed
+reaches: the current is slower), so the 2 m vehicle cannot tunnel through a thin pier;
+always as many, since pymunk warm-starts a contact from the step before, scaled by the ratio
+of the step lengths. When a contact changed the body's velocity, the vehicle keeps pymunk's
+post-contact velocity instead of the planned end velocity, and a period that starts
+touching an obstacle loses the part of its planned motion into it (so a current pushing
+into an obstacle holds the vehicle against it, sliding along it without friction). Under
+``stepped`` each physics step is a pymunk step as before. A *collision* is a contact
+beginning: the vehicle's centre within its radius plus :data:`CONTACT_M` of an obstacle
+after a step, not so after the step before; each costs ``collision.penalty`` of reward and,
+with ``collision.end_episode``, ends the episode. Without obstacles there is no collider:
+the vehicle collides with nothing (mask 0), as before.
 """
 
 from __future__ import annotations
@@ -34,14 +34,12 @@ import math
 import pymunk
 
 from marine_sim.params import CollisionParams, Obstacle
-from marine_sim.vehicle import CAT_VEHICLE, Vehicle
+from marine_sim.vehicle import CAT_VEHICLE, VEHICLE_RADIUS, Vehicle
 
-__all__ = ["CAT_OBSTACLE", "CONTACT_M", "SUBSTEP_M", "VEHICLE_RADIUS", "Collider", "Obstacles"]
+__all__ = ["CAT_OBSTACLE", "CONTACT_M", "SUBSTEP_M", "Collider", "Obstacles"]
 
 CAT_OBSTACLE = 0x20
 """ShapeFilter category of the obstacles; they collide with the vehicle only."""
-VEHICLE_RADIUS = 1.0
-"""m: the vehicle's circle."""
 SUBSTEP_M = 0.5
 """m: the most a pymunk substep moves the vehicle near an obstacle."""
 CONTACT_M = 0.05

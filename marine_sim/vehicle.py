@@ -52,6 +52,8 @@ use only the public API."""
 CAT_VEHICLE = 0x10
 """ShapeFilter category of the vehicle; it collides with nothing (mask 0) unless the world
 has obstacles (:class:`marine_sim.obstacles.Collider`)."""
+VEHICLE_RADIUS = 1.0
+"""m: the vehicle's circle."""
 
 _ARRIVAL_GAIN = 0.3  # 1/s: ground speed per metre to go on the final waypoint
 _TRACK_TIME = 2.0  # s: time constant closing the water-velocity error
@@ -76,10 +78,11 @@ class Vehicle:
         self._v_end = (0.0, 0.0)
         self.current = current
         self.dt = dt
-        self.body = pymunk.Body(params.mass, pymunk.moment_for_circle(params.mass, 0, 1.0))
+        self.body = pymunk.Body(params.mass,
+                                pymunk.moment_for_circle(params.mass, 0, VEHICLE_RADIUS))
         self.body.position = (x, y)
         self.body.angle = heading
-        self.shape = pymunk.Circle(self.body, 1.0)
+        self.shape = pymunk.Circle(self.body, VEHICLE_RADIUS)
         self.shape.sensor = True
         self.shape.filter = pymunk.ShapeFilter(categories=CAT_VEHICLE, mask=0)
         space.add(self.body, self.shape)

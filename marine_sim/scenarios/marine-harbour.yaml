@@ -1,6 +1,10 @@
 # A cluttered harbour: debris everywhere that the sonar often mistakes for targets, mines
 # and objects, and many false contacts. Checking every likely contact no longer pays, and
 # reports of clutter waste trips: the best tree likely drops or demotes go_to_likely_target.
+# The harbour has structure the vehicle can hit (obstacles, marine_sim.obstacles): two piers
+# running north from the south quay either side of the base, 10 m wide and 120-180 m long, a
+# wreck lying at a random angle mid-harbour and a shoal towards the north-east. Routes go
+# around them along the roadmap; a collision costs only the time lost against them.
 name: marine-harbour
 task: marine
 seed: 0
@@ -19,6 +23,11 @@ task_params:
   roadmap: {waypoints: 80}
   work: {inspect_s: 10}
   coverage: {pattern: lanes}
+  obstacles:
+    - {x: [90, 130], y: [60, 90], width: 10, height: [120, 180]}      # west pier
+    - {x: [370, 410], y: [60, 90], width: 10, height: [120, 180]}     # east pier
+    - {x: [200, 300], y: [250, 330], width: 40, height: 12, angle_deg: [0, 180]}   # wreck
+    - {x: [340, 400], y: [330, 380], radius: [15, 30]}              # shoal
 groups:
   - {name: comms, actions: [go_to_comms, report], conditions: [in_comms, target_found, at_surface]}
   - {name: mines, actions: [disarm], conditions: [mine_found, is_armed]}

@@ -179,15 +179,19 @@ class Obstacles:
                 return True
         return False
 
+    def polygons(self) -> list[list[tuple[float, float]]]:
+        """Each box's corners, counter-clockwise."""
+        return [[(cx + sx * ux - sy * uy, cy + sx * uy + sy * ux)
+                 for sx, sy in ((hw, hh), (-hw, hh), (-hw, -hh), (hw, -hh))]
+                for cx, cy, ux, uy, hw, hh in self.boxes]
+
     def add_to(self, space: pymunk.Space) -> None:
         """The obstacles as static shapes on ``space``'s static body."""
         shapes: list[pymunk.Shape] = []
         body = space.static_body
         for cx, cy, r in self.discs:
             shapes.append(pymunk.Circle(body, r, offset=(cx, cy)))
-        for cx, cy, ux, uy, hw, hh in self.boxes:
-            corners = [(cx + sx * ux - sy * uy, cy + sx * uy + sy * ux)
-                       for sx, sy in ((hw, hh), (-hw, hh), (-hw, -hh), (hw, -hh))]
+        for corners in self.polygons():
             shapes.append(pymunk.Poly(body, corners))
         for s in shapes:
             s.friction = 0.0

@@ -27,9 +27,10 @@ from matplotlib.colors import to_rgba
 from matplotlib.figure import Figure
 from matplotlib.legend import Legend
 from matplotlib.lines import Line2D
-from matplotlib.patches import Circle, Patch
+from matplotlib.patches import Circle, Patch, Polygon
 from matplotlib.quiver import Quiver
 
+from marine_sim.obstacles import Obstacles
 from marine_sim.params import KINDS, MarineParams
 from marine_sim.trace import Frame
 
@@ -83,6 +84,7 @@ DEPTH_COLOR = {"submerged": "#08306b", "diving": "#6baed6", "surfacing": "#6baed
 """The vehicle's fill in each depth state."""
 _CURRENT_COLOR = "#9ecae1"
 _ROAD_COLOR = "0.82"
+_OBSTACLE_COLOR = "0.6"  # grey
 _COMMS_COLOR = "#6a3d9a"
 _DROP_COLOR = "#4d9221"
 FALSE_ALARM_COLOR = "#e41a1c"
@@ -277,6 +279,17 @@ def draw_map(ax: Axes, rec: EpisodeRecord, *, arrows: int, t: float,
     handles.append(Line2D([], [], color=_ROAD_COLOR, lw=1.2, marker="o", markersize=3,
                           markerfacecolor="0.62", markeredgecolor="0.62",
                           label="roadmap (edges, waypoints)"))
+    # obstacles
+    if p.obstacles:
+        obs = Obstacles(p.obstacles)
+        for cx, cy, r in obs.discs:
+            ax.add_patch(Circle((cx, cy), r, facecolor=_OBSTACLE_COLOR, edgecolor="0.35",
+                                lw=0.8, zorder=1.7))
+        for corners in obs.polygons():
+            ax.add_patch(Polygon(corners, closed=True, facecolor=_OBSTACLE_COLOR,
+                                 edgecolor="0.35", lw=0.8, zorder=1.7))
+        handles.append(Patch(facecolor=_OBSTACLE_COLOR, edgecolor="0.35",
+                             label="obstacles (piers, wrecks, shoals)"))
     # zones
     c, d, b = p.comms, p.drop_off, p.base
     ax.add_patch(Circle((c.x, c.y), c.radius, facecolor=to_rgba(_COMMS_COLOR, 0.06),

@@ -14,9 +14,11 @@ from marine_sim.task import make_task
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 
 
-@pytest.fixture(scope="module")
-def task():  # type: ignore[no-untyped-def]
-    with open(ROOT / "marine_sim" / "scenarios" / "marine.yaml", encoding="utf-8") as f:
+@pytest.fixture(scope="module", params=["marine", "marine-harbour"])
+def task(request):  # type: ignore[no-untyped-def]
+    """The default family, and the harbour with obstacles the vehicle can hit."""
+    with open(ROOT / "marine_sim" / "scenarios" / f"{request.param}.yaml",
+              encoding="utf-8") as f:
         params = yaml.safe_load(f)["task_params"]
     return make_task(params)
 

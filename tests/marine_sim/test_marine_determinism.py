@@ -24,6 +24,10 @@ with open(pathlib.Path(__file__).resolve().parents[2] / "marine_sim" / "scenario
           encoding="utf-8") as _f:
     FAMILY = yaml.safe_load(_f)["task_params"]
 """The default family: ranged layouts, calibrated belief, inert mines, lane coverage."""
+with open(pathlib.Path(__file__).resolve().parents[2] / "marine_sim" / "scenarios"
+          / "marine-harbour.yaml", encoding="utf-8") as _f:
+    HARBOUR = yaml.safe_load(_f)["task_params"]
+"""The harbour: piers, a wreck and a shoal the vehicle can hit (marine_sim.obstacles)."""
 
 
 def _trace(seed: int, runtime: str = "fast",
@@ -57,7 +61,8 @@ def _state(world: World) -> tuple[object, ...]:
             world.n_visited)
 
 
-@pytest.mark.parametrize("params", [PARAMS, FAMILY], ids=["current", "family"])
+@pytest.mark.parametrize("params", [PARAMS, FAMILY, HARBOUR], ids=["current", "family",
+                                                                    "obstacles"])
 def test_world_copied_mid_episode_steps_on_like_the_original(params: dict[str, object]) -> None:
     task = make_task(params)
     world = task.world(9)
@@ -87,7 +92,8 @@ def test_copy_is_independent() -> None:
 
 
 @pytest.mark.parametrize("seed", [100000, 100001, 100002])
-@pytest.mark.parametrize("params", [PARAMS, FAMILY], ids=["current", "family"])
+@pytest.mark.parametrize("params", [PARAMS, FAMILY, HARBOUR],
+                         ids=["current", "family", "obstacles"])
 def test_fast_and_py_trees_runtimes_give_identical_episodes(seed: int,
                                                             params: dict[str, object]) -> None:
     fast, rf = _trace(seed, "fast", params)

@@ -182,6 +182,10 @@ def test_episodes_with_obstacles_are_reproducible_and_count_collisions() -> None
     b = make_task(merge(_harbour(), {"obstacles": PIERS})).episode(task.manual_tree, 100001)
     assert a == b
     assert "collisions" in a.info
+    harbour = make_task(_harbour())
+    # the runtime-equality tests (py_trees, fast, BT.CPP) run these seeds: they touch piers
+    for seed in (100001, 100002):
+        assert harbour.episode(harbour.manual_tree, seed).info["collisions"] >= 1
 
 
 @pytest.mark.parametrize(("obstacles", "match"), [

@@ -29,8 +29,8 @@ from marine_sim.params import MarineParams
 from marine_sim.roadmap import Roadmap
 from marine_sim.vehicle import VEHICLE_RADIUS
 
-__all__ = ["EDGE_CLEARANCE", "ENTITY_CLEARANCE", "NODE_CLEARANCE", "Layout", "family_stream",
-           "streams"]
+__all__ = ["EDGE_CLEARANCE", "ENTITY_CLEARANCE", "NODE_CLEARANCE", "Layout", "check_zones",
+           "family_stream", "streams"]
 
 NODE_CLEARANCE = VEHICLE_RADIUS
 """m: a roadmap waypoint (and a lane point) keeps this plus the waypoint radius from every
@@ -58,14 +58,8 @@ class Layout:
         special = {"base": (params.base.x, params.base.y),
                    "comms": (params.comms.x, params.comms.y),
                    "drop_off": (params.drop_off.x, params.drop_off.y)}
-        obstacles = Obstacles(params.obstacles) if params.obstacles else None
+        obstacles = check_zones(params)
         clearance = (NODE_CLEARANCE + params.vehicle.waypoint_radius, EDGE_CLEARANCE)
-        if obstacles is not None:
-            for name, (x, y) in special.items():
-                if not obstacles.free(x, y, clearance[0]):
-                    raise ScenarioError(
-                        f"task_params.{name}: ({x:g}, {y:g}) lies within {clearance[0]:g} m "
-                        "of an obstacle (task_params.obstacles); keep zones clear of them")
         roadmap = Roadmap.build(params.roadmap, params.width, params.height, special, rng,
                                 obstacles, clearance)
         placement = Placement.sample(params.entities, params.width, params.height, rng)
@@ -79,6 +73,24 @@ class Layout:
         if obstacles is not None:
             placement = _clear_of(placement, obstacles, params, rng)
         return cls(roadmap, placement, heading, obstacles)
+
+
+def check_zones(params: MarineParams) -> Obstacles | None:
+    """The obstacles of ``params`` (None: none), once base, comms centre and drop-off are
+    found clear of them (:data:`NODE_CLEARANCE` plus the waypoint radius; else
+    ScenarioError naming the zone). :func:`marine_sim.task.make_task` checks the family's
+    own values, each world's layout its drawn ones."""
+    if not params.obstacles:
+        return None
+    obstacles = Obstacles(params.obstacles)
+    clearance = NODE_CLEARANCE + params.vehicle.waypoint_radius
+    for name in ("base", "comms", "drop_off"):
+        zone = getattr(params, name)
+        if not obstacles.free(zone.x, zone.y, clearance):
+            raise ScenarioError(
+                f"task_params.{name}: ({zone.x:g}, {zone.y:g}) lies within {clearance:g} m of "
+                "an obstacle (task_params.obstacles); keep zones clear of them")
+    return obstacles
 
 
 def _clear_of(placement: Placement, obstacles: Obstacles, params: MarineParams,

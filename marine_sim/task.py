@@ -37,7 +37,7 @@ from bt_search.tasks.base import EpisodeResult
 from bt_search.tree.model import Tree, parse
 from marine_sim.behaviours import leaf_factory
 from marine_sim.episode import Clock, play
-from marine_sim.layout import Layout, family_stream, streams
+from marine_sim.layout import Layout, check_zones, family_stream, streams
 from marine_sim.params import MarineParams, parse_params
 from marine_sim.pymunk_calls import PymunkCalls
 from marine_sim.trace import Recorder
@@ -209,7 +209,9 @@ class MarineTask:
 
 def make_task(params: Mapping[str, object] | None = None) -> MarineTask:
     """Validate the scenario's ``task_params`` and build the task (entry point ``marine``)."""
-    return MarineTask(parse_params(params))
+    parsed = parse_params(params)
+    check_zones(parsed)
+    return MarineTask(parsed)
 
 
 __all__ = ["DEFAULT_ACTION", "GROUPS", "MANUAL_TREE_INSPECTING_TEXT", "MANUAL_TREE_TEXT",

@@ -204,8 +204,11 @@ def test_bad_obstacles_are_refused_naming_the_key(obstacles: object, match: str)
 
 
 def test_a_zone_inside_an_obstacle_is_refused_naming_it() -> None:
-    task = make_task({"obstacles": [{"x": 300, "y": 30, "radius": 5}]})  # the default base
     with pytest.raises(ScenarioError, match=r"^task_params\.base: "):
-        task.layout(0)
+        make_task({"obstacles": [{"x": 300, "y": 30, "radius": 5}]})  # the default base
+    task = make_task({"obstacles": [{"x": [100, 300], "y": 30, "radius": 5}]})
+    with pytest.raises(ScenarioError, match=r"^task_params\.base: "):  # a world's draw
+        for seed in range(200):
+            task.layout(seed)
     with pytest.raises(ScenarioError, match=r"^task_params\.collision\.penalty"):
         parse_params({"collision": {"penalty": -1}})

@@ -57,7 +57,9 @@ class Roadmap:
         self._buckets = self._bucket()
         self._near: dict[int, list[int]] = {}
         self.obstacles: Obstacles | None = None
-        """With obstacles, :meth:`route` only takes legs clear of them."""
+        """With obstacles, :meth:`route` only takes legs clear of them ..."""
+        self.sight = 0.0
+        """... by this much, as the edges are (m)."""
 
     # --- construction ----------------------------------------------------------------------
     @classmethod
@@ -88,7 +90,7 @@ class Roadmap:
             xs, ys, edges, ids = _connect_free(xs, ys, ids, params.k_nearest, obstacles,
                                                clearance)
         made = cls(xs, ys, edges, ids, ch, params.visit_radius, width, height)
-        made.obstacles = obstacles
+        made.obstacles, made.sight = obstacles, clearance[1]
         return made
 
     def _sweep(self, lane: float) -> list[int]:
@@ -242,13 +244,13 @@ class Roadmap:
         from the nearest waypoint in clear sight of the vehicle to the nearest one in clear
         sight of the goal (the nearest ones when none is), along the roadmap, then the goal;
         the first waypoint is skipped when the leg past it is clear and shorter."""
-        if obs.clear(x, y, gx, gy, _SIGHT):
+        if obs.clear(x, y, gx, gy, self.sight):
             return [(gx, gy)]
         a, b = self._nearest_clear(obs, x, y), self._nearest_clear(obs, gx, gy)
         nodes = self.path(a, b)
         if len(nodes) > 1:
             n1 = nodes[1]
-            if obs.clear(x, y, self.xs[n1], self.ys[n1], _SIGHT) and math.hypot(
+            if obs.clear(x, y, self.xs[n1], self.ys[n1], self.sight) and math.hypot(
                     self.xs[n1] - x, self.ys[n1] - y) <= math.hypot(
                     self.xs[n1] - self.xs[a], self.ys[n1] - self.ys[a]):
                 nodes = nodes[1:]
@@ -262,12 +264,11 @@ class Roadmap:
         it is clear (the nearest when none is)."""
         order = np.argsort((self._xa - x) ** 2 + (self._ya - y) ** 2, kind="stable")
         for i in order[:_CANDIDATES].tolist():
-            if obs.clear(x, y, self.xs[i], self.ys[i], _SIGHT):
+            if obs.clear(x, y, self.xs[i], self.ys[i], self.sight):
                 return int(i)
         return int(order[0])
 
 
-_SIGHT = 1.0  # m: a route's legs off the roadmap keep this from the obstacles
 _CANDIDATES = 12
 
 

@@ -116,11 +116,12 @@ Every key, with its default (the defaults are the scenario ``marine-fixed``)::
       pattern:       roadmap      # roadmap: the roadmap's rows; lanes: straight lanes over the
                                   #   area (marine_sim.sweep), swath apart
       swath:         2 * min(sensor.r0, sensor.max_range)   # lane spacing (m), lanes only
-    obstacles:       []           # list of static shapes the vehicle collides with: a disc
-                                  #   {x, y, radius} (a shoal) or a box {x, y, width, height,
-                                  #   angle_deg} (a pier, a wreck; width along its axis, which
-                                  #   points angle_deg ccw from east); each number ranged;
-                                  #   none: the vehicle collides with nothing (marine_sim.obstacles)
+    obstacles:                    # static shapes the vehicle collides with; none: it collides
+                                  #   with nothing (marine_sim.obstacles)
+      boxes:         []           # list of {x, y, width, height, angle_deg}: piers, wrecks
+                                  #   (width along the axis, which points angle_deg ccw from
+                                  #   east; angle_deg 0 if absent); each of the five ranged
+      discs:         []           # list of {x, y, radius}: shoals; each of the three ranged
     collision:                    # a contact with an obstacle beginning
       penalty:       0            # reward lost per collision
       end_episode:   false        # the first collision ends the episode

@@ -24,10 +24,12 @@ task_params:
   work: {inspect_s: 10}
   coverage: {pattern: lanes}
   obstacles:
-    - {x: [90, 130], y: [60, 90], width: 10, height: [120, 180]}      # west pier
-    - {x: [370, 410], y: [60, 90], width: 10, height: [120, 180]}     # east pier
-    - {x: [200, 300], y: [250, 330], width: 40, height: 12, angle_deg: [0, 180]}   # wreck
-    - {x: [340, 400], y: [330, 380], radius: [15, 30]}              # shoal
+    boxes:
+      - {x: [90, 130], y: [60, 90], width: 10, height: [120, 180]}      # west pier
+      - {x: [370, 410], y: [60, 90], width: 10, height: [120, 180]}     # east pier
+      - {x: [200, 300], y: [250, 330], width: 40, height: 12, angle_deg: [0, 180]}   # wreck
+    discs:
+      - {x: [340, 400], y: [330, 380], radius: [15, 30]}              # shoal
 groups:
   - {name: comms, actions: [go_to_comms, report], conditions: [in_comms, target_found, at_surface]}
   - {name: mines, actions: [disarm], conditions: [mine_found, is_armed]}

@@ -19,9 +19,9 @@ from marine_sim.vehicle import CAT_VEHICLE, VEHICLE_RADIUS
 from tests.marine_sim.marine_helpers import merge, place
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
-PIERS = [{"x": 150, "y": 80, "width": 12, "height": 140},
-         {"x": 420, "y": 300, "width": 120, "height": 10, "angle_deg": [20, 40]},
-         {"x": [280, 320], "y": 330, "radius": [15, 30]}]
+PIERS = {"boxes": [{"x": 150, "y": 80, "width": 12, "height": 140},
+                   {"x": 420, "y": 300, "width": 120, "height": 10, "angle_deg": [20, 40]}],
+         "discs": [{"x": [280, 320], "y": 330, "radius": [15, 30]}]}
 STILL = {"current": {"speed": 0.0}, "sensor": {"max_range": 0}}
 PENETRATION = 0.1
 """m: how far the vehicle's circle may overlap an obstacle (pymunk resolves contacts with
@@ -110,7 +110,8 @@ def _min_clearance(world, ticks: int) -> float:  # type: ignore[no-untyped-def]
 @pytest.mark.parametrize("integrator", ["exact", "stepped", "reference"])
 def test_the_true_track_never_penetrates_a_thin_pier(integrator: str) -> None:
     world = _pier_world({"integrator": integrator,
-                         "obstacles": [{"x": 130, "y": 300, "width": 0.4, "height": 80}]})
+                         "obstacles": {"boxes": [{"x": 130, "y": 300, "width": 0.4,
+                                                     "height": 80}]}})
     world.vehicle.command(world, [(200.0, 300.0)])  # straight through it, at full speed
     worst = _min_clearance(world, 60)
     assert worst >= VEHICLE_RADIUS - PENETRATION
@@ -121,7 +122,8 @@ def test_the_true_track_never_penetrates_a_thin_pier(integrator: str) -> None:
 
 def test_a_current_pushing_into_an_obstacle_holds_the_vehicle_against_it() -> None:
     world = _pier_world({"current": {"speed": 1.2, "direction_deg": 0},
-                         "obstacles": [{"x": 140, "y": 300, "width": 20, "height": 200}]})
+                         "obstacles": {"boxes": [{"x": 140, "y": 300, "width": 20,
+                                                     "height": 200}]}})
     worst = _min_clearance(world, 200)  # no command: it drifts east with the water
     x, y = world.vehicle.position()
     assert worst >= VEHICLE_RADIUS - PENETRATION
@@ -133,7 +135,7 @@ def test_a_current_pushing_into_an_obstacle_holds_the_vehicle_against_it() -> No
 
 
 def test_a_glancing_pass_slides_along_and_gets_past() -> None:
-    world = _pier_world({"obstacles": [{"x": 150, "y": 300, "radius": 10}]})
+    world = _pier_world({"obstacles": {"discs": [{"x": 150, "y": 300, "radius": 10}]}})
     world.vehicle.command(world, [(200.0, 302.0)])
     worst = _min_clearance(world, 120)
     assert worst >= VEHICLE_RADIUS - PENETRATION
@@ -142,7 +144,7 @@ def test_a_glancing_pass_slides_along_and_gets_past() -> None:
 
 
 def test_collision_penalty_and_end_of_episode() -> None:
-    params = {"obstacles": [{"x": 130, "y": 300, "width": 2, "height": 80}],
+    params = {"obstacles": {"boxes": [{"x": 130, "y": 300, "width": 2, "height": 80}]},
               "collision": {"penalty": 1.5, "end_episode": True}}
     world = _pier_world(params)
     world.vehicle.command(world, [(200.0, 300.0)])
@@ -165,7 +167,8 @@ def test_without_obstacles_the_vehicle_collides_with_nothing() -> None:
 
 def test_a_world_with_obstacles_copied_mid_episode_steps_on_like_the_original() -> None:
     world = _pier_world({"current": {"speed": 1.2, "direction_deg": 0},
-                         "obstacles": [{"x": 140, "y": 300, "width": 20, "height": 200}]})
+                         "obstacles": {"boxes": [{"x": 140, "y": 300, "width": 20,
+                                                     "height": 200}]}})
     _min_clearance(world, 50)
     twin = world.copy()
     for _ in range(60):
@@ -189,14 +192,17 @@ def test_episodes_with_obstacles_are_reproducible_and_count_collisions() -> None
 
 
 @pytest.mark.parametrize(("obstacles", "match"), [
-    ([{"x": 1, "y": 2}], r"^task_params\.obstacles\[0\]\.width: missing"),
-    ([{"x": 1, "y": 2, "radius": 3, "height": 4}], r"^task_params\.obstacles\[0\]\.height: "
-                                                  "a disc"),
-    ([{"x": 1, "radius": 3}], r"^task_params\.obstacles\[0\]\.y: missing"),
-    ([{"x": 1, "y": 2, "radius": 0}], r"^task_params\.obstacles\[0\]\.radius: expected"),
-    ([{"x": 700, "y": 2, "radius": 1}], r"^task_params\.obstacles\[0\]\.x: expected"),
-    ([{"x": 1, "y": 2, "radius": 1, "depth": 3}], r"^task_params\.obstacles\[0\]"),
-    ({"x": 1}, r"^task_params\.obstacles: expected a list"),
+    ({"boxes": [{"x": 1, "y": 2, "width": 3}]},
+     r"^task_params\.obstacles\.boxes\[0\]\.height: missing"),
+    ({"boxes": [{"x": 1, "y": 2, "radius": 3}]}, r"^task_params\.obstacles\.boxes\[0\]"),
+    ({"discs": [{"x": 1, "radius": 3}]}, r"^task_params\.obstacles\.discs\[0\]\.y: missing"),
+    ({"discs": [{"x": 1, "y": 2, "radius": 0}]},
+     r"^task_params\.obstacles\.discs\[0\]\.radius: expected"),
+    ({"discs": [{"x": 700, "y": 2, "radius": 1}]},
+     r"^task_params\.obstacles\.discs\[0\]\.x: expected"),
+    ({"discs": {"x": 1}}, r"^task_params\.obstacles\.discs: expected a list"),
+    ({"shoals": []}, r"^task_params\.obstacles"),
+    ([{"x": 1}], r"^task_params\.obstacles: expected a mapping"),
 ])
 def test_bad_obstacles_are_refused_naming_the_key(obstacles: object, match: str) -> None:
     with pytest.raises(ScenarioError, match=match):
@@ -205,8 +211,8 @@ def test_bad_obstacles_are_refused_naming_the_key(obstacles: object, match: str)
 
 def test_a_zone_inside_an_obstacle_is_refused_naming_it() -> None:
     with pytest.raises(ScenarioError, match=r"^task_params\.base: "):
-        make_task({"obstacles": [{"x": 300, "y": 30, "radius": 5}]})  # the default base
-    task = make_task({"obstacles": [{"x": [100, 300], "y": 30, "radius": 5}]})
+        make_task({"obstacles": {"discs": [{"x": 300, "y": 30, "radius": 5}]}})  # the default base
+    task = make_task({"obstacles": {"discs": [{"x": [100, 300], "y": 30, "radius": 5}]}})
     with pytest.raises(ScenarioError, match=r"^task_params\.base: "):  # a world's draw
         for seed in range(200):
             task.layout(seed)

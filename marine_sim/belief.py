@@ -35,6 +35,7 @@ from marine_sim.params import BeliefParams, SensorParams
 __all__ = ["Prior"]
 
 _TINY = 1e-300  # forgetting keeps every hypothesis above this
+_STEPS = 256  # forgetting remembers its factors for this many step lengths
 
 
 class Prior:
@@ -57,8 +58,8 @@ class Prior:
                      else (p[0] * (1 - cs), p[0] * cs, p[1], p[2], p[3]))
         """The prior over (empty, clutter, target, mine, object) of an unsearched gate."""
         self._log_base = [math.log(max(v, _TINY)) for v in self.base]
-        self._dt = -1.0
-        self._pow: tuple[float, list[float]] = (1.0, [1.0] * 5)
+        self._pow: dict[float, tuple[float, float, float, float, float, float]] = {}
+        """Per step ``dt`` seen: ``a`` and the prior's weights ``pi_h^(1 - a)``."""
 
     def _calibrated_prior(self, gate: float, undetected: float) -> list[float]:
         a = math.pi * gate * gate * undetected
@@ -108,17 +109,26 @@ class Prior:
 
     def forget(self, p: list[float], dt: float) -> list[float]:
         """``p`` predicted ``dt`` seconds forward (forgetting towards :attr:`base`)."""
-        if dt != self._dt:
-            a = math.exp(-dt / self.tau)
-            self._dt = dt
-            self._pow = (a, [math.exp((1.0 - a) * q) for q in self._log_base])
-        a, w = self._pow
+        f = self._pow.get(dt)
+        if f is None:
+            f = self._factors(dt)
+        a, w0, w1, w2, w3, w4 = f
         v0, v1, v2, v3, v4 = p
         t = _TINY
-        n0 = (v0 if v0 > t else t) ** a * w[0]
-        n1 = (v1 if v1 > t else t) ** a * w[1]
-        n2 = (v2 if v2 > t else t) ** a * w[2]
-        n3 = (v3 if v3 > t else t) ** a * w[3]
-        n4 = (v4 if v4 > t else t) ** a * w[4]
+        n0 = (v0 if v0 > t else t) ** a * w0
+        n1 = (v1 if v1 > t else t) ** a * w1
+        n2 = (v2 if v2 > t else t) ** a * w2
+        n3 = (v3 if v3 > t else t) ** a * w3
+        n4 = (v4 if v4 > t else t) ** a * w4
         tot = n0 + n1 + n2 + n3 + n4
         return [n0 / tot, n1 / tot, n2 / tot, n3 / tot, n4 / tot]
+
+    def _factors(self, dt: float) -> tuple[float, float, float, float, float, float]:
+        """Forgetting over ``dt``: ``a = exp(-dt / tau)`` and the weights ``pi_h^(1 - a)``
+        (remembered per ``dt``: the episode's ticks repeat a few step lengths)."""
+        if len(self._pow) >= _STEPS:
+            self._pow.clear()
+        a = math.exp(-dt / self.tau)
+        w = [math.exp((1.0 - a) * q) for q in self._log_base]
+        f = self._pow[dt] = (a, w[0], w[1], w[2], w[3], w[4])
+        return f

@@ -18,9 +18,10 @@ where the last one ended.
 
 from __future__ import annotations
 
+import functools
 import math
 
-__all__ = ["LaneSweep", "lanes"]
+__all__ = ["LanePattern", "LaneSweep", "lane_pattern", "lanes"]
 
 
 def lanes(width: float, height: float, margin: float, swath: float,
@@ -45,46 +46,77 @@ def lanes(width: float, height: float, margin: float, swath: float,
     return best
 
 
+class LanePattern:
+    """A lane pattern's points and, per grid cell of ``swath / 2``, the points that can lie
+    within ``swath / 2`` of a spot in it (the 3x3 block of cells around it, built on first
+    use). Immutable but for that memo, so the episodes of a world share one
+    (:func:`lane_pattern`)."""
+
+    def __init__(self, points: list[tuple[float, float]], swath: float):
+        self.points = tuple(points)
+        self.n = len(points)
+        r = 0.5 * swath
+        self.r2 = r * r
+        self.cell = r
+        grid: dict[tuple[int, int], list[int]] = {}
+        for i, (x, y) in enumerate(points):
+            grid.setdefault((int(x // r), int(y // r)), []).append(i)
+        self._grid = grid
+        self._around: dict[tuple[int, int], tuple[int, ...]] = {}
+
+    def around(self, cx: int, cy: int) -> tuple[int, ...]:
+        """The points in the 3x3 cells around cell ``(cx, cy)``, column by column."""
+        near = self._around.get((cx, cy))
+        if near is None:
+            grid = self._grid
+            near = self._around[cx, cy] = tuple(
+                i for gx in (cx - 1, cx, cx + 1) for gy in (cy - 1, cy, cy + 1)
+                for i in grid.get((gx, gy), ()))
+        return near
+
+
+@functools.lru_cache(maxsize=256)
+def lane_pattern(width: float, height: float, margin: float, swath: float,
+                 start: tuple[float, float]) -> LanePattern:
+    """The :class:`LanePattern` of :func:`lanes` (one per argument set: they are immutable)."""
+    return LanePattern(lanes(width, height, margin, swath, start), swath)
+
+
 class LaneSweep:
     """One episode's progress over a lane pattern (see the module docstring)."""
 
-    def __init__(self, points: list[tuple[float, float]], swath: float):
-        self.points = points
-        self.n = len(points)
+    def __init__(self, pattern: LanePattern):
+        self.pattern = pattern
+        self.points = pattern.points
+        self.n = pattern.n
         self.order = list(range(self.n))
         self.swept = bytearray(self.n)
         self.n_swept = 0
         self.pointer = 0
         self.sweeps = 0  # completed sweeps
-        r = 0.5 * swath
-        self._r2 = r * r
-        self._cell = r
-        grid: dict[tuple[int, int], list[int]] = {}
-        for i, (x, y) in enumerate(points):
-            grid.setdefault((int(x // r), int(y // r)), []).append(i)
-        self._grid = grid
-        self._at: tuple[int, int] | None = None  # the grid cell of the last mark
-        self._near: list[int] = []  # the points near that cell not yet swept
+        self._cx: int | None = None  # the grid cell of the last mark
+        self._cy: int | None = None
+        self._near: list[int] = []  # the points around that cell not yet swept
 
     def mark(self, x: float, y: float) -> None:
         """The vehicle is at ``(x, y)``, submerged: points within ``swath / 2`` are swept."""
-        cell = (int(x // self._cell), int(y // self._cell))
-        if cell != self._at:
-            self._at = cell
-            cx, cy = cell
-            grid = self._grid
-            self._near = [i for gx in (cx - 1, cx, cx + 1) for gy in (cy - 1, cy, cy + 1)
-                          for i in grid.get((gx, gy), ())]
+        cell = self.pattern.cell
+        cx, cy = int(x // cell), int(y // cell)
+        swept = self.swept
+        if cx != self._cx or cy != self._cy:
+            self._cx, self._cy = cx, cy
+            self._near = [i for i in self.pattern.around(cx, cy) if not swept[i]]
         near = self._near
         if not near:
             return
-        pts, swept, r2 = self.points, self.swept, self._r2
+        pts, r2 = self.points, self.pattern.r2
         left = []
         for i in near:
             if not swept[i]:
                 px, py = pts[i]
                 if (px - x) ** 2 + (py - y) ** 2 <= r2:
-                    self.sweep_point(i)
+                    swept[i] = 1
+                    self.n_swept += 1
                 else:
                     left.append(i)
         self._near = left
@@ -101,7 +133,7 @@ class LaneSweep:
         if self.n_swept >= self.n:
             self.swept[:] = bytes(self.n)
             self.n_swept = 0
-            self._at = None
+            self._cx = None
             self.order.reverse()
             self.pointer = 0
             self.sweeps += 1

@@ -32,7 +32,7 @@ from marine_sim.firelog import FireLog
 from marine_sim.params import MarineParams
 from marine_sim.roadmap import Roadmap
 from marine_sim.sensors import FOUND_MINE, FOUND_OBJECT, FOUND_TARGET, LIKELY, Contact, Sensor
-from marine_sim.sweep import LaneSweep, lanes
+from marine_sim.sweep import LaneSweep, lane_pattern
 from marine_sim.vehicle import Vehicle
 
 REWARD_REPORT, REWARD_DISARM, REWARD_PICK_UP, REWARD_DELIVER = 3.0, 3.0, 3.0, 2.0
@@ -113,7 +113,7 @@ class World:
         self.current = CurrentField(params.current, params.width, params.height)
         self.vehicle = Vehicle(params.vehicle, self.current, params.current.surface_factor,
                                space, params.base.x, params.base.y, layout.heading, self.dt)
-        self.entities = Entities(layout.placement, params.entities.radius, space)
+        self.entities = Entities(layout.placement, params.entities.radius)
         self.sensor = Sensor(params.sensor, params.belief, sensor_rng,
                              (params.width, params.height))
         self.walk = Uniforms(walk_rng)
@@ -127,8 +127,8 @@ class World:
         self.running_action: str | None = None  # the action that returned RUNNING this tick
         self.sweep = 0  # coverage: position in the roadmap's sweep order
         cov = params.coverage
-        self.lanes = (LaneSweep(lanes(params.width, params.height, params.entities.margin,
-                                      cov.swath, (params.base.x, params.base.y)), cov.swath)
+        self.lanes = (LaneSweep(lane_pattern(params.width, params.height, params.entities.margin,
+                                             cov.swath, (params.base.x, params.base.y)))
                       if cov.pattern == "lanes" else None)
         """coverage ``lanes``: the sweep's progress (None: ``roadmap``)."""
         self.log: FireLog | None = None  # what the conditions fired on, when asked
@@ -157,25 +157,25 @@ class World:
     def sense(self) -> None:
         """Start a tick: read the pose, mark visited waypoints, take a sonar look."""
         self.ticks += 1
-        x, y = self.vehicle.position()
+        vehicle, sensor = self.vehicle, self.sensor
+        x, y = vehicle.position()
         self.x, self.y = x, y
-        rm = self.roadmap
-        cell = rm.cell(x, y)
+        cell = self.roadmap.cell(x, y)
         if cell != self._visit_cell:
             self._visit_cell = cell
             visited = self.visited
-            self._visit_cands = [i for i in rm.bucket(cell) if not visited[i]]
+            self._visit_cands = [i for i in self.roadmap.bucket(cell) if not visited[i]]
         if self._visit_cands:
             self._mark_visited(x, y)
-        if self.sensor.age(self.time):
+        if sensor.age(self.time):
             self._dirty = True
-        if self.lanes is not None and self.vehicle.submerged:
-            self.lanes.mark(x, y)
-        if self.vehicle.submerged and self.sensor.look(self.space, x, y, self.entities,
-                                                       self.time):
-            self._dirty = True
-        else:
-            self.sensor.last_detections = []
+        if vehicle.submerged:
+            if self.lanes is not None:
+                self.lanes.mark(x, y)
+            if sensor.look(x, y, self.entities, self.time):
+                self._dirty = True
+                return
+        sensor.last_detections = []
 
     def _mark_visited(self, x: float, y: float) -> None:
         rm, visited = self.roadmap, self.visited

@@ -29,7 +29,7 @@ def _sample_world(entities: list[tuple[str, float, float]], **sensor: float) -> 
 @pytest.mark.parametrize("r", [0.0, 20.0, 40.0, 60.0, 69.0])
 def test_detection_rate_falls_with_range_as_parameterized(r: float) -> None:
     world = _sample_world([("target", X + r, Y)])
-    hits = sum(len(world.sensor.sample(world.space, X, Y, world.entities)) for _ in range(N))
+    hits = sum(len(world.sensor.sample(X, Y, world.entities)) for _ in range(N))
     p = SensorParams().p_detect(r)
     assert p == pytest.approx(0.9 * math.exp(-((r / 40.0) ** 2)))
     assert _binomial_ok(hits, N, p), (hits / N, p)
@@ -37,13 +37,13 @@ def test_detection_rate_falls_with_range_as_parameterized(r: float) -> None:
 
 def test_nothing_is_detected_beyond_max_range() -> None:
     world = _sample_world([("target", X + 71.0, Y), ("mine", X, Y - 80.0)])
-    assert all(not world.sensor.sample(world.space, X, Y, world.entities) for _ in range(500))
+    assert all(not world.sensor.sample(X, Y, world.entities) for _ in range(500))
 
 
 @pytest.mark.parametrize("kind", [TARGET, MINE, OBJECT, CLUTTER])
 def test_labels_follow_the_confusion_matrix(kind: int) -> None:
     world = _sample_world([(KINDS[kind], X + 5.0, Y)])
-    labels = [d[2] for _ in range(N) for d in world.sensor.sample(world.space, X, Y,
+    labels = [d[2] for _ in range(N) for d in world.sensor.sample(X, Y,
                                                                    world.entities)]
     row = world.params.sensor.confusion[kind]
     for label in range(len(LABELS)):
@@ -52,7 +52,7 @@ def test_labels_follow_the_confusion_matrix(kind: int) -> None:
 
 def test_false_alarms_have_the_given_rate_and_spread_over_the_footprint() -> None:
     world = make_world({"sensor": {"false_alarm_rate": 0.5}}, [], seed=3, start=(X, Y))
-    dets = [d for _ in range(N) for d in world.sensor.sample(world.space, X, Y, world.entities)]
+    dets = [d for _ in range(N) for d in world.sensor.sample(X, Y, world.entities)]
     lam = 0.5
     assert abs(len(dets) / N - lam) <= 4 * math.sqrt(lam / N)
     rmax = world.params.sensor.max_range
@@ -67,7 +67,7 @@ def test_false_alarms_have_the_given_rate_and_spread_over_the_footprint() -> Non
 
 def test_detections_are_noisy_around_the_truth() -> None:
     world = _sample_world([("mine", X + 30.0, Y)])
-    dets = [d for _ in range(N) for d in world.sensor.sample(world.space, X, Y, world.entities)]
+    dets = [d for _ in range(N) for d in world.sensor.sample(X, Y, world.entities)]
     sd = 1.5 + 0.03 * 30.0
     xs = [d[0] - (X + 30.0) for d in dets]
     mean = sum(xs) / len(xs)

@@ -10,7 +10,7 @@ import pytest
 from marine_helpers import QUIET, believe, make_world
 
 from marine_sim.params import parse_params
-from marine_sim.sweep import LaneSweep, lanes
+from marine_sim.sweep import LanePattern, LaneSweep, lanes
 
 
 @pytest.mark.parametrize("start", [(300, 30), (590, 590), (10, 580), (580, 10)])
@@ -29,7 +29,7 @@ def test_lanes_cover_the_area_from_the_corner_nearest_the_start(start: tuple[flo
 
 
 def test_a_finished_sweep_starts_again_backwards() -> None:
-    sweep = LaneSweep(lanes(600, 600, 30, 80, (0, 0)), 80)
+    sweep = LaneSweep(LanePattern(lanes(600, 600, 30, 80, (0, 0)), 80))
     last = sweep.order[-1]
     for i in range(sweep.n):
         sweep.sweep_point(i)

@@ -91,8 +91,17 @@ class Sensor(Sonar):
         self._flagged: dict[Contact, None] = {}  # contacts with flags, in the order flagged
         reach = r + max(belief.gate, 3 * (sensor.sigma + sensor.sigma_per_m * r))
         self._reach2 = reach * reach
+        self._pool_cell = max(1.0, 0.25 * reach)
+        pool_reach = reach + self._pool_cell * math.sqrt(0.5) + 1e-6
+        self._pool_reach2 = pool_reach * pool_reach
+        self._pool: list[Contact] | None = None  # see _pool_at
+        self._pool_x = self._pool_y = 0.0
         self._min_threshold = min(belief.likely, belief.found)
         self._found, self._likely = belief.found, belief.likely
+        self._constants = (self._inv_r0, self._p_max, self._sigma, self._sigma_per_m,
+                           belief.gate, self._fa_density, self._rmax2, belief.drop,
+                           self._min_threshold)
+        """What a look's belief update reads, in one tuple (one attribute load)."""
         conf = sensor.confusion
         self._confusion = [(conf[3][label], conf[0][label], conf[1][label], conf[2][label])
                            for label in range(4)]
@@ -127,12 +136,13 @@ class Sensor(Sonar):
         if not flagged or not self._tau:
             return False
         changed = False
-        forget, classify = self.forget, self.classify
+        forget, classify = self.prior.forget, self.classify
         for c in list(flagged):
             if c.done:
                 del flagged[c]
-            elif c.seen < now:
-                forget(c, now)
+            elif c.seen < now:  # self.forget(c, now), written out
+                c.p = forget(c.p, now - c.seen)
+                c.seen = now
                 if classify(c):
                     changed = True
         return changed
@@ -149,7 +159,7 @@ class Sensor(Sonar):
         if rmax <= 0.0:
             return False
         reach2 = self._reach2
-        near = [c for c in self.contacts
+        near = [c for c in self._pool_at(x, y)
                 if (dx := c.x - x) * dx + (dy := c.y - y) * dy <= reach2]
         if not near:
             changed = self._associate(x, y, dets, near, now) if dets else False
@@ -157,11 +167,9 @@ class Sensor(Sonar):
             return changed
         changed = self._associate(x, y, dets, near, now) if dets else False
         self.prior.searched(x, y)
-        look = self.looks
-        inv_r0, pmax = self._inv_r0, self._p_max
-        sigma, sigma_per_m, gate0 = self._sigma, self._sigma_per_m, self.belief.gate
-        fa_density, rmax2, drop = self._fa_density, self._rmax2, self.belief.drop
-        forget, threshold = self.forget, self._min_threshold
+        look, forget = self.looks, self.forget
+        inv_r0, pmax, sigma, sigma_per_m, gate0, fa_density, rmax2, drop, threshold = \
+            self._constants
         dropping = False
         for c in near:
             if c.last == look or c.done:
@@ -201,15 +209,15 @@ class Sensor(Sonar):
                     changed = True
                     self._flagged.pop(c, None)
             self.contacts = keep
+            self._pool = None
         return changed
 
     def _associate(self, x: float, y: float, dets: list[tuple[float, float, int, int]],
                    near: list[Contact], now: float) -> bool:
         """Give each detection to the nearest free contact in its gate (or a new one), then
         Bayes-update that contact with the detection (the *detected* likelihoods)."""
-        look = self.looks
-        sigma, sigma_per_m, gate0 = self._sigma, self._sigma_per_m, self.belief.gate
-        r0, pmax, fa_density = self.params.r0, self._p_max, self._fa_density
+        look, r0 = self.looks, self.params.r0
+        _, pmax, sigma, sigma_per_m, gate0, fa_density, _, _, _ = self._constants
         changed = False
         for dx, dy, label, _kind in dets:
             s = sigma + sigma_per_m * math.hypot(dx - x, dy - y)
@@ -258,6 +266,25 @@ class Sensor(Sonar):
                 changed = True
         return changed
 
+    def _pool_at(self, x: float, y: float) -> list[Contact]:
+        """The contacts that may lie within reach of ``(x, y)``, in :attr:`contacts` order.
+
+        The pool of the vehicle's pool cell: the contacts within reach plus the cell's half
+        diagonal (and a micrometre) of its centre when it was built, hence every contact
+        within reach of a point in the cell. It holds while the vehicle stays in the cell:
+        new contacts join it (at the end, as in :attr:`contacts`), only contacts within
+        reach move (association), and a drop discards it.
+        """
+        cell = self._pool_cell
+        px, py = x // cell, y // cell  # whole numbers, as floats
+        pool = self._pool
+        if pool is None or px != self._pool_x or py != self._pool_y:
+            self._pool_x, self._pool_y = px, py
+            cx, cy, lim2 = (px + 0.5) * cell, (py + 0.5) * cell, self._pool_reach2
+            pool = self._pool = [c for c in self.contacts
+                                 if (dx := c.x - cx) * dx + (dy := c.y - cy) * dy <= lim2]
+        return pool
+
     def new_contact(self, x: float, y: float, w: float, p: list[float]) -> Contact:
         """Start a contact at ``(x, y)`` (position weight ``w``, posterior ``p`` over the
         hypotheses), with the next id, and add it to :attr:`contacts`; its flags stay 0
@@ -265,20 +292,22 @@ class Sensor(Sonar):
         c = Contact(self._next_id, x, y, w, p)
         self._next_id += 1
         self.contacts.append(c)
+        if self._pool is not None:
+            self._pool.append(c)
         return c
 
     def classify(self, c: Contact) -> bool:
         """Recompute ``c.flags`` from its posterior; True when they changed."""
-        p = c.p
+        _, _, target, mine, thing = c.p
         found = self._found
         flags = 0
-        if p[TARGET_H] >= found:
+        if target >= found:
             flags |= FOUND_TARGET
-        if p[MINE_H] >= found:
+        if mine >= found:
             flags |= FOUND_MINE
-        if p[OBJECT_H] >= found:
+        if thing >= found:
             flags |= FOUND_OBJECT
-        if not flags and p[TARGET_H] + p[MINE_H] + p[OBJECT_H] >= self._likely:
+        if not flags and target + mine + thing >= self._likely:
             flags |= LIKELY
         if flags != c.flags:
             c.flags = flags

@@ -53,8 +53,7 @@ class Sonar:
         self._cum = [list(itertools.accumulate(row)) for row in sensor.confusion]
         self._poisson = _poisson_table(sensor.false_alarm_rate)
         self._cell_size = max(10.0, 0.5 * r)
-        self._cx: int | None = None  # the grid cell and entity version of the candidates
-        self._cy: int | None = None
+        self._cx = self._cy = math.nan  # the grid cell and entity version of the candidates
         self._version = 0
         self._cands: tuple[tuple[float, float, int], ...] = ()
         self.false_alarms = 0
@@ -98,13 +97,13 @@ class Sonar:
         if rmax <= 0.0:
             return dets
         cell = self._cell_size
-        cx, cy = int(x // cell), int(y // cell)
+        cx, cy = x // cell, y // cell  # whole numbers, as floats
         if cx != self._cx or cy != self._cy or entities.version != self._version:
             self._cx, self._cy, self._version = cx, cy, entities.version
             x0, y0 = cx * cell - rmax, cy * cell - rmax
             self._cands = entities.within(x0, y0, x0 + cell + 2 * rmax, y0 + cell + 2 * rmax)
         u, i = self._u, self._ui
-        rmax2 = self._rmax2
+        rmax2, pmax, inv_r0 = self._rmax2, self._p_max, self._inv_r0
         for ex, ey, kind in self._cands:
             dx, dy = ex - x, ey - y
             r2 = dx * dx + dy * dy
@@ -113,7 +112,7 @@ class Sonar:
             if i >= _BLOCK:
                 u, i = self._uniforms(), 0
             i += 1
-            if u[i - 1] < self._p_max * math.exp(-r2 * self._inv_r0 * self._inv_r0):
+            if u[i - 1] < pmax * math.exp(-r2 * inv_r0 * inv_r0):
                 s = self._sigma + self._sigma_per_m * math.sqrt(r2)
                 n, j = self._n, self._ni
                 if j >= _BLOCK:

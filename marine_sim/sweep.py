@@ -94,18 +94,17 @@ class LaneSweep:
         self.n_swept = 0
         self.pointer = 0
         self.sweeps = 0  # completed sweeps
-        self._cx: int | None = None  # the grid cell of the last mark
-        self._cy: int | None = None
+        self._cx = self._cy = math.nan  # the grid cell of the last mark
         self._near: list[int] = []  # the points around that cell not yet swept
 
     def mark(self, x: float, y: float) -> None:
         """The vehicle is at ``(x, y)``, submerged: points within ``swath / 2`` are swept."""
         cell = self.pattern.cell
-        cx, cy = int(x // cell), int(y // cell)
+        cx, cy = x // cell, y // cell  # whole numbers, as floats
         swept = self.swept
         if cx != self._cx or cy != self._cy:
             self._cx, self._cy = cx, cy
-            self._near = [i for i in self.pattern.around(cx, cy) if not swept[i]]
+            self._near = [i for i in self.pattern.around(int(cx), int(cy)) if not swept[i]]
         near = self._near
         if not near:
             return
@@ -133,7 +132,7 @@ class LaneSweep:
         if self.n_swept >= self.n:
             self.swept[:] = bytes(self.n)
             self.n_swept = 0
-            self._cx = None
+            self._cx = math.nan
             self.order.reverse()
             self.pointer = 0
             self.sweeps += 1

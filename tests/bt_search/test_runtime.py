@@ -152,3 +152,12 @@ def test_fast_runtime_matches_py_trees_on_random_grammar_trees() -> None:
         assert fast[0] == ref[0], f"tree {k}: {tree}: root statuses differ"
         assert fast[1] == ref[1], f"tree {k}: {tree}: leaf tick/halt sequences differ"
         assert fast[2] == ref[2], f"tree {k}: {tree}: activated nodes differ"
+
+
+@pytest.mark.parametrize("text", ["[a]", "(c)", "! ( (c) )", "-> ( [a] [b] )",
+                                  "? ( -> ( (c) [a] ) [b] [d] )",
+                                  "-> ( ? ( (c) [a] ) ! ( (d) ) [b] )"])
+def test_fast_runtime_matches_py_trees_on_lone_leaves_and_small_shapes(text: str) -> None:
+    tree = parse(text)
+    for seed in range(100):
+        assert run_random(tree, "fast", seed, 15) == run_random(tree, "py_trees", seed, 15)

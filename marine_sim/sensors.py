@@ -91,7 +91,7 @@ class Sensor(Sonar):
         self._flagged: dict[Contact, None] = {}  # contacts with flags, in the order flagged
         reach = r + max(belief.gate, 3 * (sensor.sigma + sensor.sigma_per_m * r))
         self._reach2 = reach * reach
-        self._pool_cell = max(1.0, 0.25 * reach)
+        self._pool_cell = max(1.0, 0.5 * reach)
         pool_reach = reach + self._pool_cell * math.sqrt(0.5) + 1e-6
         self._pool_reach2 = pool_reach * pool_reach
         self._pool: list[Contact] | None = None  # see _pool_at

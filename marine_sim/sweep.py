@@ -23,6 +23,8 @@ import math
 
 __all__ = ["LanePattern", "LaneSweep", "lane_pattern", "lanes"]
 
+_SLACK = 1e-6  # m: a mark skips its tests only when this much short of the nearest point
+
 
 def lanes(width: float, height: float, margin: float, swath: float,
           start: tuple[float, float]) -> list[tuple[float, float]]:
@@ -56,6 +58,7 @@ class LanePattern:
         self.points = tuple(points)
         self.n = len(points)
         r = 0.5 * swath
+        self.radius = r
         self.r2 = r * r
         self.cell = r
         grid: dict[tuple[int, int], list[int]] = {}
@@ -96,29 +99,51 @@ class LaneSweep:
         self.sweeps = 0  # completed sweeps
         self._cx = self._cy = math.nan  # the grid cell of the last mark
         self._near: list[int] = []  # the points around that cell not yet swept
+        self._x0 = self._y0 = 0.0  # where the last test of them was made ...
+        self._clear2 = -1.0  # ... and the square of how far the vehicle may move from there
 
     def mark(self, x: float, y: float) -> None:
-        """The vehicle is at ``(x, y)``, submerged: points within ``swath / 2`` are swept."""
+        """The vehicle is at ``(x, y)``, submerged: points within ``swath / 2`` are swept.
+
+        The points that can be within ``swath / 2`` are those around the vehicle's grid cell
+        (rebuilt when it changes cell). Each mark that tests them also notes how far the
+        vehicle may move before the nearest of those left could come within reach (less a
+        micrometre, far above rounding); a mark from within that distance, in the same
+        cell, has nothing to sweep and tests nothing.
+        """
         cell = self.pattern.cell
         cx, cy = x // cell, y // cell  # whole numbers, as floats
         swept = self.swept
         if cx != self._cx or cy != self._cy:
             self._cx, self._cy = cx, cy
             self._near = [i for i in self.pattern.around(int(cx), int(cy)) if not swept[i]]
+        else:
+            dx, dy = x - self._x0, y - self._y0
+            if dx * dx + dy * dy < self._clear2:
+                return
         near = self._near
         if not near:
+            self._clear2 = math.inf
+            self._x0, self._y0 = x, y
             return
         pts, r2 = self.points, self.pattern.r2
         left = []
+        nearest = math.inf
         for i in near:
             if not swept[i]:
                 px, py = pts[i]
-                if (px - x) ** 2 + (py - y) ** 2 <= r2:
+                d2 = (px - x) ** 2 + (py - y) ** 2
+                if d2 <= r2:
                     swept[i] = 1
                     self.n_swept += 1
                 else:
                     left.append(i)
+                    if d2 < nearest:
+                        nearest = d2
         self._near = left
+        clear = math.sqrt(nearest) - self.pattern.radius - _SLACK
+        self._clear2 = clear * clear if clear > 0.0 else -1.0
+        self._x0, self._y0 = x, y
 
     def sweep_point(self, i: int) -> None:
         """Point ``i`` is swept."""

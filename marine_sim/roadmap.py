@@ -137,6 +137,15 @@ class Roadmap:
             cy = ncy - 1
         return cy * ncx + cx
 
+    def cell_box(self, cell: int) -> tuple[float, float, float, float]:
+        """``(x0, y0, x1, y1)``: every point with ``x0 < x < x1`` and ``y0 < y < y1`` lies in
+        ``cell`` (its extent less a micrometre; unbounded past the grid's edge cells)."""
+        c, ncx, ncy = self._cell, self._ncx, self._ncy
+        cx, cy = cell % ncx, cell // ncx
+        return (cx * c + 1e-6 if cx > 0 else -math.inf, cy * c + 1e-6 if cy > 0 else -math.inf,
+                (cx + 1) * c - 1e-6 if cx < ncx - 1 else math.inf,
+                (cy + 1) * c - 1e-6 if cy < ncy - 1 else math.inf)
+
     def bucket(self, cell: int) -> list[int]:
         """Every waypoint that can lie within the visit radius of a point in ``cell``."""
         near = self._near.get(cell)

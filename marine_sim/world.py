@@ -37,6 +37,7 @@ from marine_sim.vehicle import Vehicle
 
 REWARD_REPORT, REWARD_DISARM, REWARD_PICK_UP, REWARD_DELIVER = 3.0, 3.0, 3.0, 2.0
 _BLOCK = 1024
+_NO_BOX = (math.inf, math.inf, -math.inf, -math.inf)  # holds no point
 
 
 @dataclass(frozen=True)
@@ -133,8 +134,11 @@ class World:
         """coverage ``lanes``: the sweep's progress (None: ``roadmap``)."""
         self.log: FireLog | None = None  # what the conditions fired on, when asked
         self.inspecting = params.work.inspect_s > 0.0
-        self._visit_cell = -1
-        self._visit_cands: list[int] = []
+        self._visit_cell = -1  # the roadmap cell of the vehicle, ...
+        self._visit_box = _NO_BOX  # ... a box inside it, ...
+        self._visit_cands: list[int] = []  # ... its unvisited waypoints, ...
+        self._visit_x = self._visit_y = 0.0  # ... where they were last tested ...
+        self._visit_clear2 = -1.0  # ... and how far (squared) the vehicle may go from there
         # rewards and counts
         self.reward = 0.0
         self.reports = self.false_reports = 0
@@ -160,13 +164,19 @@ class World:
         vehicle, sensor = self.vehicle, self.sensor
         x, y = vehicle.position()
         self.x, self.y = x, y
-        cell = self.roadmap.cell(x, y)
-        if cell != self._visit_cell:
-            self._visit_cell = cell
-            visited = self.visited
-            self._visit_cands = [i for i in self.roadmap.bucket(cell) if not visited[i]]
+        x0, y0, x1, y1 = self._visit_box
+        if not (x0 < x < x1 and y0 < y < y1):
+            cell = self.roadmap.cell(x, y)
+            if cell != self._visit_cell:
+                self._visit_cell = cell
+                self._visit_box = self.roadmap.cell_box(cell)
+                visited = self.visited
+                self._visit_cands = [i for i in self.roadmap.bucket(cell) if not visited[i]]
+                self._visit_clear2 = -1.0
         if self._visit_cands:
-            self._mark_visited(x, y)
+            dx, dy = x - self._visit_x, y - self._visit_y
+            if dx * dx + dy * dy >= self._visit_clear2:
+                self._mark_visited(x, y)
         if sensor.age(self.time):
             self._dirty = True
         if vehicle.submerged:
@@ -178,16 +188,28 @@ class World:
         sensor.last_detections = []
 
     def _mark_visited(self, x: float, y: float) -> None:
+        """Mark the candidate waypoints of the vehicle's cell within the visit radius; note
+        how far the vehicle may move before the nearest one left could come within it (less
+        a micrometre): :meth:`sense` tests nothing while it stays that close, in the cell
+        (inside the cell's :meth:`~marine_sim.roadmap.Roadmap.cell_box`, or found in it)."""
         rm, visited = self.roadmap, self.visited
         r2 = rm.visit_radius ** 2
+        xs, ys = rm.xs, rm.ys
         left = []
+        nearest = math.inf
         for i in self._visit_cands:
-            if (rm.xs[i] - x) ** 2 + (rm.ys[i] - y) ** 2 <= r2:
+            d2 = (xs[i] - x) ** 2 + (ys[i] - y) ** 2
+            if d2 <= r2:
                 visited[i] = 1
                 self.n_visited += 1
             else:
                 left.append(i)
+                if d2 < nearest:
+                    nearest = d2
         self._visit_cands = left
+        clear = math.sqrt(nearest) - rm.visit_radius - 1e-6
+        self._visit_clear2 = clear * clear if clear > 0.0 else -1.0
+        self._visit_x, self._visit_y = x, y
 
     def reset_visits(self) -> None:
         """Forget every visit (the planners start a new sweep)."""
@@ -195,6 +217,7 @@ class World:
         self.n_visited = 0
         self.sweep = 0
         self._visit_cell = -1
+        self._visit_box = _NO_BOX
 
     def step_physics(self, n: int) -> None:
         """Advance ``n`` physics steps."""

@@ -9,11 +9,10 @@ entities: the seabed keeps each query's answer). Placement is seeded: uniform ov
 less a margin, keeping ``min_separation`` between entities when there is room.
 
 Per-episode state (:class:`Entities`): a target is *pending* until reported, a mine *armed*
-until disarmed, an object *on the seabed*, then *carried* (its shape leaves the space, the
-sensor no longer sees it), then *delivered*; clutter never changes. Some mines may be *inert*
-(:attr:`Placement.inert`): the sonar sees them as mines, disarming one earns nothing, and an
-inert mine set aside is in state *done* (described as ``inert``). A carried object is
-*lifted*: the episode's queries leave it out.
+until disarmed, an object *on the seabed*, then *carried* (*lifted*: the episode's queries
+leave it out, so the sensor no longer sees it), then *delivered*; clutter never changes. Some
+mines may be *inert* (:attr:`Placement.inert`): the sonar sees them as mines, disarming one
+earns nothing, and an inert mine set aside is in state *done* (described as ``inert``).
 """
 
 from __future__ import annotations

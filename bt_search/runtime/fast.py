@@ -13,8 +13,6 @@ What a tick costs is a call per node reached and little else:
   child that returned RUNNING on its last tick is running, so it needs no flag of its own
   (a running child that is reached again and finishes needs no halt; only an action at
   the root keeps a flag, for :meth:`FastRunner.halt`);
-- a composite's loop over its children is written out (its source generated once per
-  number of children), so a child that lets the tick go on costs its call and one test;
 - activation is kept per composite as the highest child index any tick reached: a child
   was ticked exactly when its parent was and the parent got that far (a not-decorator's
   child whenever the decorator was), so :meth:`FastRunner.activated` rebuilds the set from
@@ -122,53 +120,39 @@ class FastRunner:
                 return s
 
             return tick_not, _no_halt
+        reached = self._reached
+        last = len(ticks) - 1
         # a fallback continues on FAILURE, a sequence on SUCCESS
         go_on = _FAILURE if kind is Kind.FALLBACK else _SUCCESS
-        return _composite(len(ticks))(ticks, halts, self._reached, index, go_on)
+        done = go_on
+        running = -1  # index of the child that returned RUNNING on the last tick, or -1
 
+        def tick_composite() -> Status:
+            nonlocal running
+            i = 0
+            for child_tick in ticks:
+                s = child_tick()
+                if s is not go_on:
+                    if i > reached[index]:
+                        reached[index] = i
+                    if running > i:  # not reached this tick: still running
+                        halts[running]()
+                    running = i if s is _RUNNING else -1
+                    return s
+                i += 1
+            if last > reached[index]:
+                reached[index] = last
+            running = -1
+            return done
 
-@functools.cache
-def _composite(n: int) -> Callable[..., tuple[TickFn, HaltFn]]:
-    """The maker of composites with ``n`` children, its loop over them written out (the
-    source is generated once per ``n``): ``make(ticks, halts, reached, index, go_on)``
-    returns the composite's tick and halt.
+        def halt_composite() -> None:
+            nonlocal running
+            r = running
+            if r != -1:
+                running = -1
+                halts[r]()
 
-    The tick calls the children in order until one returns other than ``go_on``; that child
-    decides: the composite's highest child reached is raised to it, the child that returned
-    RUNNING on the last tick is halted if it lies after it (it was not reached), and the
-    deciding child is remembered as running when it returned RUNNING. When every child
-    returns ``go_on`` the composite returns ``go_on`` too.
-    """
-    src = ["def make(ticks, halts, reached, index, go_on):",
-           f"    {', '.join(f't{i}' for i in range(n))}, = ticks",
-           "    running = -1  # the child that returned RUNNING on the last tick, or -1",
-           "    def tick():",
-           "        nonlocal running"]
-    for i in range(n):
-        src += [f"        s = t{i}()",
-                "        if s is not go_on:",
-                f"            if {i} > reached[index]:",
-                f"                reached[index] = {i}",
-                f"            if running > {i}:",
-                "                halts[running]()",
-                f"            running = {i} if s is RUNNING else -1",
-                "            return s"]
-    src += [f"        if {n - 1} > reached[index]:",
-            f"            reached[index] = {n - 1}",
-            "        running = -1",
-            "        return go_on",
-            "    def halt():",
-            "        nonlocal running",
-            "        r = running",
-            "        if r != -1:",
-            "            running = -1",
-            "            halts[r]()",
-            "    return tick, halt"]
-    namespace: dict[str, object] = {"RUNNING": _RUNNING}
-    exec(compile("\n".join(src), f"<composite of {n}>", "exec"), namespace)
-    make = namespace["make"]
-    assert callable(make)
-    return make
+        return tick_composite, halt_composite
 
 
 def _root_action(leaf: Leaf) -> tuple[TickFn, HaltFn]:

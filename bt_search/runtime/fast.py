@@ -127,10 +127,11 @@ class FastRunner:
         done = go_on
         running = -1  # index of the child that returned RUNNING on the last tick, or -1
 
+        numbered = tuple(enumerate(ticks))
+
         def tick_composite() -> Status:
             nonlocal running
-            i = 0
-            for child_tick in ticks:
+            for i, child_tick in numbered:
                 s = child_tick()
                 if s is not go_on:
                     if i > reached[index]:
@@ -139,7 +140,6 @@ class FastRunner:
                         halts[running]()
                     running = i if s is _RUNNING else -1
                     return s
-                i += 1
             if last > reached[index]:
                 reached[index] = last
             running = -1

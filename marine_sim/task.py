@@ -39,8 +39,9 @@ from marine_sim.behaviours import leaf_factory
 from marine_sim.episode import Clock, play
 from marine_sim.params import MarineParams, parse_params
 from marine_sim.pymunk_calls import PymunkCalls
+from marine_sim.streams import family_stream, streams
 from marine_sim.trace import Recorder
-from marine_sim.world import Layout, World, family_stream, streams
+from marine_sim.world import Layout, World
 
 GROUPS = (
     Group("comms", ("go_to_comms", "report"), ("in_comms", "target_found", "at_surface")),

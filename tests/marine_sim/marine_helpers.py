@@ -9,7 +9,8 @@ from marine_sim.entities import Placement
 from marine_sim.params import KINDS, MarineParams, parse_params
 from marine_sim.roadmap import Roadmap
 from marine_sim.sensors import CLUTTER_H, EMPTY, MINE_H, OBJECT_H, TARGET_H, Contact
-from marine_sim.world import Layout, World, streams
+from marine_sim.streams import streams
+from marine_sim.world import Layout, World
 
 QUIET = {"current": {"speed": 0.0}, "sensor": {"max_range": 0}}
 """No current, no sonar: beliefs stay as the test sets them."""

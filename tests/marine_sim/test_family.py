@@ -15,8 +15,9 @@ import pytest
 from bt_search.errors import ScenarioError
 from marine_sim.params import parse_params
 from marine_sim.params.family import Drawn
+from marine_sim.streams import family_stream, streams
 from marine_sim.task import make_task
-from marine_sim.world import Layout, family_stream, streams
+from marine_sim.world import Layout
 
 FAMILY = {"comms": {"x": [60, 540], "y": [60, 540], "radius": [70, 120]},
           "base": {"x": [30, 570], "y": [30, 570]},

@@ -1,4 +1,5 @@
-"""The immutable part of one world (:class:`Layout`) and the world seed's random streams.
+"""The immutable part of one world (:class:`Layout`), drawn from the world seed's layout
+stream (:func:`marine_sim.streams.streams`).
 
 A layout (roadmap, entity placement, initial heading, obstacles) is drawn from the world
 seed's *layout* stream and shared by the episodes of that seed. With obstacles
@@ -9,10 +10,6 @@ drop-off must lie that far out too (else :class:`~bt_search.errors.ScenarioError
 entity closer than :data:`ENTITY_CLEARANCE` is placed again, drawn after everything else
 (so the roadmap's samples, the heading and the inert mines are those of the same world
 without obstacles).
-
-Randomness: ``numpy.random.SeedSequence(seed).spawn(4)`` gives the layout, sensor,
-random-walk and family streams (:func:`streams`, :func:`family_stream`: the family stream
-draws the world's ranged parameters); there is no global random state.
 """
 
 from __future__ import annotations
@@ -29,8 +26,7 @@ from marine_sim.params import MarineParams
 from marine_sim.roadmap import Roadmap
 from marine_sim.vehicle import VEHICLE_RADIUS
 
-__all__ = ["EDGE_CLEARANCE", "ENTITY_CLEARANCE", "NODE_CLEARANCE", "Layout", "check_zones",
-           "family_stream", "streams"]
+__all__ = ["EDGE_CLEARANCE", "ENTITY_CLEARANCE", "NODE_CLEARANCE", "Layout", "check_zones"]
 
 NODE_CLEARANCE = VEHICLE_RADIUS
 """m: a roadmap waypoint (and a lane point) keeps this plus the waypoint radius from every
@@ -117,16 +113,3 @@ def _clear_of(placement: Placement, obstacles: Obstacles, params: MarineParams,
                          for j in range(len(xs)) if j != i)]
         xs[i], ys[i] = (spaced or free)[0]
     return Placement(placement.kinds, tuple(xs), tuple(ys), placement.inert)
-
-
-def streams(seed: int) -> tuple[np.random.Generator, np.random.Generator, np.random.Generator]:
-    """The layout, sensor and random-walk generators of world ``seed``."""
-    layout, sensor, walk = np.random.SeedSequence(seed).spawn(3)
-    return (np.random.default_rng(layout), np.random.default_rng(sensor),
-            np.random.default_rng(walk))
-
-
-def family_stream(seed: int) -> np.random.Generator:
-    """The generator world ``seed`` draws its ranged parameters from (the fourth child of
-    ``SeedSequence(seed)``, so the other three streams are those of :func:`streams`)."""
-    return np.random.default_rng(np.random.SeedSequence(seed).spawn(4)[3])

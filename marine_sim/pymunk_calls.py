@@ -1,43 +1,35 @@
 """The pymunk calls of one episode, recorded and replayed: what pymunk itself costs.
 
 A profiler cannot separate pymunk's own time from the Python around it (the vehicle's
-forces between the steps, the sensor's bookkeeping around its queries) without slowing
-both. Instead :meth:`PymunkCalls.attach` records, during an episode, every call the world
-makes into pymunk, in order:
+planning between the steps) without slowing both. Instead :meth:`PymunkCalls.attach`
+records, during an episode, every space step the world makes, with its ``dt`` (through
+:attr:`marine_sim.vehicle.Vehicle.space_step`, the callable the world's step loop calls).
+The sonar's spatial queries are not per episode: the entities of a world seed lie in a
+:class:`~marine_sim.entities.Seabed` that makes each box query once and keeps its answer,
+so after a seed's first episode an episode makes no pymunk query at all (the first pays
+them as part of its setup).
 
-- each space step with its ``dt`` (through :attr:`marine_sim.vehicle.Vehicle.space_step`,
-  the callable the world's step loop calls);
-- each spatial query with its bounding box and filter (through
-  :attr:`marine_sim.sensors.Sensor.bb_query`, the sensor's only pymunk call);
-- each entity shape leaving the space (an object picked up, :meth:`Entities.take`), so that
-  the replayed queries see the same shapes as the recorded ones.
-
-:meth:`PymunkCalls.replay` then makes exactly those calls on a fresh world of the same seed
-(the same bodies and shapes) in tight loops with no other Python around them, and times
-steps and queries separately: the steps through pymunk's cffi
-``lib.cpSpaceStep(space._space, dt)`` when pymunk has it (what the vehicle's fast path
-calls), else ``Space.step``; the queries through ``Space.bb_query``. Between two removals
-the steps run first, then the queries; the replayed vehicle gets no force, so it stays put
+:meth:`PymunkCalls.replay` then makes exactly those steps on a fresh world of the same seed
+(the same bodies and shapes) in a tight loop with no other Python around it, through
+pymunk's cffi ``lib.cpSpaceStep(space._space, dt)`` when pymunk has it (what the vehicle's
+fast path calls), else ``Space.step``. The replayed vehicle gets no force, so it stays put
 (its one dynamic shape costs a step about the same either way). The replay is pymunk's cost
-with warm caches, so at most what the same calls cost inside the episode. Recording wraps
-attributes of one world only: the plain episode path is unchanged, and the recorded
-episode is the same episode (same seed, same result)::
+with warm caches, so at most what the same calls cost inside the episode. Recording wraps an
+attribute of one world only: the plain episode path is unchanged, and the recorded episode
+is the same episode (same seed, same result)::
 
     calls = PymunkCalls()
     world = task.world(seed)
     calls.attach(world)
     play(world, build_runner(tree, leaf_factory(world), "fast"))
-    step_seconds, query_seconds = calls.replay(task.world(seed))
+    step_seconds, query_seconds = calls.replay(task.world(seed))  # query_seconds: 0.0
 """
 
 from __future__ import annotations
 
 import time
 from collections.abc import Callable
-from dataclasses import dataclass, field
 from functools import partial
-
-import pymunk
 
 from marine_sim.world import World
 
@@ -51,80 +43,41 @@ except ImportError:  # pragma: no cover - another pymunk layout
 __all__ = ["PymunkCalls"]
 
 
-@dataclass
-class _Segment:
-    """The calls between two shape removals, and the removal that ends them (-1: none)."""
-
-    steps: list[float] = field(default_factory=list)
-    queries: list[tuple[pymunk.BB, pymunk.ShapeFilter]] = field(default_factory=list)
-    removed: int = -1
-
-
 class PymunkCalls:
-    """The space steps, bounding-box queries and shape removals of one recorded episode."""
+    """The space steps of one recorded episode."""
 
     def __init__(self) -> None:
-        self.segments: list[_Segment] = [_Segment()]
+        self.dts: list[float] = []
 
     @property
     def steps(self) -> int:
         """Space steps recorded."""
-        return sum(len(s.steps) for s in self.segments)
+        return len(self.dts)
 
     @property
     def queries(self) -> int:
-        """Bounding-box queries recorded."""
-        return sum(len(s.queries) for s in self.segments)
-
-    @property
-    def removals(self) -> int:
-        """Entity shapes recorded leaving the space."""
-        return sum(s.removed >= 0 for s in self.segments)
+        """Bounding-box queries recorded: none (the seabed answers from its memory)."""
+        return 0
 
     def attach(self, world: World) -> None:
-        """Record ``world``'s pymunk calls from now on (the world behaves as before)."""
-        segments = self.segments
-        vehicle, sensor, entities = world.vehicle, world.sensor, world.entities
-        step, query, take = vehicle.space_step, sensor.bb_query, entities.take
+        """Record ``world``'s space steps from now on (the world behaves as before)."""
+        dts, step = self.dts, world.vehicle.space_step
 
         def recorded_step(dt: float) -> None:
-            segments[-1].steps.append(dt)
+            dts.append(dt)
             step(dt)
 
-        def recorded_query(space: pymunk.Space, bb: pymunk.BB,
-                           shape_filter: pymunk.ShapeFilter) -> list[pymunk.Shape]:
-            segments[-1].queries.append((bb, shape_filter))
-            return query(space, bb, shape_filter)
-
-        def recorded_take(i: int) -> None:
-            segments[-1].removed = i
-            segments.append(_Segment())
-            take(i)
-
-        vehicle.space_step = recorded_step
-        sensor.bb_query = recorded_query
-        entities.take = recorded_take  # type: ignore[method-assign]
+        world.vehicle.space_step = recorded_step
 
     def replay(self, world: World) -> tuple[float, float]:
-        """Make the recorded calls on ``world`` (fresh, of the recorded episode's seed) and
-        return the seconds spent in the steps and in the queries."""
-        space, shapes = world.space, world.entities.shapes
+        """Make the recorded steps on ``world`` (fresh, of the recorded episode's seed) and
+        return the seconds spent in them, and in queries (0.0)."""
+        space = world.space
         step: Callable[[float], None] = (partial(_SPACE_STEP, space._space)
                                          if _SPACE_STEP is not None and hasattr(space, "_space")
                                          else space.step)
-        bb_query = pymunk.Space.bb_query
         perf = time.perf_counter
-        stepping = querying = 0.0
-        for seg in self.segments:
-            a = perf()
-            for dt in seg.steps:
-                step(dt)
-            b = perf()
-            for bb, shape_filter in seg.queries:
-                bb_query(space, bb, shape_filter)
-            c = perf()
-            stepping += b - a
-            querying += c - b
-            if seg.removed >= 0:
-                space.remove(shapes[seg.removed])
-        return stepping, querying
+        a = perf()
+        for dt in self.dts:
+            step(dt)
+        return perf() - a, 0.0

@@ -37,9 +37,10 @@ from bt_search.tasks.base import EpisodeResult
 from bt_search.tree.model import Tree, parse
 from marine_sim.behaviours import leaf_factory
 from marine_sim.episode import Clock, play
-from marine_sim.layout import Layout, check_zones, family_stream, streams
+from marine_sim.layout import Layout, check_zones
 from marine_sim.params import MarineParams, parse_params
 from marine_sim.pymunk_calls import PymunkCalls
+from marine_sim.streams import family_stream, streams
 from marine_sim.trace import Recorder
 from marine_sim.world import World
 
@@ -168,20 +169,21 @@ class MarineTask:
         layout from the cache when warm, and binding the tree), ``tree_seconds`` (ticking
         the tree, the leaves' logic and planning included), ``physics_clock_seconds``
         (:meth:`World.step_physics`: the vehicle's forces and pilot around the space steps)
-        and ``sensing_clock_seconds`` (:meth:`World.sense`: visit marking, the sonar looks
-        with their spatial queries, the belief update). Recorded, untimed: the same episode
-        again (same seed, same calls) with its pymunk calls logged
+        and ``sensing_clock_seconds`` (:meth:`World.sense`: visit marking, the sonar looks,
+        the belief update; the seabed's spatial queries are made once per world seed and
+        answered from memory after that: :mod:`marine_sim.pymunk_calls`). Recorded,
+        untimed: the same episode again (same seed, same calls) with its pymunk calls logged
         (:class:`~marine_sim.pymunk_calls.PymunkCalls`). Replayed on a fresh world of the
         seed, three times (a replay lasts about a millisecond, so one preemption would double
         it; each figure is the fastest of the three): ``pymunk_step_seconds`` and
-        ``pymunk_query_seconds``, pymunk alone.
+        ``pymunk_query_seconds`` (0: no query is made per episode), pymunk alone.
 
         The parts of ``seconds`` that follow: ``pymunk_seconds`` (replayed steps and
         queries), ``vehicle_seconds`` (physics clock less the replayed steps),
         ``sensing_seconds`` (sensing clock less the replayed queries), ``tree_seconds`` and
         ``setup_seconds``; what is left is the loop itself and halting the tree. Also
         ``steps``, ``ticks``, ``reward``, and the replayed calls ``pymunk_steps`` (equal to
-        ``steps``), ``pymunk_queries`` and ``pymunk_removals``.
+        ``steps``) and ``pymunk_queries`` (0).
         """
         perf = time.perf_counter
         t0 = perf()
@@ -204,7 +206,7 @@ class MarineTask:
                 "pymunk_seconds": t_step + t_query, "vehicle_seconds": clock.physics - t_step,
                 "sensing_seconds": clock.sensing - t_query,
                 "pymunk_steps": float(calls.steps), "pymunk_queries": float(calls.queries),
-                "pymunk_removals": float(calls.removals), "reward": world.reward}
+                "reward": world.reward}
 
 
 def make_task(params: Mapping[str, object] | None = None) -> MarineTask:

@@ -16,7 +16,7 @@ reported, every armed mine disarmed and every object delivered.
 With obstacles (:mod:`marine_sim.obstacles`) the vehicle collides with them: ``info()``
 then has ``collisions`` (contacts begun), each costing ``collision.penalty`` of reward (the
 reward may then go negative), and with ``collision.end_episode`` the first one ends the
-episode (:attr:`World.finished`). Randomness: :mod:`marine_sim.layout`'s streams.
+episode (:attr:`World.finished`). Randomness: :mod:`marine_sim.streams`.
 """
 
 from __future__ import annotations
@@ -34,28 +34,14 @@ from marine_sim.layout import NODE_CLEARANCE, Layout
 from marine_sim.obstacles import Collider
 from marine_sim.params import MarineParams
 from marine_sim.sensors import FOUND_MINE, FOUND_OBJECT, FOUND_TARGET, LIKELY, Contact, Sensor
-from marine_sim.sweep import LaneSweep, lanes
+from marine_sim.streams import Uniforms
+from marine_sim.sweep import LaneSweep, lane_pattern
 from marine_sim.vehicle import Vehicle
 
 REWARD_REPORT, REWARD_DISARM, REWARD_PICK_UP, REWARD_DELIVER = 3.0, 3.0, 3.0, 2.0
-_BLOCK = 1024
+_NO_BOX = (math.inf, math.inf, -math.inf, -math.inf)  # holds no point
 
 
-class Uniforms:
-    """Uniform [0, 1) numbers from a generator, drawn in blocks."""
-
-    def __init__(self, rng: np.random.Generator):
-        self.rng = rng
-        self._buf: list[float] = []
-        self._i = 0
-
-    def next(self) -> float:
-        if self._i >= len(self._buf):
-            self._buf = self.rng.random(_BLOCK).tolist()
-            self._i = 0
-        u = self._buf[self._i]
-        self._i += 1
-        return u
 
 
 class World:
@@ -80,7 +66,7 @@ class World:
         obstacles = layout.obstacles
         self.collider = (Collider(obstacles, self.vehicle, space, params.collision)
                          if obstacles is not None else None)
-        self.entities = Entities(layout.placement, params.entities.radius, space)
+        self.entities = Entities(layout.placement, params.entities.radius)
         self.sensor = Sensor(params.sensor, params.belief, sensor_rng,
                              (params.width, params.height))
         self.walk = Uniforms(walk_rng)
@@ -94,16 +80,18 @@ class World:
         self.running_action: str | None = None  # the action that returned RUNNING this tick
         self.sweep = 0  # coverage: position in the roadmap's sweep order
         cov = params.coverage
-        self.lanes = (LaneSweep(lanes(params.width, params.height, params.entities.margin,
-                                      cov.swath, (params.base.x, params.base.y), obstacles,
-                                      NODE_CLEARANCE + params.vehicle.waypoint_radius),
-                                cov.swath)
+        self.lanes = (LaneSweep(lane_pattern(params.width, params.height, params.entities.margin,
+                                             cov.swath, (params.base.x, params.base.y), obstacles,
+                                             NODE_CLEARANCE + params.vehicle.waypoint_radius))
                       if cov.pattern == "lanes" else None)
         """coverage ``lanes``: the sweep's progress (None: ``roadmap``)."""
         self.log: FireLog | None = None  # what the conditions fired on, when asked
         self.inspecting = params.work.inspect_s > 0.0
-        self._visit_cell = -1
-        self._visit_cands: list[int] = []
+        self._visit_cell = -1  # the roadmap cell of the vehicle, ...
+        self._visit_box = _NO_BOX  # ... a box inside it, ...
+        self._visit_cands: list[int] = []  # ... its unvisited waypoints, ...
+        self._visit_x = self._visit_y = 0.0  # ... where they were last tested ...
+        self._visit_clear2 = -1.0  # ... and how far (squared) the vehicle may go from there
         # rewards and counts
         self.reward = 0.0
         self.reports = self.false_reports = 0
@@ -126,37 +114,55 @@ class World:
     def sense(self) -> None:
         """Start a tick: read the pose, mark visited waypoints, take a sonar look."""
         self.ticks += 1
-        x, y = self.vehicle.position()
+        vehicle, sensor = self.vehicle, self.sensor
+        x, y = vehicle.position()
         self.x, self.y = x, y
-        rm = self.roadmap
-        cell = rm.cell(x, y)
-        if cell != self._visit_cell:
-            self._visit_cell = cell
-            visited = self.visited
-            self._visit_cands = [i for i in rm.bucket(cell) if not visited[i]]
+        x0, y0, x1, y1 = self._visit_box
+        if not (x0 < x < x1 and y0 < y < y1):
+            cell = self.roadmap.cell(x, y)
+            if cell != self._visit_cell:
+                self._visit_cell = cell
+                self._visit_box = self.roadmap.cell_box(cell)
+                visited = self.visited
+                self._visit_cands = [i for i in self.roadmap.bucket(cell) if not visited[i]]
+                self._visit_clear2 = -1.0
         if self._visit_cands:
-            self._mark_visited(x, y)
-        if self.sensor.age(self.time):
+            dx, dy = x - self._visit_x, y - self._visit_y
+            if dx * dx + dy * dy >= self._visit_clear2:
+                self._mark_visited(x, y)
+        if sensor.age(self.time):
             self._dirty = True
-        if self.lanes is not None and self.vehicle.submerged:
-            self.lanes.mark(x, y)
-        if self.vehicle.submerged and self.sensor.look(self.space, x, y, self.entities,
-                                                       self.time):
-            self._dirty = True
-        else:
-            self.sensor.last_detections = []
+        if vehicle.submerged:
+            if self.lanes is not None:
+                self.lanes.mark(x, y)
+            if sensor.look(x, y, self.entities, self.time):
+                self._dirty = True
+                return
+        sensor.last_detections = []
 
     def _mark_visited(self, x: float, y: float) -> None:
+        """Mark the candidate waypoints of the vehicle's cell within the visit radius; note
+        how far the vehicle may move before the nearest one left could come within it (less
+        a micrometre): :meth:`sense` tests nothing while it stays that close, in the cell
+        (inside the cell's :meth:`~marine_sim.roadmap.Roadmap.cell_box`, or found in it)."""
         rm, visited = self.roadmap, self.visited
         r2 = rm.visit_radius ** 2
+        xs, ys = rm.xs, rm.ys
         left = []
+        nearest = math.inf
         for i in self._visit_cands:
-            if (rm.xs[i] - x) ** 2 + (rm.ys[i] - y) ** 2 <= r2:
+            d2 = (xs[i] - x) ** 2 + (ys[i] - y) ** 2
+            if d2 <= r2:
                 visited[i] = 1
                 self.n_visited += 1
             else:
                 left.append(i)
+                if d2 < nearest:
+                    nearest = d2
         self._visit_cands = left
+        clear = math.sqrt(nearest) - rm.visit_radius - 1e-6
+        self._visit_clear2 = clear * clear if clear > 0.0 else -1.0
+        self._visit_x, self._visit_y = x, y
 
     def reset_visits(self) -> None:
         """Forget every visit (the planners start a new sweep)."""
@@ -164,6 +170,7 @@ class World:
         self.n_visited = 0
         self.sweep = 0
         self._visit_cell = -1
+        self._visit_box = _NO_BOX
 
     def step_physics(self, n: int) -> None:
         """Advance ``n`` physics steps."""

@@ -1,6 +1,7 @@
 """profile_episode and the pymunk calls it records and replays: the parts of an episode
-partition its time, the replay makes exactly the episode's calls on the same bodies and
-shapes, and recording changes nothing (timings themselves are not asserted)."""
+partition its time, the replay makes exactly the episode's steps on the same bodies and
+shapes, an episode makes no spatial query once its seed's seabed has answered them, and
+recording changes nothing (timings themselves are not asserted)."""
 
 from __future__ import annotations
 
@@ -37,14 +38,17 @@ def _space(world: World) -> list[tuple[object, ...]]:
 
 
 def _count_queries(world: World) -> list[int]:
+    """Count the seabed's pymunk queries from now on (its answers are kept per box)."""
     count = [0]
-    query = world.sensor.bb_query
+    seabed = world.entities.seabed
+    space = seabed.space
+    query = space.bb_query
 
-    def counted(space: pymunk.Space, bb: pymunk.BB, f: pymunk.ShapeFilter) -> list[pymunk.Shape]:
+    def counted(bb: pymunk.BB, f: pymunk.ShapeFilter) -> list[pymunk.Shape]:
         count[0] += 1
-        return query(space, bb, f)
+        return query(bb, f)
 
-    world.sensor.bb_query = counted
+    space.bb_query = counted  # type: ignore[method-assign]
     return count
 
 
@@ -52,8 +56,7 @@ def test_profile_parts_partition_the_episode() -> None:
     task = make_task({})
     prof = task.profile_episode(task.manual_tree, 100000)
     for key in ("steps", "ticks", "seconds", "physics_clock_seconds", "sensing_clock_seconds",
-                "pymunk_step_seconds", "pymunk_query_seconds", "pymunk_queries",
-                *(f"{p}_seconds" for p in PARTS)):
+                "pymunk_step_seconds", *(f"{p}_seconds" for p in PARTS)):
         assert prof[key] > 0, key
     parts = sum(prof[f"{p}_seconds"] for p in PARTS)
     assert 0.5 * prof["seconds"] < parts <= prof["seconds"]  # the rest: the loop, halting
@@ -65,32 +68,26 @@ def test_profile_parts_partition_the_episode() -> None:
 
 
 @pytest.mark.parametrize("seed", [100000, 100003])
-def test_replay_makes_the_episodes_calls_on_the_same_space(seed: int) -> None:
+def test_replay_makes_the_episodes_steps_on_the_same_space(seed: int) -> None:
     task = _family()
+    first = task.world(seed)
+    play(first, build_runner(task.manual_tree, leaf_factory(first), "fast"))
     plain = task.world(seed)
     queries = _count_queries(plain)
     before = _space(plain)
     result = play(plain, build_runner(task.manual_tree, leaf_factory(plain), "fast"))
+    assert queries[0] == 0  # the seed's first episode made them; the seabed kept the answers
 
     calls = PymunkCalls()
     recorded = task.world(seed)
     calls.attach(recorded)
     again = play(recorded, build_runner(task.manual_tree, leaf_factory(recorded), "fast"))
     assert (again.reward, again.info) == (result.reward, result.info)  # recording changes nothing
-    assert calls.steps == plain.steps and calls.queries == queries[0] > 0
-    assert calls.removals == plain.pickups
+    assert calls.steps == plain.steps > 0 and calls.queries == 0
 
     fresh = task.world(seed)
     assert _space(fresh) == before  # the replay world: the same bodies and shapes
     step_seconds, query_seconds = calls.replay(fresh)
-    assert step_seconds > 0 and query_seconds > 0
-    assert len(fresh.space.shapes) == len(plain.space.shapes)  # the same shapes left the space
+    assert step_seconds > 0 and query_seconds == 0.0
     prof = task.profile_episode(task.manual_tree, seed)
-    assert (prof["pymunk_steps"], prof["pymunk_queries"], prof["pymunk_removals"]) == (
-        calls.steps, calls.queries, calls.removals)
-
-
-def test_some_family_world_picks_up_an_object() -> None:
-    """The replay's removals are exercised: a seed of the test above picks one up."""
-    task = _family()
-    assert any(task.episode(task.manual_tree, s).info["pickups"] for s in (100000, 100003))
+    assert (prof["pymunk_steps"], prof["pymunk_queries"]) == (calls.steps, 0)

@@ -1,0 +1,43 @@
+"""The random streams of a world seed, and uniform numbers drawn from a stream in blocks.
+
+``numpy.random.SeedSequence(seed).spawn(4)`` gives the layout, sensor, random-walk and family
+streams of world ``seed``; there is no global random state.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+__all__ = ["Uniforms", "family_stream", "streams"]
+
+_BLOCK = 1024
+
+
+def streams(seed: int) -> tuple[np.random.Generator, np.random.Generator, np.random.Generator]:
+    """The layout, sensor and random-walk generators of world ``seed``."""
+    layout, sensor, walk = np.random.SeedSequence(seed).spawn(3)
+    return (np.random.default_rng(layout), np.random.default_rng(sensor),
+            np.random.default_rng(walk))
+
+
+def family_stream(seed: int) -> np.random.Generator:
+    """The generator world ``seed`` draws its ranged parameters from (the fourth child of
+    ``SeedSequence(seed)``, so the other three streams are those of :func:`streams`)."""
+    return np.random.default_rng(np.random.SeedSequence(seed).spawn(4)[3])
+
+
+class Uniforms:
+    """Uniform [0, 1) numbers from a generator, drawn in blocks."""
+
+    def __init__(self, rng: np.random.Generator):
+        self.rng = rng
+        self._buf: list[float] = []
+        self._i = 0
+
+    def next(self) -> float:
+        if self._i >= len(self._buf):
+            self._buf = self.rng.random(_BLOCK).tolist()
+            self._i = 0
+        u = self._buf[self._i]
+        self._i += 1
+        return u

@@ -37,11 +37,12 @@ from bt_search.tasks.base import EpisodeResult
 from bt_search.tree.model import Tree, parse
 from marine_sim.behaviours import leaf_factory
 from marine_sim.episode import Clock, play
+from marine_sim.layout import Layout, check_zones
 from marine_sim.params import MarineParams, parse_params
 from marine_sim.pymunk_calls import PymunkCalls
 from marine_sim.streams import family_stream, streams
 from marine_sim.trace import Recorder
-from marine_sim.world import Layout, World
+from marine_sim.world import World
 
 GROUPS = (
     Group("comms", ("go_to_comms", "report"), ("in_comms", "target_found", "at_surface")),
@@ -210,7 +211,9 @@ class MarineTask:
 
 def make_task(params: Mapping[str, object] | None = None) -> MarineTask:
     """Validate the scenario's ``task_params`` and build the task (entry point ``marine``)."""
-    return MarineTask(parse_params(params))
+    parsed = parse_params(params)
+    check_zones(parsed)
+    return MarineTask(parsed)
 
 
 __all__ = ["DEFAULT_ACTION", "GROUPS", "MANUAL_TREE_INSPECTING_TEXT", "MANUAL_TREE_TEXT",

@@ -26,7 +26,7 @@ from typing import TYPE_CHECKING
 if TYPE_CHECKING:
     from marine_sim.obstacles import Obstacles
 
-__all__ = ["LanePattern", "LaneSweep", "lane_pattern", "lanes"]
+__all__ = ["LanePattern", "LaneSweep", "lane_pattern", "lanes", "mark_within"]
 
 _SLACK = 1e-6  # m: a mark skips its tests only when this much short of the nearest point
 
@@ -57,6 +57,31 @@ def lanes(width: float, height: float, margin: float, swath: float,
     return best
 
 
+def mark_within(candidates: list[int], xs: tuple[float, ...] | list[float],
+                ys: tuple[float, ...] | list[float], x: float, y: float, radius: float,
+                r2: float, marks: bytearray) -> tuple[list[int], int, float]:
+    """Mark (``marks[i] = 1``) every unmarked candidate ``i`` within ``radius`` of ``(x, y)``
+    (``r2`` its square, as the caller computes it). Returns the candidates still unmarked,
+    how many were marked, and the square of how far the vehicle may move from ``(x, y)``
+    before the nearest of those left could come within ``radius`` (less :data:`_SLACK`; -1
+    when that is no distance): the lane sweep's and the roadmap visits' rule."""
+    left = []
+    marked = 0
+    nearest = math.inf
+    for i in candidates:
+        if not marks[i]:
+            d2 = (xs[i] - x) ** 2 + (ys[i] - y) ** 2
+            if d2 <= r2:
+                marks[i] = 1
+                marked += 1
+            else:
+                left.append(i)
+                if d2 < nearest:
+                    nearest = d2
+    clear = math.sqrt(nearest) - radius - _SLACK
+    return left, marked, clear * clear if clear > 0.0 else -1.0
+
+
 class LanePattern:
     """A lane pattern's points and, per grid cell of ``swath / 2``, the points that can lie
     within ``swath / 2`` of a spot in it (the 3x3 block of cells around it, built on first
@@ -65,6 +90,8 @@ class LanePattern:
 
     def __init__(self, points: list[tuple[float, float]], swath: float):
         self.points = tuple(points)
+        self.xs = tuple(x for x, _ in points)
+        self.ys = tuple(y for _, y in points)
         self.n = len(points)
         r = 0.5 * swath
         self.radius = r
@@ -137,23 +164,10 @@ class LaneSweep:
             self._clear2 = math.inf
             self._x0, self._y0 = x, y
             return
-        pts, r2 = self.points, self.pattern.r2
-        left = []
-        nearest = math.inf
-        for i in near:
-            if not swept[i]:
-                px, py = pts[i]
-                d2 = (px - x) ** 2 + (py - y) ** 2
-                if d2 <= r2:
-                    swept[i] = 1
-                    self.n_swept += 1
-                else:
-                    left.append(i)
-                    if d2 < nearest:
-                        nearest = d2
-        self._near = left
-        clear = math.sqrt(nearest) - self.pattern.radius - _SLACK
-        self._clear2 = clear * clear if clear > 0.0 else -1.0
+        pattern = self.pattern
+        self._near, marked, self._clear2 = mark_within(near, pattern.xs, pattern.ys, x, y,
+                                                       pattern.radius, pattern.r2, swept)
+        self.n_swept += marked
         self._x0, self._y0 = x, y
 
     def sweep_point(self, i: int) -> None:

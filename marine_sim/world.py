@@ -35,7 +35,7 @@ from marine_sim.obstacles import Collider
 from marine_sim.params import MarineParams
 from marine_sim.sensors import FOUND_MINE, FOUND_OBJECT, FOUND_TARGET, LIKELY, Contact, Sensor
 from marine_sim.streams import Uniforms
-from marine_sim.sweep import LaneSweep, lane_pattern
+from marine_sim.sweep import LaneSweep, lane_pattern, mark_within
 from marine_sim.vehicle import Vehicle
 
 REWARD_REPORT, REWARD_DISARM, REWARD_PICK_UP, REWARD_DELIVER = 3.0, 3.0, 3.0, 2.0
@@ -145,23 +145,11 @@ class World:
         how far the vehicle may move before the nearest one left could come within it (less
         a micrometre): :meth:`sense` tests nothing while it stays that close, in the cell
         (inside the cell's :meth:`~marine_sim.roadmap.Roadmap.cell_box`, or found in it)."""
-        rm, visited = self.roadmap, self.visited
-        r2 = rm.visit_radius ** 2
-        xs, ys = rm.xs, rm.ys
-        left = []
-        nearest = math.inf
-        for i in self._visit_cands:
-            d2 = (xs[i] - x) ** 2 + (ys[i] - y) ** 2
-            if d2 <= r2:
-                visited[i] = 1
-                self.n_visited += 1
-            else:
-                left.append(i)
-                if d2 < nearest:
-                    nearest = d2
-        self._visit_cands = left
-        clear = math.sqrt(nearest) - rm.visit_radius - 1e-6
-        self._visit_clear2 = clear * clear if clear > 0.0 else -1.0
+        rm = self.roadmap
+        self._visit_cands, marked, self._visit_clear2 = mark_within(
+            self._visit_cands, rm.xs, rm.ys, x, y, rm.visit_radius, rm.visit_radius ** 2,
+            self.visited)
+        self.n_visited += marked
         self._visit_x, self._visit_y = x, y
 
     def reset_visits(self) -> None:

@@ -8,10 +8,14 @@ one, which contacts they fired on.
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 from bt_search.runtime.leaf import Status
+from marine_sim.sensors import Contact
 from marine_sim.world import World
 
-__all__ = ["CONDITIONS", "AtSurface", "CarryingObject", "Condition", "InComms", "IsArmed",
+__all__ = ["CONDITIONS", "AtSurface", "BeliefCondition", "CarryingObject", "Condition",
+           "InComms", "IsArmed",
            "LikelyTargetFound", "MineFound", "ObjectFound", "TargetFound"]
 
 SUCCESS, FAILURE = Status.SUCCESS, Status.FAILURE
@@ -42,26 +46,45 @@ class AtSurface(Condition):
         return SUCCESS if self.world.vehicle.at_surface else FAILURE
 
 
-class TargetFound(Condition):
+class BeliefCondition(Condition):
+    """Holds while the world believes in a contact of its kind (:meth:`contacts`, read once
+    at binding as the world's bound method); tells the fire log which, under :attr:`name`."""
+
+    __slots__ = ("_found",)
+    name = ""
+
+    def __init__(self, world: World):
+        super().__init__(world)
+        self._found = self.contacts(world)
+
+    @staticmethod
+    def contacts(world: World) -> Callable[[], list[Contact]]:
+        raise NotImplementedError
+
     def tick(self) -> Status:
-        w = self.world
-        found = w.targets()
+        found = self._found()
         if not found:
             return FAILURE
-        if w.log is not None:
-            w.log.note("target_found", found)
+        log = self.world.log
+        if log is not None:
+            log.note(self.name, found)
         return SUCCESS
 
 
-class MineFound(Condition):
-    def tick(self) -> Status:
-        w = self.world
-        found = w.mines()
-        if not found:
-            return FAILURE
-        if w.log is not None:
-            w.log.note("mine_found", found)
-        return SUCCESS
+class TargetFound(BeliefCondition):
+    name = "target_found"
+
+    @staticmethod
+    def contacts(world: World) -> Callable[[], list[Contact]]:
+        return world.targets
+
+
+class MineFound(BeliefCondition):
+    name = "mine_found"
+
+    @staticmethod
+    def contacts(world: World) -> Callable[[], list[Contact]]:
+        return world.mines
 
 
 class IsArmed(Condition):
@@ -79,15 +102,12 @@ class IsArmed(Condition):
         return SUCCESS
 
 
-class ObjectFound(Condition):
-    def tick(self) -> Status:
-        w = self.world
-        found = w.objects()
-        if not found:
-            return FAILURE
-        if w.log is not None:
-            w.log.note("object_found", found)
-        return SUCCESS
+class ObjectFound(BeliefCondition):
+    name = "object_found"
+
+    @staticmethod
+    def contacts(world: World) -> Callable[[], list[Contact]]:
+        return world.objects
 
 
 class CarryingObject(Condition):
@@ -95,15 +115,12 @@ class CarryingObject(Condition):
         return SUCCESS if self.world.carrying >= 0 else FAILURE
 
 
-class LikelyTargetFound(Condition):
-    def tick(self) -> Status:
-        w = self.world
-        found = w.likely()
-        if not found:
-            return FAILURE
-        if w.log is not None:
-            w.log.note("likely_target_found", found)
-        return SUCCESS
+class LikelyTargetFound(BeliefCondition):
+    name = "likely_target_found"
+
+    @staticmethod
+    def contacts(world: World) -> Callable[[], list[Contact]]:
+        return world.likely
 
 
 CONDITIONS: dict[str, type[Condition]] = {

@@ -232,14 +232,12 @@ class Vehicle:
         px, py, _, _ = self._state()
         return px, py
 
-    def water_current(self, x: float, y: float, t: float) -> tuple[float, float]:
-        """The current acting on the vehicle at its depth."""
-        cx, cy = self.current.at(x, y, t)
-        d = self.depth
+    def at_depth(self, cx: float, cy: float, d: float) -> tuple[float, float]:
+        """The current ``(cx, cy)`` (at depth) as it acts on the vehicle at depth fraction
+        ``d``: scaled up towards ``surface_factor`` at the surface."""
         if d < 1.0:
-            k = 1.0 + (self._surface_factor - 1.0) * (1.0 - d)
-            cx *= k
-            cy *= k
+            k = 1.0 + (self._surface_factor - 1.0) * (1.0 - (d if d > 0.0 else 0.0))
+            return cx * k, cy * k
         return cx, cy
 
     # --- the pilot --------------------------------------------------------------------------
@@ -301,9 +299,7 @@ class Vehicle:
             cx, cy = self.current.at(px, py, t)
         d = self.depth
         if d < 1.0:
-            k = 1.0 + (self._surface_factor - 1.0) * (1.0 - d)
-            cx *= k
-            cy *= k
+            cx, cy = self.at_depth(cx, cy, d)
         ux, uy = vx - cx, vy - cy
         c1, c2 = self._c1, self._c2
         k = c1 + c2 * math.sqrt(ux * ux + uy * uy)
@@ -397,11 +393,7 @@ class Vehicle:
         period planned by :meth:`begin_period` (its depth changing at the dive or surface
         rate)."""
         cx, cy = self.current.at(x, y, self._t0 + s)
-        d = self._d0 + self._rate * s
-        if d < 1.0:
-            k = 1.0 + (self._surface_factor - 1.0) * (1.0 - (d if d > 0.0 else 0.0))
-            return cx * k, cy * k
-        return cx, cy
+        return self.at_depth(cx, cy, self._d0 + self._rate * s)
 
     def _change_depth(self) -> None:
         if self.depth_target > self.depth:

@@ -26,9 +26,10 @@ whole episodes' routes, :mod:`tests.marine_sim.test_drag`).
 
 from __future__ import annotations
 
-import cmath
 import math
 from collections.abc import Callable
+
+from marine_sim.kernels import held_command, period_correct, period_predict
 
 __all__ = ["Period", "exact_period", "held_command", "reference_period"]
 
@@ -40,25 +41,6 @@ CurrentAt = Callable[[float, float, float], tuple[float, float]]
 """The water velocity at ``(x, y)`` at ``s`` seconds into the period (depth included)."""
 
 
-def held_command(tx: float, ty: float, theta: float, max_turn: float, h: float,
-                 max_thrust: float) -> tuple[float, float]:
-    """The ``(thrust, omega)`` the pilot holds for a period of ``h`` seconds from heading
-    ``theta`` when it wants the force ``(tx, ty)``: turn towards it (at most ``max_turn``
-    radians in the period) and thrust, forward only and at most ``max_thrust``, by the
-    wanted force's component along the heading at mid-period."""
-    if tx * tx + ty * ty <= 1e-12:
-        return 0.0, 0.0
-    ch, sh = math.cos(theta), math.sin(theta)
-    err = math.atan2(ty * ch - tx * sh, tx * ch + ty * sh)  # heading error in (-pi, pi]
-    if err > max_turn:
-        err = max_turn
-    elif err < -max_turn:
-        err = -max_turn
-    mid = theta + 0.5 * err
-    thrust = tx * math.cos(mid) + ty * math.sin(mid)
-    return (0.0 if thrust < 0.0 else min(thrust, max_thrust)), err / h
-
-
 def exact_period(px: float, py: float, vx: float, vy: float, c0: complex,
                  current: CurrentAt | None, thrust: float, theta0: float, omega: float,
                  h: float, mass: float, c1: float, c2: float) -> Period:
@@ -66,48 +48,15 @@ def exact_period(px: float, py: float, vx: float, vy: float, c0: complex,
     passes, see the module docstring); ``c0`` is the current at the start, ``current`` the
     current during the period (None: ``c0`` throughout).
 
-    Written out in local complex numbers (it runs every control period); the rotation
-    terms depend only on ``omega`` and are shared by the two passes.
+    The passes are compiled (:func:`marine_sim.kernels.period_predict`,
+    :func:`~marine_sim.kernels.period_correct`, written in real arithmetic; the vehicle
+    runs a whole period in one call, :func:`marine_sim.kernels.control_period`).
     """
-    v0 = complex(vx, vy)
-    u0 = v0 - c0
-    f = cmath.rect(thrust / mass, theta0)
-    z = omega * h
-    if -1e-6 < z < 1e-6:  # e^{i omega t} ~ 1 + i omega t
-        rot_m = complex(1.0, 0.5 * z)
-        rot_h = complex(1.0, z)
-        turn = complex(h, 0.5 * z * h)  # integral_0^h e^{i omega t} dt
-    else:
-        rot_m = cmath.exp(0.5j * z)
-        rot_h = rot_m * rot_m
-        turn = (rot_h - 1.0) / (1j * omega)
-    iw = 1j * omega
-    # predictor: drag at |u0|, current at the start
-    n0 = abs(u0)
-    a = (c1 + c2 * n0) / mass
-    e_m = math.exp(-0.5 * a * h)
-    e_h = e_m * e_m
-    g = f / (a + iw)
-    um = u0 * e_m + g * (rot_m - e_m)
-    uh = u0 * e_h + g * (rot_h - e_h)
-    # corrector: drag at the Simpson mean speed, current at the predicted midpoint
-    a = (c1 + c2 * (n0 + 4.0 * abs(um) + abs(uh)) / 6.0) / mass
-    c = c0
+    cx, cy = c0.real, c0.imag
+    a, mx, my = period_predict(vx, vy, cx, cy, thrust, theta0, omega, h, mass, c1, c2)
     if current is not None:
-        decay = (1.0 - e_h) / a
-        mid = 0.5 * (u0 * decay + g * (turn - decay) + c0 * h)
-        cx, cy = current(px + mid.real, py + mid.imag, 0.5 * h)
-        c = complex(cx, cy)
-        u0 = v0 - c
-    e_m = math.exp(-0.5 * a * h)
-    e_h = e_m * e_m
-    g = f / (a + iw)
-    decay = (1.0 - e_h) / a  # integral_0^h e^{-a t} dt
-    d = u0 * decay + g * (turn - decay) + c * h
-    v_m = u0 * e_m + g * (rot_m - e_m) + c
-    v_h = u0 * e_h + g * (rot_h - e_h) + c
-    dist = (abs(v0) + 4.0 * abs(v_m) + abs(v_h)) * h / 6.0
-    return d.real, d.imag, v_h.real, v_h.imag, dist
+        cx, cy = current(px + mx, py + my, 0.5 * h)
+    return period_correct(vx, vy, cx, cy, thrust, theta0, omega, h, mass, a)
 
 
 def reference_period(px: float, py: float, vx: float, vy: float, c0: complex,

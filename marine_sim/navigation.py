@@ -54,6 +54,7 @@ import math
 import numpy as np
 
 from marine_sim.current import CurrentField
+from marine_sim.kernels import nav_drift
 from marine_sim.params import NavigationParams
 from marine_sim.streams import Normals
 from marine_sim.vehicle import Vehicle
@@ -116,23 +117,15 @@ class DeadReckoning:
         return self.ex, self.ey
 
     def _drift(self, dt: float, t: float, x: float, y: float, vehicle: Vehicle) -> None:
+        """Drift over ``dt`` (compiled: :func:`marine_sim.kernels.nav_drift`)."""
         if dt <= 0.0:
             return
         self._tau += dt
-        m = self._miss
-        if m > 0.0:  # the vehicle's own bias bound, from the current at its estimate
-            cx, cy = self.current.at(x + self.ex, y + self.ey, t)
-            cx, cy = vehicle.at_depth(cx, cy, vehicle.depth)
-            self._bias += m * math.hypot(cx, cy) * dt
-        s = self._q * math.sqrt(dt)
         n = self.normals
-        self.ex += s * n.next()
-        self.ey += s * n.next()
-        if m > 0.0:
-            cx, cy = self.current.at(x, y, t)
-            cx, cy = vehicle.at_depth(cx, cy, vehicle.depth)
-            self.ex -= m * cx * dt
-            self.ey -= m * cy * dt
+        n1, n2 = n.next(), n.next()
+        self.ex, self.ey, self._bias = nav_drift(
+            self.current.kernel, vehicle.surface_factor, vehicle.depth, x, y, self.ex, self.ey,
+            t, dt, self._miss, self._q * math.sqrt(dt), n1, n2, self._bias)
 
     @property
     def uncertainty(self) -> float:

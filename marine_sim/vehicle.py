@@ -30,11 +30,13 @@ from collections.abc import Callable
 from enum import Enum
 from functools import partial
 
+import numpy as np
 import pymunk
 
+from marine_sim import kernels as _k
 from marine_sim.chipmunk import lib as _lib
 from marine_sim.current import CurrentField
-from marine_sim.drag import exact_period, held_command, reference_period
+from marine_sim.drag import held_command, reference_period
 from marine_sim.params import VehicleParams
 
 FAST_PYMUNK = _lib is not None
@@ -51,6 +53,7 @@ VEHICLE_RADIUS = 1.0
 
 _ARRIVAL_GAIN = 0.3  # 1/s: ground speed per metre to go on the final waypoint
 _TRACK_TIME = 2.0  # s: time constant closing the water-velocity error
+_NO_WAYPOINTS = np.empty((0, 2))
 
 
 class DepthState(str, Enum):
@@ -68,7 +71,7 @@ class Vehicle:
                  integrator: str = "stepped"):
         self.params = params
         self.integrator = integrator
-        self._integrate = reference_period if integrator == "reference" else exact_period
+        self._reference = integrator == "reference"
         self._v_end = (0.0, 0.0)
         self.current = current
         self.dt = dt
@@ -80,7 +83,7 @@ class Vehicle:
         self.shape.sensor = True
         self.shape.filter = pymunk.ShapeFilter(categories=CAT_VEHICLE, mask=0)
         space.add(self.body, self.shape)
-        self._surface_factor = surface_factor
+        self.surface_factor = surface_factor
         self._max_turn = math.radians(params.turn_rate_deg_s) * dt
         self._drag_cap = params.mass / dt  # drag coefficient that would stop u in one step
         self._dive_rate = dt / params.dive_time_s if params.dive_time_s > 0 else 2.0
@@ -88,18 +91,25 @@ class Vehicle:
         self._dive_speed = self._dive_rate / dt  # depth fraction per second
         self._surface_speed = self._surface_rate / dt
         self._t0 = self._d0 = self._rate = 0.0  # the period being planned (begin_period)
-        self._wr2 = params.waypoint_radius ** 2
         self._c1, self._c2 = params.drag_linear, params.drag_quadratic
-        self._vmax2 = params.max_speed ** 2
         self._tmax = params.max_thrust
-        self._track = params.mass / _TRACK_TIME
         self._inv_dt = 1.0 / dt
         self._steady = current.steady
         self._steady_uv = current.at(0.0, 0.0, 0.0)
         self._turning = False
+        k = np.zeros(_k.VEH_SIZE)
+        k[[_k.VEH_SURFACE, _k.VEH_WR2, _k.VEH_VMAX2, _k.VEH_TRACK, _k.VEH_C1, _k.VEH_C2,
+           _k.VEH_MASS, _k.VEH_TMAX, _k.VEH_TURN, _k.VEH_H, _k.VEH_INV_H, _k.VEH_STEADY_X,
+           _k.VEH_STEADY_Y, _k.VEH_GAIN]] = (
+            surface_factor, params.waypoint_radius ** 2, params.max_speed ** 2,
+            params.mass / _TRACK_TIME, self._c1, self._c2,
+            params.mass, self._tmax, self._max_turn, dt, self._inv_dt, *self._steady_uv,
+            _ARRIVAL_GAIN)
+        self._kernel = k  # the vehicle's numbers, as marine_sim.kernels reads them
         # pilot state
         self.owner: object | None = None
         self.waypoints: list[tuple[float, float]] = []
+        self._wps = _NO_WAYPOINTS  # the waypoints as an (n, 2) array
         self.index = 0
         # depth: 1 submerged .. 0 at the surface; target 1.0 or 0.0
         self.depth = 1.0
@@ -165,11 +175,10 @@ class Vehicle:
         new = object.__new__(Vehicle)
         memo[id(self)] = new
         skip = {"_state", "_angle", "_set_force", "_set_omega", "_set_velocity", "space_step",
-                "_cbody", "_integrate"}
+                "_cbody"}
         for k, v in self.__dict__.items():
             if k not in skip:
                 setattr(new, k, copy.deepcopy(v, memo))
-        new._integrate = self._integrate
         new.bind(new.body.space)  # None when the body was copied without its space
         return new
 
@@ -178,6 +187,8 @@ class Vehicle:
         """Follow ``waypoints`` (the last one is held) on behalf of ``owner``."""
         self.owner = owner
         self.waypoints = waypoints
+        self._wps = (np.array(waypoints, dtype=np.float64).reshape(-1, 2) if waypoints
+                     else _NO_WAYPOINTS)
         self.index = 0
 
     def release(self, owner: object) -> None:
@@ -185,6 +196,7 @@ class Vehicle:
         if self.owner is owner:
             self.owner = None
             self.waypoints = []
+            self._wps = _NO_WAYPOINTS
             self.index = 0
 
     @property
@@ -242,10 +254,7 @@ class Vehicle:
     def at_depth(self, cx: float, cy: float, d: float) -> tuple[float, float]:
         """The current ``(cx, cy)`` (at depth) as it acts on the vehicle at depth fraction
         ``d``: scaled up towards ``surface_factor`` at the surface."""
-        if d < 1.0:
-            k = 1.0 + (self._surface_factor - 1.0) * (1.0 - (d if d > 0.0 else 0.0))
-            return cx * k, cy * k
-        return cx, cy
+        return _k.at_depth(cx, cy, d, self.surface_factor)
 
     # --- the pilot --------------------------------------------------------------------------
     def aim(self, px: float, py: float, ux: float, uy: float, cx: float,
@@ -253,40 +262,14 @@ class Vehicle:
         """The force the pilot wants at ``(px, py)`` with water velocity ``(ux, uy)`` in
         current ``(cx, cy)``: the thrust holding the crabbing water velocity ``w`` against
         drag plus a term closing the velocity error (None: no waypoints). Advances past
-        reached waypoints. It steers the position estimate: ``(px, py)`` + :attr:`nav_offset`."""
-        wps = self.waypoints
-        if not wps:
-            return None
-        if (off := self.nav_offset) is not None:
-            px, py = px + off[0], py + off[1]
-        # the waypoint, advancing past reached ones
-        last = len(wps) - 1
-        i = self.index
-        gx, gy = wps[i]
-        dx, dy = gx - px, gy - py
-        d2 = dx * dx + dy * dy
-        while i < last and d2 < self._wr2:
-            i += 1
-            gx, gy = wps[i]
-            dx, dy = gx - px, gy - py
-            d2 = dx * dx + dy * dy
-        self.index = i
-        # crab: water velocity w = s e - c whose ground track heads along e
-        if d2 > 1e-12:
-            dist = math.sqrt(d2)
-            ex, ey = dx / dist, dy / dist
-            dc = ex * cx + ey * cy
-            disc = dc * dc - (cx * cx + cy * cy) + self._vmax2
-            s = dc + math.sqrt(disc) if disc > 0.0 else 0.0
-            if i == last and s > _ARRIVAL_GAIN * dist:
-                s = _ARRIVAL_GAIN * dist
-            wx, wy = s * ex - cx, s * ey - cy
-        else:
-            wx, wy = -cx, -cy
-        # thrust holding w against drag, plus closing the velocity error
-        kd = self._c1 + self._c2 * math.sqrt(wx * wx + wy * wy)
-        a = self._track
-        return kd * wx + a * (wx - ux), kd * wy + a * (wy - uy)
+        reached waypoints. It steers the position estimate: ``(px, py)`` + :attr:`nav_offset`.
+        Compiled: :func:`marine_sim.kernels.pilot_force`."""
+        off = self.nav_offset
+        ox, oy = (0.0, 0.0) if off is None else off
+        self.index, fx, fy, wants = _k.pilot_force(self._kernel, self._wps, self.index,
+                                                   off is not None, ox, oy, px, py, ux, uy,
+                                                   cx, cy)
+        return (fx, fy) if wants else None
 
     # --- physics, integrator "stepped" ----------------------------------------------------
     def step(self, t: float) -> None:
@@ -356,8 +339,8 @@ class Vehicle:
         pilot's command from the state now, the motion over the period integrated
         (:mod:`marine_sim.drag`), the body's velocity set to the period's mean so that the
         coming ``space.step(dt)`` moves it there; :meth:`end_period` then sets the end
-        velocity."""
-        h = self.dt
+        velocity. Under ``exact`` one compiled call does it all
+        (:func:`marine_sim.kernels.control_period`)."""
         cbody = self._cbody
         if cbody is not None:
             pos = _lib.cpBodyGetPosition(cbody)
@@ -369,28 +352,46 @@ class Vehicle:
             theta = self._angle()
         d0 = self.depth
         moving = d0 != self.depth_target
-        if self._steady and d0 >= 1.0 and not moving:
-            cx, cy = self._steady_uv
-            current = None
+        varying = not (self._steady and d0 >= 1.0 and not moving)
+        self._t0, self._d0 = t, d0
+        self._rate = (0.0 if not moving else self._dive_speed
+                      if self.depth_target > d0 else -self._surface_speed)
+        if self._reference:
+            omega, mean, self._v_end, dist = self._reference_period(px, py, vx, vy, theta,
+                                                                    varying)
         else:
-            self._t0, self._d0 = t, d0
-            self._rate = (0.0 if not moving else self._dive_speed
-                          if self.depth_target > d0 else -self._surface_speed)
-            cx, cy = self._current_in_period(px, py, 0.0)
-            current = self._current_in_period
-        force = self.aim(px, py, vx - cx, vy - cy, cx, cy) if self.waypoints else None
-        thrust, omega = (0.0, 0.0) if force is None else held_command(
-            force[0], force[1], theta, self._max_turn, h, self._tmax)
-        dx, dy, vxe, vye, dist = self._integrate(px, py, vx, vy, complex(cx, cy), current,
-                                                  thrust, theta, omega, h, self.params.mass,
-                                                  self._c1, self._c2)
+            off = self.nav_offset
+            ox, oy = (0.0, 0.0) if off is None else off
+            self.index, omega, mx, my, vxe, vye, dist = _k.control_period(
+                self.current.kernel, self._kernel, self._wps, self.index, off is not None,
+                ox, oy, px, py, vx, vy, theta, t, d0, self._rate, varying)
+            mean, self._v_end = (mx, my), (vxe, vye)
         self._set_omega(omega)
-        inv = self._inv_dt
-        self._set_velocity((dx * inv, dy * inv))
-        self._v_end = (vxe, vye)
+        self._set_velocity(mean)
         self.distance += dist
         if moving:
             self._change_depth()
+
+    def _reference_period(self, px: float, py: float, vx: float, vy: float, theta: float,
+                          varying: bool) -> tuple[float, tuple[float, float],
+                                                  tuple[float, float], float]:
+        """The ``reference`` integrator's period: ``(omega, mean velocity, end velocity,
+        distance)``."""
+        h = self.dt
+        if varying:
+            cx, cy = self._current_in_period(px, py, 0.0)
+            current = self._current_in_period
+        else:
+            cx, cy = self._steady_uv
+            current = None
+        force = self.aim(px, py, vx - cx, vy - cy, cx, cy) if self.waypoints else None
+        thrust, omega = (0.0, 0.0) if force is None else held_command(
+            force[0], force[1], theta, self._max_turn, h, self._tmax)
+        dx, dy, vxe, vye, dist = reference_period(px, py, vx, vy, complex(cx, cy), current,
+                                                  thrust, theta, omega, h, self.params.mass,
+                                                  self._c1, self._c2)
+        inv = self._inv_dt
+        return omega, (dx * inv, dy * inv), (vxe, vye), dist
 
     def end_period(self) -> None:
         """After the period's ``space.step``: the body's velocity is the period's end

@@ -92,11 +92,13 @@ def run_leaf(world: World, leaf: Leaf, max_ticks: int = 2000) -> tuple[Status, i
 
 class VehicleStub:
     """What :meth:`marine_sim.navigation.DeadReckoning.update` reads of a vehicle: whether
-    it is at the surface, its depth, and the current at depth (unscaled)."""
+    it is at the surface, its depth, and how the current acts at depth (unscaled: surface
+    factor 1)."""
 
     def __init__(self, at_surface: bool = False):
         self.at_surface = at_surface
         self.depth = 0.0 if at_surface else 1.0
+        self.surface_factor = 1.0
 
     def at_depth(self, cx: float, cy: float, d: float) -> tuple[float, float]:
         return cx, cy

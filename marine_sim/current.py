@@ -21,6 +21,7 @@ import math
 
 import numpy as np
 
+from marine_sim.jit import data
 from marine_sim.kernels import current_at
 from marine_sim.params import CurrentParams
 
@@ -44,7 +45,7 @@ class CurrentField:
                    (_CUTOFF * v.radius) ** 2) for v in params.vortices]
         head = [math.cos(a), math.sin(a), params.speed, params.shear, 0.5 * width,
                 0.5 * height, float(self._tidal), self._amp, self._omega, self._phase]
-        self.kernel = np.array(head + [v for e in eddies for v in e], dtype=np.float64)
+        self.kernel = data(np.array(head + [v for e in eddies for v in e], dtype=np.float64))
         """The field's numbers, as :func:`~marine_sim.kernels.current_at` reads them."""
         self.steady = not (self._tidal or params.shear or eddies)
         """True when the current is the same everywhere, always."""

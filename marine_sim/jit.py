@@ -7,7 +7,9 @@ IEEE flags, so ``+ - * / sqrt`` round as in CPython and ``exp``, ``cos``, ``sin`
 (``__pycache__``; numba's user-wide cache directory when that is not writable; not cached,
 silently, when neither is). Set the environment variable ``MARINE_SIM_JIT=0`` before
 importing :mod:`marine_sim` to run the same source uncompiled: the reference the tests hold
-the compiled kernels to (:data:`COMPILED` says which is in use).
+the compiled kernels to (:data:`COMPILED` says which is in use). A kernel's array
+arguments are made by :func:`data`: uncompiled, they are lists of Python floats, so that the
+source computes in Python floats, not numpy scalars.
 """
 
 from __future__ import annotations
@@ -17,7 +19,9 @@ import warnings
 from collections.abc import Callable
 from typing import Any, TypeVar, cast
 
-__all__ = ["COMPILED", "kernel"]
+import numpy as np
+
+__all__ = ["COMPILED", "data", "kernel"]
 
 F = TypeVar("F", bound=Callable[..., Any])
 
@@ -40,3 +44,10 @@ def kernel(f: F) -> F:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
             return cast(F, numba.njit(f))
+
+
+def data(a: np.ndarray) -> Any:
+    """The kernels' form of the float64 array ``a``: ``a`` itself when :data:`COMPILED`, else
+    its (nested) list of Python floats (the kernels index both alike: ``len(a)``,
+    ``a[i][j]``)."""
+    return a if COMPILED else a.tolist()

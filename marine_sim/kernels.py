@@ -7,20 +7,20 @@ classes call these functions; they are kept in this one file because numba's dis
 checks only the file a compiled function is defined in, so kernels calling each other must
 share it.
 
-The arguments are floats, ints and float64 arrays: the current field's parameters as
-:attr:`CurrentField.kernel <marine_sim.current.CurrentField.kernel>`, the waypoints as an
-``(n, 2)`` array. Every result is bit-identical to the pure-Python arithmetic this replaced
-(the fingerprint tests hold it): ``+ - * /`` and ``sqrt`` round the same, ``exp``, ``cos``,
-``sin``, ``atan2`` and ``hypot`` are the C library's, complex arithmetic is written out in
-real numbers as CPython computes it (:func:`_cmul`, :func:`_cdiv`; ``abs`` of a complex is
-the C library's ``hypot``), and :func:`py_hypot` is CPython's ``math.hypot``.
+The arguments are floats, ints and float64 arrays (:func:`marine_sim.jit.data`): the current
+field's parameters as :attr:`CurrentField.kernel <marine_sim.current.CurrentField.kernel>`,
+the waypoints as an ``(n, 2)`` array. Every result is bit-identical to the pure-Python
+arithmetic this replaced (the fingerprint tests hold it): ``+ - * /`` and ``sqrt`` round
+the same, ``exp``, ``cos``, ``sin``, ``atan2`` and ``hypot`` are the C library's, complex
+arithmetic is written out in real numbers as CPython computes it (:func:`_cmul`,
+:func:`_cdiv`; ``abs`` of a complex is the C library's ``hypot``), and :func:`py_hypot` is
+CPython's ``math.hypot``.
 """
 
 from __future__ import annotations
 
 import math
-
-import numpy as np
+from typing import Any
 
 from marine_sim.jit import kernel
 
@@ -37,7 +37,7 @@ VEH_SIZE = 14
 
 
 @kernel
-def current_at(cur: np.ndarray, x: float, y: float, t: float) -> tuple[float, float]:
+def current_at(cur: Any, x: float, y: float, t: float) -> tuple[float, float]:
     """The water velocity at ``(x, y)`` and time ``t``, at depth (:mod:`marine_sim.current`)."""
     dx, dy = cur[CUR_DX], cur[CUR_DY]
     s = cur[CUR_SPEED]
@@ -48,7 +48,7 @@ def current_at(cur: np.ndarray, x: float, y: float, t: float) -> tuple[float, fl
         amp = cur[CUR_AMP]
         s *= 1.0 - amp + amp * math.cos(cur[CUR_OMEGA] * t + cur[CUR_PHASE])
     u, v = s * dx, s * dy
-    for j in range(CUR_EDDIES, cur.shape[0], 5):
+    for j in range(CUR_EDDIES, len(cur), 5):
         rx, ry = x - cur[j], y - cur[j + 1]
         r2 = rx * rx + ry * ry
         if r2 < cur[j + 4]:
@@ -70,25 +70,25 @@ def at_depth(cx: float, cy: float, d: float, surface_factor: float) -> tuple[flo
 
 
 @kernel
-def pilot_force(veh: np.ndarray, wps: np.ndarray, index: int, nav: bool, ox: float, oy: float,
+def pilot_force(veh: Any, wps: Any, index: int, nav: bool, ox: float, oy: float,
                 px: float, py: float, ux: float, uy: float, cx: float,
                 cy: float) -> tuple[int, float, float, bool]:
     """The pilot's ``(index, fx, fy, any)`` (:meth:`marine_sim.vehicle.Vehicle.aim`): the
     waypoint index advanced past reached ones and the force it wants, steering the estimate
     ``(px, py) + (ox, oy)`` when ``nav``; ``any`` False when there are no waypoints."""
-    n = wps.shape[0]
+    n = len(wps)
     if n == 0:
         return index, 0.0, 0.0, False
     if nav:
         px, py = px + ox, py + oy
     last = n - 1
     i = index
-    dx, dy = wps[i, 0] - px, wps[i, 1] - py
+    dx, dy = wps[i][0] - px, wps[i][1] - py
     d2 = dx * dx + dy * dy
     wr2 = veh[VEH_WR2]
     while i < last and d2 < wr2:
         i += 1
-        dx, dy = wps[i, 0] - px, wps[i, 1] - py
+        dx, dy = wps[i][0] - px, wps[i][1] - py
         d2 = dx * dx + dy * dy
     if d2 > 1e-12:
         dist = math.sqrt(d2)
@@ -236,7 +236,7 @@ def period_correct(vx: float, vy: float, cx: float, cy: float, thrust: float, th
 
 
 @kernel
-def control_period(cur: np.ndarray, veh: np.ndarray, wps: np.ndarray, index: int, nav: bool,
+def control_period(cur: Any, veh: Any, wps: Any, index: int, nav: bool,
                    ox: float, oy: float, px: float, py: float, vx: float, vy: float,
                    theta: float, t: float, d0: float, rate: float,
                    varying: bool) -> tuple[int, float, float, float, float, float, float]:
@@ -322,7 +322,7 @@ def _dl_mul(x: float, y: float) -> tuple[float, float]:
 
 
 @kernel
-def nav_drift(cur: np.ndarray, surface_factor: float, depth: float, x: float, y: float,
+def nav_drift(cur: Any, surface_factor: float, depth: float, x: float, y: float,
               ex: float, ey: float, t: float, dt: float, miss: float, s: float, n1: float,
               n2: float, bias: float) -> tuple[float, float, float]:
     """One drifting tick of the dead reckoning's error ``(ex, ey)`` of a vehicle truly at

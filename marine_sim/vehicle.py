@@ -37,6 +37,7 @@ from marine_sim import kernels as _k
 from marine_sim.chipmunk import lib as _lib
 from marine_sim.current import CurrentField
 from marine_sim.drag import held_command, reference_period
+from marine_sim.jit import data
 from marine_sim.params import VehicleParams
 
 FAST_PYMUNK = _lib is not None
@@ -53,7 +54,7 @@ VEHICLE_RADIUS = 1.0
 
 _ARRIVAL_GAIN = 0.3  # 1/s: ground speed per metre to go on the final waypoint
 _TRACK_TIME = 2.0  # s: time constant closing the water-velocity error
-_NO_WAYPOINTS = np.empty((0, 2))
+_NO_WAYPOINTS = data(np.empty((0, 2)))
 
 
 class DepthState(str, Enum):
@@ -105,7 +106,7 @@ class Vehicle:
             params.mass / _TRACK_TIME, self._c1, self._c2,
             params.mass, self._tmax, self._max_turn, dt, self._inv_dt, *self._steady_uv,
             _ARRIVAL_GAIN)
-        self._kernel = k  # the vehicle's numbers, as marine_sim.kernels reads them
+        self._kernel = data(k)  # the vehicle's numbers, as marine_sim.kernels reads them
         # pilot state
         self.owner: object | None = None
         self.waypoints: list[tuple[float, float]] = []
@@ -187,7 +188,7 @@ class Vehicle:
         """Follow ``waypoints`` (the last one is held) on behalf of ``owner``."""
         self.owner = owner
         self.waypoints = waypoints
-        self._wps = (np.array(waypoints, dtype=np.float64).reshape(-1, 2) if waypoints
+        self._wps = (data(np.array(waypoints, dtype=np.float64).reshape(-1, 2)) if waypoints
                      else _NO_WAYPOINTS)
         self.index = 0
 

@@ -114,3 +114,20 @@ def test_py_hypot_is_cpythons_math_hypot() -> None:
 def test_episodes_are_those_of_the_uncompiled_source(scenario: str) -> None:
     compiled, plain = _compiled_and_plain(_EPISODES, scenario)
     assert compiled == plain
+
+
+@compiled_only
+def test_a_kernel_compiles_without_a_writable_cache(monkeypatch: pytest.MonkeyPatch) -> None:
+    from numba.core import caching
+
+    from marine_sim.jit import kernel
+
+    monkeypatch.setattr(caching.CacheImpl, "_locator_classes", [])  # no cache location at all
+
+    def twice(x: float) -> float:
+        return 2.0 * x
+
+    with pytest.raises(RuntimeError):  # numba alone refuses
+        import numba
+        numba.njit(cache=True)(twice)
+    assert kernel(twice)(1.5) == 3.0

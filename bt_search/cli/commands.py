@@ -139,6 +139,7 @@ def _learning_flags(args: argparse.Namespace) -> dict[str, Any]:
              "samples_per_round": args.samples_per_round,
              "max_evaluations": args.max_evaluations, "max_seconds": args.max_seconds,
              "episodes_per_evaluation": args.episodes_per_evaluation,
+             "rotate_worlds": args.rotate_worlds,
              "batch_size": args.batch_size, "evaluation_timeout_s": args.timeout,
              "validation_episodes": args.validation_episodes,
              "fail_fast": True if args.fail_fast else None}

@@ -131,6 +131,9 @@ def build_parser() -> argparse.ArgumentParser:
     ln.add_argument("--max-evaluations", type=_positive_int)
     ln.add_argument("--max-seconds", type=_positive_float)
     ln.add_argument("--episodes-per-evaluation", type=_positive_int)
+    ln.add_argument("--rotate-worlds", type=_non_negative_int, metavar="N",
+                    help="fresh training worlds every N rounds (0: the same worlds "
+                    "throughout)")
     ln.add_argument("--batch-size", type=_positive_int,
                     help="evaluations in flight at once (the result does not depend on "
                     "--workers, only on this)")

@@ -47,11 +47,16 @@ class Evaluation:
     failed: bool = False
     error: str | None = None
     info: Mapping[str, float] = field(default_factory=dict)
+    block: int = 0
+    """Which set of training worlds it was evaluated on (``learning.rotate_worlds``; 0 is
+    the run's first set, the only one without rotation)."""
 
     def to_record(self) -> dict[str, Any]:
         rec: dict[str, Any] = {"tree": self.tree, "reward": self.reward,
                                "rewards": list(self.rewards),
                                "reconstructed": self.reconstructed}
+        if self.block:
+            rec["block"] = self.block
         if self.failed:
             rec["failed"] = True
             rec["error"] = self.error
@@ -62,13 +67,15 @@ class Evaluation:
         return cls(str(rec["tree"]), float(rec["reward"]),
                    tuple(float(x) for x in rec.get("rewards", ())),
                    str(rec.get("reconstructed", rec["tree"])), bool(rec.get("failed", False)),
-                   rec.get("error"))
+                   rec.get("error"), block=int(rec.get("block", 0)))
 
 
-def training_seeds(run_seed: int, count: int) -> tuple[int, ...]:
-    """The K world seeds f(b) averages over, derived from the run seed. They are drawn from
+def training_seeds(run_seed: int, count: int, block: int = 0) -> tuple[int, ...]:
+    """The K world seeds f(b) averages over, derived from the run seed (and, with rotating
+    worlds, the index of the set: ``block`` 0 is the run's first set). They are drawn from
     [10^9, 2*10^9) so that they never meet held-out seeds such as 100000..100099."""
-    rng = np.random.default_rng(np.random.SeedSequence([run_seed, 0xB7]))
+    entropy = [run_seed, 0xB7] if block == 0 else [run_seed, 0xB7, block]
+    rng = np.random.default_rng(np.random.SeedSequence(entropy))
     return tuple(int(s) for s in rng.integers(10**9, 2 * 10**9, size=count))
 
 
@@ -137,8 +144,9 @@ class Evaluator:
 
     def __init__(self, task_id: str, task_params: Mapping[str, Any], seeds: Sequence[int],
                  executor: Executor | None = None, runtime: str = "fast",
-                 timeout: float | None = None):
+                 timeout: float | None = None, block: int = 0):
         self.spec = task_spec(task_id, task_params)
+        self.block = block
         self.seeds = tuple(int(s) for s in seeds)
         self.executor = executor
         self.runtime = runtime
@@ -226,11 +234,11 @@ class Evaluator:
         if raw.get("failed"):
             log.warning("evaluation failed: %s: %s", raw.get("error"), text)
             return Evaluation(text, FAILED_REWARD, tuple(raw.get("rewards", ())), text, True,
-                              str(raw.get("error")))
+                              str(raw.get("error")), block=self.block)
         rewards = tuple(float(r) for r in raw["rewards"])
         reconstructed = str(raw["reconstructed"])
         return Evaluation(text, float(np.mean(rewards)), rewards, reconstructed, False, None,
-                          dict(raw.get("info", {})))
+                          dict(raw.get("info", {})), self.block)
 
 
 def held_out(task_id: str, task_params: Mapping[str, Any], tree_text: str, episodes: int,

@@ -46,7 +46,7 @@ from typing import Any
 
 import numpy as np
 
-from bt_search.evaluation.evaluator import Evaluation, Evaluator, training_seeds
+from bt_search.evaluation.evaluator import Evaluation
 from bt_search.grammar.core import Grammar, make_grammar
 from bt_search.grammar.rollout import RolloutPolicy
 from bt_search.search.annealing import anneal, state_of
@@ -58,6 +58,7 @@ from bt_search.search.methods import METHODS
 from bt_search.search.problem import LearningProblem
 from bt_search.search.random_search import random_search
 from bt_search.search.settings import LearningConfig
+from bt_search.search.worlds import TrainingWorlds
 from bt_search.tree.model import Kind, Tree, action, parse, sequence, split_subtrees
 
 log = logging.getLogger(__name__)
@@ -96,10 +97,16 @@ class Learner:
         self.scenario = scenario
         self.config: LearningConfig = scenario.learning
         self.settings = METHODS[self.config.method]
-        self.seeds = training_seeds(scenario.seed, self.config.episodes_per_evaluation)
-        self.evaluator = Evaluator(scenario.task_id, scenario.task_params, self.seeds,
-                                   executor, runtime, self.config.evaluation_timeout_s)
-        self.evaluator.preload(preload)
+        self.worlds = TrainingWorlds(scenario.task_id, scenario.task_params, scenario.seed,
+                                     self.config, executor, runtime, preload)
+        self.block = 0
+        """The set of training worlds the run evaluates on now (``rotate_worlds``)."""
+        self.evaluator = self.worlds.evaluator(0)
+        self.seeds = self.evaluator.seeds
+        self.candidates: list[str] = []
+        """Each round's best tree and the incumbent at its end, in order (with rotating
+        worlds, the final choice's shortlist: :meth:`shortlist`)."""
+        self._rescoring = False
         self.on_evaluation = on_evaluation
         self.on_round = on_round
         self.stop_requested = False
@@ -130,6 +137,36 @@ class Learner:
         GP search), its climb aside: an SA round falls back to the method's search while
         there is no best tree or no retained shortcut. A round the budget ended before it
         evaluated a new tree is not listed."""
+
+    def shortlist(self, n: int) -> list[Evaluation]:
+        """The final choice's ``n`` candidates (:meth:`TrainingWorlds.shortlist`)."""
+        return self.worlds.shortlist(n, self.candidates)
+
+    def _rotate(self, block: int) -> None:
+        """Move to the training worlds of set ``block``: the incumbent and the best tree
+        since the last reset are evaluated on them (distinct evaluations, in the budget),
+        and every later comparison is made on the new worlds."""
+        self.block = block
+        self.evaluator = self.worlds.evaluator(block)
+        self.seeds = self.evaluator.seeds
+        self._optima.clear()  # a local optimum on the old worlds may not be one now
+        tracked = [t for t in dict.fromkeys((self.best_tree, self._epoch_best[0]))
+                   if t is not None]
+        if not tracked:
+            return
+        self.phase = "rescore"
+        self._rescoring = True
+        try:
+            got = {ev.tree: ev.reward for ev in self.evaluate(tracked)}
+        finally:
+            self._rescoring = False
+        if self.best_tree in got:
+            self.best_reward = got[self.best_tree]
+        epoch = self._epoch_best[0]
+        if epoch is not None and epoch in got:
+            self._epoch_best = (epoch, got[epoch])
+            if got[epoch] > self.best_reward:
+                self.best_tree, self.best_reward = epoch, got[epoch]
 
     def _grammar(self) -> Grammar:
         sc = self.scenario
@@ -169,7 +206,7 @@ class Learner:
         self.count += 1
         if self.count == self._replayed:
             self._started = time.monotonic()
-        if ev.reward > self.best_reward:
+        if ev.reward > self.best_reward and not self._rescoring:
             self.best_reward, self.best_tree = ev.reward, ev.tree
         if self.on_evaluation is not None:
             rec: Record = {"evaluation": self.count, "round": self.round, "phase": self.phase,
@@ -192,6 +229,10 @@ class Learner:
         for i in range(1, cfg.rounds + 1):
             self.round = i
             rng = np.random.default_rng(root_seq.spawn(1)[0])
+            if cfg.rotate_worlds and (i - 1) // cfg.rotate_worlds != self.block:
+                self._rotate((i - 1) // cfg.rotate_worlds)
+                if self._exhausted():
+                    break
             use_sa = st.annealing and is_sa_round(i, cfg.initial_mcdags_rounds)
             count_before = self.count
             found: list[tuple[Tree, float]] = []
@@ -227,6 +268,7 @@ class Learner:
             if st.restarts and st.search != "random":
                 self._retain(shortcuts, found, round_best, i)
                 grammar = self.base_grammar.with_shortcuts(shortcuts)
+            self.candidates += [t for t in (round_best[0], self.best_tree) if t is not None]
             if self.on_round is not None:
                 self.on_round({"round": i, "phase": self.phase, "evaluations": self.count,
                                "best_reward": self.best_reward, "best_tree": self.best_tree,

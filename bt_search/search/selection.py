@@ -1,7 +1,9 @@
 """The final choice among a run's best trees, made on validation worlds.
 
 When ``learning.validation_episodes`` is set (why: the README's design notes), the
-``validation_candidates`` distinct trees with the highest training reward are re-scored on
+``validation_candidates`` distinct trees with the highest training reward (with rotating
+training worlds: the latest round bests and incumbents,
+:meth:`~bt_search.search.worlds.TrainingWorlds.shortlist`) are re-scored on
 that many validation worlds, disjoint from the training worlds and from the held-out worlds
 used for reports (seeds in [10^9, 2*10^9), which held-out seeds such as 100000.. never
 reach), and the one with the best validation mean is the run's answer. Its training reward,
@@ -11,7 +13,7 @@ validation reward and the search's raw best are all reported
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Mapping
+from collections.abc import Iterable, Mapping, Sequence
 from concurrent.futures import Executor
 from dataclasses import dataclass
 from typing import Any
@@ -49,11 +51,14 @@ class Selection:
 def select(cache: Mapping[str, Evaluation], task_id: str, task_params: Mapping[str, Any],
            run_seed: int, training: Iterable[int], episodes: int, candidates: int,
            executor: Executor | None = None, runtime: str = "fast",
-           reference: str | None = None) -> Selection | None:
-    """Re-score the top ``candidates`` trees of ``cache`` on validation worlds, and the
-    ``reference`` tree (a manual design) on the same worlds if one is given."""
-    ranked = sorted((ev for ev in cache.values() if not ev.failed),
-                    key=lambda ev: (-ev.reward, ev.tree))[:candidates]
+           reference: str | None = None,
+           shortlist: Sequence[Evaluation] | None = None) -> Selection | None:
+    """Re-score the top ``candidates`` trees of ``cache`` (or the given ``shortlist``) on
+    validation worlds, and the ``reference`` tree (a manual design) on the same worlds if
+    one is given."""
+    ranked = list(shortlist) if shortlist is not None else sorted(
+        (ev for ev in cache.values() if not ev.failed),
+        key=lambda ev: (-ev.reward, ev.tree))[:candidates]
     if not ranked:
         return None
     seeds = validation_seeds(run_seed, episodes, training)

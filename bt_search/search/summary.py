@@ -99,7 +99,7 @@ def summarise_run(learner: Learner, result: LearnResult,
     search's best, ``final_choice_skipped``."""
     sc, cfg = learner.scenario, learner.config
     manual = sc.task.manual_tree
-    pool = dict(learner.evaluator.cache)  # what the search evaluated
+    pool = learner.shortlist(cfg.validation_candidates)  # what the search evaluated
     manual_ref = learner.evaluator.evaluate(str(manual)) if manual is not None else None
     tree, reward = result.best_tree, result.best_reward
     validation: dict[str, Any] = {}
@@ -107,16 +107,19 @@ def summarise_run(learner: Learner, result: LearnResult,
     if cfg.validation_episodes and result.best_tree is not None:
         trees = min(cfg.validation_candidates, len(pool)) + (manual is not None)
         evaluator = learner.evaluator
-        per_episode = evaluator.seconds / max(1, evaluator.distinct * len(learner.seeds))
+        used = learner.worlds.evaluators
+        per_episode = sum(e.seconds for e in used) / max(
+            1, sum(e.distinct for e in used) * cfg.episodes_per_evaluation)
         try:
             with (stop or StopSwitch()).final_choice(
                     candidates=trees - (manual is not None), manual=manual is not None,
                     episodes=cfg.validation_episodes,
                     seconds=per_episode * trees * cfg.validation_episodes):
-                sel = select(pool, sc.task_id, sc.task_params, sc.seed, learner.seeds,
+                sel = select({}, sc.task_id, sc.task_params, sc.seed, learner.worlds.seeds,
                              cfg.validation_episodes, cfg.validation_candidates,
                              evaluator.executor, evaluator.runtime,
-                             reference=None if manual is None else str(manual))
+                             reference=None if manual is None else str(manual),
+                             shortlist=pool)
         except SkipFinalChoice:
             sel, skipped = None, True
         if sel is not None:
@@ -125,7 +128,7 @@ def summarise_run(learner: Learner, result: LearnResult,
                           "validation_episodes": cfg.validation_episodes,
                           "validation_candidates": sel.candidates,
                           "manual_validation_reward": sel.reference_reward}
-    ev = learner.evaluator.cache.get(tree) if tree else None
+    ev = learner.worlds.lookup(tree) if tree else None
     normalized = None
     if manual_ref is not None:
         normalized = (ratio(validation["validation_reward"], validation[
@@ -134,7 +137,7 @@ def summarise_run(learner: Learner, result: LearnResult,
     return RunResult(
         tree=tree, reward=reward, method=cfg.method, seed=sc.seed, scenario=sc.name,
         evaluations=result.evaluations, rounds=result.rounds, stopped=result.stopped,
-        training_seeds=tuple(learner.seeds), reconstructed=ev.reconstructed if ev else None,
+        training_seeds=learner.worlds.seeds, reconstructed=ev.reconstructed if ev else None,
         manual_reward=None if manual_ref is None else manual_ref.reward,
         normalized_reward=normalized, search_best_tree=result.best_tree,
         search_best_reward=result.best_reward, final_choice_skipped=skipped,

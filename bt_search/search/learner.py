@@ -85,6 +85,10 @@ def is_sa_round(i: int, initial_mcdags_rounds: int) -> bool:
     return i > initial_mcdags_rounds and i % 2 == 1
 
 
+RESCORED = 4
+"""Candidates evaluated on each new set of training worlds (``rotate_worlds``)."""
+
+
 class Learner:
     """Learns a tree for ``scenario`` with ``scenario.learning`` (method, budget, ...)."""
 
@@ -143,15 +147,21 @@ class Learner:
         return self.worlds.shortlist(n, self.candidates)
 
     def _rotate(self, block: int) -> None:
-        """Move to the training worlds of set ``block``: the incumbent and the best tree
-        since the last reset are evaluated on them (distinct evaluations, in the budget),
-        and every later comparison is made on the new worlds."""
+        """Move to the training worlds of set ``block``. The last round's best and incumbent,
+        the :data:`RESCORED` most promising candidates
+        (:meth:`~bt_search.search.worlds.TrainingWorlds.promising`) and the best tree since
+        the last reset are evaluated on the new worlds (distinct evaluations, in the
+        budget); the incumbent becomes the most promising of them (a tree confirmed on
+        later sets first, by its mean there), and every later comparison is made on the
+        new worlds."""
         self.block = block
         self.evaluator = self.worlds.evaluator(block)
         self.seeds = self.evaluator.seeds
         self._optima.clear()  # a local optimum on the old worlds may not be one now
-        tracked = [t for t in dict.fromkeys((self.best_tree, self._epoch_best[0]))
-                   if t is not None]
+        newest = self.candidates[-2:]  # the last round's best and incumbent: to confirm
+        ranked = list(dict.fromkeys([*newest, *self.worlds.promising(self.candidates,
+                                                                     RESCORED)]))
+        tracked = list(dict.fromkeys([*ranked, *[t for t in (self._epoch_best[0],) if t]]))
         if not tracked:
             return
         self.phase = "rescore"
@@ -160,13 +170,13 @@ class Learner:
             got = {ev.tree: ev.reward for ev in self.evaluate(tracked)}
         finally:
             self._rescoring = False
-        if self.best_tree in got:
-            self.best_reward = got[self.best_tree]
+        scored = [t for t in ranked if t in got]
+        if scored:
+            best = self.worlds.promising(scored, 1)[0]
+            self.best_tree, self.best_reward = best, got[best]
         epoch = self._epoch_best[0]
         if epoch is not None and epoch in got:
             self._epoch_best = (epoch, got[epoch])
-            if got[epoch] > self.best_reward:
-                self.best_tree, self.best_reward = epoch, got[epoch]
 
     def _grammar(self) -> Grammar:
         sc = self.scenario

@@ -12,6 +12,7 @@ change by evaluating it on the new set (:meth:`bt_search.search.learner.Learner.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Iterable, Mapping, Sequence
 from concurrent.futures import Executor
 from typing import Any
@@ -65,20 +66,47 @@ class TrainingWorlds:
                 return hit
         return None
 
+    def confirmed(self, tree: str) -> tuple[float, int]:
+        """``tree``'s mean return over the sets after the first it was evaluated on, and how
+        many such sets there are (0: only one; the mean is then its first set's). The first
+        set is the one whose search picked it, the best of many noisy draws on those worlds,
+        so only later sets judge it without that bias."""
+        first: float | None = None
+        total, worlds, sets = 0.0, 0, 0
+        for ev in self.evaluators:
+            hit = ev.cache.get(tree)
+            if hit is None:
+                continue
+            if first is None:
+                first = hit.reward
+                continue
+            n = len(hit.rewards) or len(ev.seeds)  # a failed evaluation: every world
+            total += hit.reward * n
+            worlds += n
+            sets += 1
+        if first is None:
+            return -math.inf, 0
+        return (total / worlds if worlds else first), sets
+
+    def promising(self, candidates: Sequence[str], n: int) -> list[str]:
+        """The ``n`` most promising distinct ``candidates`` (oldest first in the list): those
+        confirmed on a later set first, by their :meth:`confirmed` mean, then the others by
+        their first set's (ties: the latest candidate first)."""
+        latest = list(dict.fromkeys(reversed(candidates)))
+        order = {t: k for k, t in enumerate(latest)}
+        stats = {t: self.confirmed(t) for t in latest}
+        ranked = sorted((t for t in latest if stats[t][0] > -math.inf),
+                        key=lambda t: (stats[t][1] == 0, -stats[t][0], order[t]))
+        return ranked[:n]
+
     def shortlist(self, n: int, candidates: Sequence[str]) -> list[Evaluation]:
         """The final choice's ``n`` candidates. On one set: the ``n`` distinct trees with the
         highest training reward. With rotation, whose rewards on different sets do not
-        compare: the latest ``n`` distinct ``candidates`` (the learner's round bests and
-        incumbents, oldest first)."""
+        compare: the ``n`` most :meth:`promising` of ``candidates`` (the learner's round
+        bests and incumbents, oldest first)."""
         if not self.config.rotate_worlds:
             cache = self.evaluator(0).cache
             return sorted((ev for ev in cache.values() if not ev.failed),
                           key=lambda ev: (-ev.reward, ev.tree))[:n]
-        out: list[Evaluation] = []
-        for tree in dict.fromkeys(reversed(candidates)):
-            ev = self.lookup(tree)
-            if ev is not None and not ev.failed:
-                out.append(ev)
-                if len(out) == n:
-                    break
-        return out
+        out = [self.lookup(t) for t in self.promising(candidates, len(candidates))]
+        return [ev for ev in out if ev is not None and not ev.failed][:n]

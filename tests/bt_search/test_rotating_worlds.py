@@ -54,11 +54,15 @@ def test_each_round_evaluates_on_its_own_worlds_and_the_incumbent_is_rescored() 
         assert first["phase"] == "rescore"
     assert len(learner.worlds.evaluators) == 4
     assert learner.worlds.seeds == tuple(s for b in range(4) for s in training_seeds(5, 2, b))
-    # the incumbent's reward is its reward on the last set, and it is the best there
+    # the incumbent's reward is its reward on the last set, and nothing evaluated there
+    # since the rescore beat it
     last = learner.worlds.evaluator(3).cache
     assert learner.best_tree in last
     assert learner.best_reward == last[learner.best_tree].reward
-    assert learner.best_reward == max(ev.reward for ev in last.values())
+    searched = [r["reward"] for r in records if r["round"] == 4 and r["phase"] != "rescore"]
+    assert learner.best_reward >= max(searched)
+    rescored = [r for r in records if r["round"] == 4 and r["phase"] == "rescore"]
+    assert 1 <= len(rescored) <= 2 + 4 + 1
 
 
 def test_every_two_rounds_and_zero_means_one_set() -> None:
@@ -71,17 +75,24 @@ def test_every_two_rounds_and_zero_means_one_set() -> None:
     assert len(learner.worlds.evaluators) == 1
 
 
-def test_the_shortlist_is_the_latest_distinct_round_bests_and_incumbents() -> None:
-    cfg = LearningConfig(rotate_worlds=1, episodes_per_evaluation=1)
+def test_promising_trusts_only_later_sets_and_ranks_confirmed_trees_first() -> None:
+    cfg = LearningConfig(rotate_worlds=1, episodes_per_evaluation=2)
     worlds = TrainingWorlds("multiplication", {}, 0, cfg, None, "fast")
-    for block, trees in ((0, ["a", "b"]), (1, ["b", "c"])):
+    rewards = {0: {"a": 5.0, "b": 9.0, "d": 1.0}, 1: {"b": 2.0, "c": 7.0, "d": 4.0},
+               2: {"d": 6.0}}
+    for block, trees in rewards.items():
         ev = worlds.evaluator(block)
-        for t in trees:
-            ev.cache[t] = Evaluation(t, float(len(t)), (1.0,), t, block=block)
-    got = worlds.shortlist(2, ["a", "b", "b", "c", "a"])
-    assert [e.tree for e in got] == ["a", "c"]
-    assert worlds.lookup("b") is not None and worlds.lookup("b").block == 1  # type: ignore[union-attr]
-    assert [e.tree for e in worlds.shortlist(5, ["a", "b", "c"])] == ["c", "b", "a"]
+        for t, r in trees.items():
+            ev.cache[t] = Evaluation(t, r, (r, r), t, block=block)
+    # b's 9 on the set that picked it does not count: its later mean is 2; d's is 5
+    assert worlds.confirmed("b") == (2.0, 1)
+    assert worlds.confirmed("d") == (5.0, 2)
+    assert worlds.confirmed("c") == (7.0, 0)
+    assert worlds.confirmed("zz") == (-float("inf"), 0)
+    order = ["a", "b", "c", "d", "zz"]
+    assert worlds.promising(order, 10) == ["d", "b", "c", "a"]
+    assert [e.tree for e in worlds.shortlist(3, order)] == ["d", "b", "c"]
+    assert worlds.lookup("b").block == 1  # type: ignore[union-attr]
     fixed = TrainingWorlds("multiplication", {}, 0, LearningConfig(), None, "fast")
     fixed.evaluator(0).cache.update({t: Evaluation(t, r, (r,), t) for t, r in
                                      (("x", 1.0), ("y", 3.0), ("z", 2.0))})

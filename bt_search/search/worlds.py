@@ -100,11 +100,11 @@ class TrainingWorlds:
         return ranked[:n]
 
     def shortlist(self, n: int, candidates: Sequence[str]) -> list[Evaluation]:
-        """The final choice's ``n`` candidates. On one set: the ``n`` distinct trees with the
-        highest training reward. With rotation, whose rewards on different sets do not
-        compare: the ``n`` most :meth:`promising` of ``candidates`` (the learner's round
-        bests and incumbents, oldest first)."""
-        if not self.config.rotate_worlds:
+        """The final choice's ``n`` candidates. On one set (without rotation, or a run that
+        ended on its first set): the ``n`` distinct trees with the highest training reward.
+        On several, whose rewards do not compare: the ``n`` most :meth:`promising` of
+        ``candidates`` (the learner's round bests and incumbents, oldest first)."""
+        if len(self._evaluators) <= 1:  # without rotation, or stopped on the first set
             cache = self.evaluator(0).cache
             return sorted((ev for ev in cache.values() if not ev.failed),
                           key=lambda ev: (-ev.reward, ev.tree))[:n]

@@ -10,6 +10,9 @@
 # are recorded where the vehicle believes they are. Every task_params key is documented in
 # marine_sim/params/; keys not given here take the task's defaults (those of
 # scenarios/marine-fixed.yaml). marine-classic.yaml is this family with exact navigation.
+# Learning: fresh training worlds every round (rotate_worlds) and hill climbing with small
+# rules after each round (climb_literals), on 100 MCDAGS samples a round; why: the README's
+# Results ("Rotating worlds and climbing").
 name: marine-default
 task: marine
 seed: 0
@@ -45,5 +48,5 @@ groups:
   - {name: coverage, actions: [coverage], conditions: []}
   - {name: navigation, actions: [get_fix], conditions: [fix_needed, at_surface]}
 default_action: coverage
-learning: {method: mcdags-sa, rounds: 20, samples_per_round: 200, episodes_per_evaluation: 8, batch_size: 8, sa_iterations: 200, validation_episodes: 64}
+learning: {method: mcdags-sa, rotate_worlds: 1, climb_literals: 2, climb_evaluations: 100, rounds: 20, samples_per_round: 100, episodes_per_evaluation: 8, batch_size: 8, sa_iterations: 200, validation_episodes: 64}
 evaluation: {episodes: 100, seed: 100000}

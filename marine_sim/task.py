@@ -71,10 +71,11 @@ MANUAL_TREE_TEXT = (
 """The authors' manual design (paper Fig. 2)."""
 
 LEARNING_DEFAULTS: Mapping[str, object] = {
-    "rounds": 20, "samples_per_round": 200, "episodes_per_evaluation": 8,
+    "rounds": 20, "samples_per_round": 100, "episodes_per_evaluation": 8,
+    "rotate_worlds": 1, "climb_literals": 2, "climb_evaluations": 100,
     "sa_iterations": 200, "validation_episodes": 64, "batch_size": 8}
 """The ``learning`` keys a marine scenario gets when it leaves them out: the settings the
-README's headline was measured with."""
+README's headline was measured with (``marine.yaml``: rotating worlds and climbing)."""
 
 MANUAL_TREE_INSPECTING_TEXT = MANUAL_TREE_TEXT.replace(
     "-> ( (mine_found) ? ( ! ( (is_armed) ) [disarm] ) )", "-> ( (mine_found) [disarm] )")

@@ -13,16 +13,17 @@ def test_a_minimal_marine_scenario_gets_the_headline_settings() -> None:
     minimal = scenario_from_text("name: m\ntask: marine\n").learning
     shipped = load_scenario_arg("marine").learning
     for key in ("rounds", "samples_per_round", "episodes_per_evaluation", "sa_iterations",
-                "validation_episodes", "validation_candidates", "method", "batch_size"):
+                "validation_episodes", "validation_candidates", "method", "batch_size",
+                "rotate_worlds", "climb_literals", "climb_evaluations"):
         assert getattr(minimal, key) == getattr(shipped, key), key
     assert (minimal.rounds, minimal.samples_per_round, minimal.episodes_per_evaluation,
-            minimal.validation_episodes) == (20, 200, 8, 64)
+            minimal.validation_episodes, minimal.rotate_worlds) == (20, 100, 8, 64, 1)
     assert minimal.batch_size == 8
 
 
 def test_given_keys_win_and_other_tasks_keep_bt_search_defaults() -> None:
     sc = scenario_from_text("name: m\ntask: marine\nlearning: {rounds: 3}\n").learning
-    assert sc.rounds == 3 and sc.samples_per_round == 200
+    assert sc.rounds == 3 and sc.samples_per_round == 100
     mult = scenario_from_text("name: m\ntask: multiplication\n").learning
     assert mult == LearningConfig()
     assert learning_defaults(object()) == {}

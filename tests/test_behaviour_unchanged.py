@@ -26,9 +26,12 @@ task: marine
 seed: 3
 task_params: {duration_s: 240, integrator: stepped}
 learning: {method: mcdags-sa, rounds: 12, samples_per_round: 6, episodes_per_evaluation: 2,
-           sa_iterations: 8,
+           sa_iterations: 8, rotate_worlds: 0, climb_literals: 0,
            validation_episodes: 3, validation_candidates: 3}
 """
+ROTATING_MARINE = SMALL_MARINE.replace("rotate_worlds: 0, climb_literals: 0",
+                                       "rotate_worlds: 1, climb_literals: 2, "
+                                       "climb_evaluations: 6")
 
 NO_CLIMB = (ROOT / "bt_search" / "scenarios" / "multiplication.yaml").read_text().replace(
     "climb_literals: 2", "climb_literals: 0")
@@ -44,6 +47,8 @@ CASES = [
     ("marine-small", SMALL_MARINE, ["--max-evaluations", "90"]),
     ("marine-small-exact", SMALL_MARINE.replace(", integrator: stepped", ""),
      ["--max-evaluations", "90"]),
+    ("marine-small-rotating", ROTATING_MARINE.replace(", integrator: stepped", ""),
+     ["--max-evaluations", "120"]),
 ]
 
 

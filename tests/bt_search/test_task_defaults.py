@@ -27,3 +27,12 @@ def test_given_keys_win_and_other_tasks_keep_bt_search_defaults() -> None:
     mult = scenario_from_text("name: m\ntask: multiplication\n").learning
     assert mult == LearningConfig()
     assert learning_defaults(object()) == {}
+
+
+def test_the_other_shipped_marine_files_keep_the_fixed_world_settings() -> None:
+    # their figures (Fig. 5 on marine-fixed, the transfer and worlds tables) were measured
+    # without rotation or climbing; the task's defaults now have both
+    for name in ("marine-fixed", "marine-classic", "marine-crosscurrent", "marine-harbour"):
+        learning = load_scenario_arg(name).learning
+        assert (learning.rotate_worlds, learning.climb_literals) == (0, 0), name
+        assert learning.samples_per_round == 200, name

@@ -103,10 +103,8 @@ class Learner:
         self.settings = METHODS[self.config.method]
         self.worlds = TrainingWorlds(scenario.task_id, scenario.task_params, scenario.seed,
                                      self.config, executor, runtime, preload)
-        self.block = 0
-        """The set of training worlds the run evaluates on now (``rotate_worlds``)."""
         self.evaluator = self.worlds.evaluator(0)
-        self.seeds = self.evaluator.seeds
+        """The evaluator on the training worlds the run evaluates on now (its ``block``)."""
         self.candidates: list[str] = []
         """Each round's best tree and the incumbent at its end, in order (with rotating
         worlds, the final choice's shortlist: :meth:`shortlist`)."""
@@ -154,14 +152,13 @@ class Learner:
         budget); the incumbent becomes the most promising of them (a tree confirmed on
         later sets first, by its mean there), and every later comparison is made on the
         new worlds."""
-        self.block = block
         self.evaluator = self.worlds.evaluator(block)
-        self.seeds = self.evaluator.seeds
         self._optima.clear()  # a local optimum on the old worlds may not be one now
         newest = self.candidates[-2:]  # the last round's best and incumbent: to confirm
         ranked = list(dict.fromkeys([*newest, *self.worlds.promising(self.candidates,
                                                                      RESCORED)]))
-        tracked = list(dict.fromkeys([*ranked, *[t for t in (self._epoch_best[0],) if t]]))
+        epoch = self._epoch_best[0]
+        tracked = ranked if epoch is None else list(dict.fromkeys([*ranked, epoch]))
         if not tracked:
             return
         self.phase = "rescore"
@@ -174,7 +171,6 @@ class Learner:
         if scored:
             best = self.worlds.promising(scored, 1)[0]
             self.best_tree, self.best_reward = best, got[best]
-        epoch = self._epoch_best[0]
         if epoch is not None and epoch in got:
             self._epoch_best = (epoch, got[epoch])
 
@@ -239,7 +235,7 @@ class Learner:
         for i in range(1, cfg.rounds + 1):
             self.round = i
             rng = np.random.default_rng(root_seq.spawn(1)[0])
-            if cfg.rotate_worlds and (i - 1) // cfg.rotate_worlds != self.block:
+            if cfg.rotate_worlds and (i - 1) // cfg.rotate_worlds != self.evaluator.block:
                 self._rotate((i - 1) // cfg.rotate_worlds)
                 if self._exhausted():
                     break

@@ -36,6 +36,13 @@ def validation_seeds(run_seed: int, count: int, avoid: Iterable[int]) -> tuple[i
     return tuple(out)
 
 
+def top_by_reward(cache: Mapping[str, Evaluation], n: int) -> list[Evaluation]:
+    """The ``n`` evaluations of ``cache`` with the highest reward (failures left out; ties
+    by tree text): the final choice's candidates on one set of training worlds."""
+    return sorted((ev for ev in cache.values() if not ev.failed),
+                  key=lambda ev: (-ev.reward, ev.tree))[:n]
+
+
 @dataclass(frozen=True)
 class Selection:
     """The chosen ``tree`` with its training and validation rewards, every candidate scored,
@@ -56,9 +63,7 @@ def select(cache: Mapping[str, Evaluation], task_id: str, task_params: Mapping[s
     """Re-score the top ``candidates`` trees of ``cache`` (or the given ``shortlist``) on
     validation worlds, and the ``reference`` tree (a manual design) on the same worlds if
     one is given."""
-    ranked = list(shortlist) if shortlist is not None else sorted(
-        (ev for ev in cache.values() if not ev.failed),
-        key=lambda ev: (-ev.reward, ev.tree))[:candidates]
+    ranked = list(shortlist) if shortlist is not None else top_by_reward(cache, candidates)
     if not ranked:
         return None
     seeds = validation_seeds(run_seed, episodes, training)

@@ -18,6 +18,7 @@ from concurrent.futures import Executor
 from typing import Any
 
 from bt_search.evaluation.evaluator import Evaluation, Evaluator, training_seeds
+from bt_search.search.selection import top_by_reward
 from bt_search.search.settings import LearningConfig
 
 
@@ -105,8 +106,6 @@ class TrainingWorlds:
         On several, whose rewards do not compare: the ``n`` most :meth:`promising` of
         ``candidates`` (the learner's round bests and incumbents, oldest first)."""
         if len(self._evaluators) <= 1:  # without rotation, or stopped on the first set
-            cache = self.evaluator(0).cache
-            return sorted((ev for ev in cache.values() if not ev.failed),
-                          key=lambda ev: (-ev.reward, ev.tree))[:n]
+            return top_by_reward(self.evaluator(0).cache, n)
         out = [self.lookup(t) for t in self.promising(candidates, len(candidates))]
         return [ev for ev in out if ev is not None and not ev.failed][:n]

@@ -31,30 +31,23 @@ _CUTOFF = 4.0  # eddies are ignored beyond this many radii (their speed is < 0.3
 class CurrentField:
     """Water velocity as a function of position and time."""
 
-    __slots__ = ("_amp", "_omega", "_phase", "_tidal", "kernel", "params", "steady")
+    __slots__ = ("kernel", "params", "steady")
 
     def __init__(self, params: CurrentParams, width: float, height: float):
         self.params = params
         a = math.radians(params.direction_deg)
-        self._tidal = params.tidal_period_s > 0.0 and params.tidal_amplitude > 0.0
-        self._omega = 2 * math.pi / params.tidal_period_s if params.tidal_period_s > 0 else 0.0
-        self._phase = math.radians(params.tidal_phase_deg)
-        self._amp = params.tidal_amplitude
+        tidal = params.tidal_period_s > 0.0 and params.tidal_amplitude > 0.0
+        omega = 2 * math.pi / params.tidal_period_s if params.tidal_period_s > 0 else 0.0
         # per eddy: x, y, 1/R, speed * sqrt(e) / R, (cutoff * R)^2
         eddies = [(v.x, v.y, 1.0 / v.radius, v.speed * math.exp(0.5) / v.radius,
                    (_CUTOFF * v.radius) ** 2) for v in params.vortices]
         head = [math.cos(a), math.sin(a), params.speed, params.shear, 0.5 * width,
-                0.5 * height, float(self._tidal), self._amp, self._omega, self._phase]
+                0.5 * height, float(tidal), params.tidal_amplitude, omega,
+                math.radians(params.tidal_phase_deg)]
         self.kernel = data(np.array(head + [v for e in eddies for v in e], dtype=np.float64))
         """The field's numbers, as :func:`~marine_sim.kernels.current_at` reads them."""
-        self.steady = not (self._tidal or params.shear or eddies)
+        self.steady = not (tidal or params.shear or eddies)
         """True when the current is the same everywhere, always."""
-
-    def tide(self, t: float) -> float:
-        """The tidal factor scaling the uniform and shear parts at time ``t``."""
-        if not self._tidal:
-            return 1.0
-        return 1.0 - self._amp + self._amp * math.cos(self._omega * t + self._phase)
 
     def at(self, x: float, y: float, t: float) -> tuple[float, float]:
         """Water velocity (m/s) at ``(x, y)`` and time ``t``, at depth."""

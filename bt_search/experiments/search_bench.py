@@ -147,10 +147,13 @@ def run_to_target(scenario_json: str, source: str, method: str, seed: int,
 
     base = scenario_from_mapping(json.loads(scenario_json), source).with_seed(seed)
     rounds = max(base.learning.rounds, MAX_ROUNDS)
-    scenario = base.with_learning(base.learning.replace(
-        method=method, max_evaluations=max_evaluations, rounds=rounds))
-    check_target(target, manual, heldout_episodes)
     on_heldout = target == MANUAL_HELDOUT
+    # a reward target stops the learner itself (stop_reward); the held-out one from here
+    stop_reward = float(target) if stop_at_target and not on_heldout else None
+    scenario = base.with_learning(base.learning.replace(
+        method=method, max_evaluations=max_evaluations, rounds=rounds,
+        stop_reward=stop_reward))
+    check_target(target, manual, heldout_episodes)
     first: list[int] = []
     checked: dict[str, float] = {}
     learner: Learner | None = None
@@ -169,7 +172,7 @@ def run_to_target(scenario_json: str, source: str, method: str, seed: int,
     def on_evaluation(rec: dict[str, Any]) -> None:
         if not first and reached(rec):
             first.append(int(rec["evaluation"]))
-            if stop_at_target and learner is not None:
+            if stop_at_target and on_heldout and learner is not None:
                 learner.stop_requested = True
 
     t0 = time.perf_counter()

@@ -68,6 +68,9 @@ def summary_lines(result: RunResult, seconds: float) -> list[str]:
                      "search's best on the training worlds")
     if result.stopped == "interrupted":
         lines.append("stopped early: this is the best tree so far")
+    if result.stopped == "target":
+        lines.append("stopped at the target: the best training reward reached "
+                     "learning.stop_reward")
     folder = result.folder
     if folder is None:
         return lines

@@ -74,7 +74,7 @@ class LearnResult:
     best_reward: float
     evaluations: int
     rounds: int
-    stopped: str  # "rounds", "budget", "time" or "interrupted"
+    stopped: str  # "rounds", "budget", "time", "target" or "interrupted"
     shortcuts: tuple[str, ...]
 
 
@@ -189,6 +189,9 @@ class Learner:
         if (cfg.max_seconds is not None and self.count >= self._replayed
                 and self.elapsed_seconds() > cfg.max_seconds):
             self._stopped = "time"
+            return []
+        if cfg.stop_reward is not None and self.best_reward >= cfg.stop_reward:
+            self._stopped = "target"
             return []
         cut = len(texts)
         if cfg.max_evaluations is not None:

@@ -55,6 +55,7 @@ class LearningConfig:
     shortcut_reset: int = 3
     max_evaluations: int | None = None
     max_seconds: float | None = None
+    stop_reward: float | None = None
     batch_size: int = 1
     evaluation_timeout_s: float | None = None
     fail_fast: bool = False
@@ -227,6 +228,9 @@ def read_learning(s: Section) -> LearningConfig:
                                         "(null: no limit)"),
         max_seconds=s.num_or_none("max_seconds", minimum=0.0, positive=True,
                                   doc="stop after this many seconds (null: no limit)"),
+        stop_reward=s.num_or_none("stop_reward", minimum=None,
+                                  doc="stop once the best training reward reaches this, "
+                                  "e.g. a deterministic task's optimum (null: never)"),
         batch_size=s.count("batch_size", d.batch_size, 1, 4096,
                            doc="evaluations in flight at once (the result depends on this, "
                            "not on the workers)"),

@@ -72,6 +72,23 @@ def test_stopping_returns_the_best_so_far() -> None:
     assert result.best_tree == best["tree"]
 
 
+@pytest.mark.parametrize("method", ["mcdags-sa", "random", "gp"])
+def test_stop_reward_ends_the_run_at_the_target_and_only_truncates_its_log(
+        method: str) -> None:
+    full, records = run(scenario(method=method, max_evaluations=1500, rounds=1000,
+                                 samples_per_round=100))
+    target = sorted({r["reward"] for r in records})[-2]  # reached, but not at once
+    first = next(r["evaluation"] for r in records if r["best_reward"] >= target)
+    stopped, head = run(scenario(method=method, max_evaluations=1500, rounds=1000,
+                                 samples_per_round=100, stop_reward=target))
+    assert stopped.stopped == "target" and full.stopped == "budget"
+    assert stopped.best_reward >= target
+    assert head == records[:len(head)]  # the same run, cut short
+    # it ends within the batch (batch_size evaluations in flight) that reached the target
+    batch = scenario().learning.batch_size
+    assert first <= len(head) < first + batch
+
+
 @pytest.mark.parametrize("method", ["mcdags-sa", "mcts-sa", "no-structure"])
 def test_same_seed_same_result(method: str) -> None:
     a, rec_a = run(scenario(seed=5, method=method, max_evaluations=700, rounds=1000,
@@ -122,6 +139,10 @@ def test_retained_shortcuts_have_actions_and_are_bounded() -> None:
 
 
 def test_new_learning_settings_are_validated() -> None:
+    with pytest.raises(ScenarioError, match=r"learning\.stop_reward: expected a number"):
+        learning_from_mapping({"stop_reward": "high"})
+    assert learning_from_mapping({"stop_reward": -2.5}).stop_reward == -2.5
+    assert learning_from_mapping({}).stop_reward is None
     for key in ("max_shortcuts", "shortcut_reset"):
         with pytest.raises(ScenarioError, match=key):
             learning_from_mapping({key: -1})

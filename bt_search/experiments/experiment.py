@@ -11,7 +11,8 @@ The output folder::
                                       ``statistics``, ``trial_rounds``, ``sa_warnings``
     out/<method>/trial-<k>/           a learn run folder (``bt-search learn --resume`` works
         run.json progress.jsonl           on it): the append-only progress log,
-        checkpoint.json best.json         the best tree and its rewards
+        checkpoint.json best.json         the best tree and its rewards, and the
+        curve.csv                         best-so-far curve (written by the report)
     out/<method>@paper/trial-<k>/     the same with the ``paper`` settings variant
     out/results.csv  out/results.md   one row per method: final reward mean ± s.e., ...,
                                       bootstrap interval, Holm-corrected p, rounds
@@ -24,7 +25,9 @@ recorded by name): a partial folder copied or cloned elsewhere resumes there to 
 uninterrupted run writes (timings aside).
 
 Resuming: a trial whose ``best.json`` exists is skipped; a trial with only a partial
-``progress.jsonl`` is resumed by replaying its log (cached results, identical search).
+``progress.jsonl`` is resumed by replaying its log (cached results, identical search). A
+folder kept small, every finished trial's ``progress.jsonl`` dropped (its ``curve.csv``
+kept), still re-plots and resumes: the unfinished trials run from their start.
 ``plot_only`` rebuilds the tables and the plot from the files without running anything.
 
 Each trial's answer is what ``learn`` would answer for the same scenario and seed

@@ -248,11 +248,52 @@ def _csv(rows: Sequence[Mapping[str, Any]], fields: Sequence[str]) -> str:
     return buf.getvalue()
 
 
+CURVE = "curve.csv"
+"""A finished trial's best-so-far curve, beside its ``best.json``: ``evaluation,best_reward``
+at the trial's first evaluation, wherever the best reward changes, and at its last
+evaluation (the curve is a step function, so these points are all of it). Written from the
+trial's log by every report, so a results folder may drop the logs (``progress.jsonl``, the
+bulk of its size) and still be re-plotted, and resumed elsewhere: a trial with a
+``best.json`` is finished and is not run again."""
+
+
+def trial_curve(folder: str) -> tuple[np.ndarray, np.ndarray]:
+    """The best-so-far curve of the finished trial in ``folder`` (evaluations, rewards): from
+    its log when it has one (writing :data:`CURVE` from it), else from :data:`CURVE`."""
+    log_path, curve_path = os.path.join(folder, PROGRESS), os.path.join(folder, CURVE)
+    if os.path.exists(log_path):
+        records, _ = read_jsonl(log_path)
+        points = [(int(r["evaluation"]), float(r["best_reward"])) for k, r in
+                  enumerate(records) if k in (0, len(records) - 1)
+                  or r["best_reward"] != records[k - 1]["best_reward"]]
+        text = "evaluation,best_reward\n" + "".join(f"{x},{y!r}\n" for x, y in points)
+        if _read_text(curve_path) != text:  # a re-plot leaves an up-to-date file alone
+            atomic_write_text(curve_path, text)
+    else:
+        try:
+            with open(curve_path, encoding="utf-8") as f:
+                rows = list(csv.DictReader(f))
+            points = [(int(r["evaluation"]), float(r["best_reward"])) for r in rows]
+        except FileNotFoundError:
+            raise UserInputError(f"{folder}: a finished trial without {PROGRESS} or {CURVE}; "
+                                 "its curve cannot be drawn") from None
+        except (OSError, ValueError, KeyError) as e:
+            raise UserInputError(f"{curve_path}: unreadable: {e}") from None
+    return (np.asarray([x for x, _ in points], dtype=float),
+            np.asarray([y for _, y in points], dtype=float))
+
+
+def _read_text(path: str) -> str | None:
+    try:
+        with open(path, encoding="utf-8") as f:
+            return f.read()
+    except OSError:
+        return None
+
+
 def _curve(folder: str, scale: float) -> tuple[np.ndarray, np.ndarray]:
-    records, _ = read_jsonl(os.path.join(folder, PROGRESS))
-    xs = np.asarray([int(r["evaluation"]) for r in records], dtype=float)
-    ys = np.asarray([float(r["best_reward"]) for r in records], dtype=float) / scale
-    return xs, ys
+    xs, ys = trial_curve(folder)
+    return xs, ys / scale
 
 
 def write_summary(out: str, spec: Mapping[str, Any], methods: Sequence[str],

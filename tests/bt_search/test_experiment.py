@@ -191,6 +191,37 @@ def test_plot_only_runs_nothing(tmp_path: pathlib.Path,
     assert "Not finished (1): random/trial-1." in (out / "results.md").read_text()
 
 
+def test_a_results_folder_without_the_logs_replots_and_resumes(
+        tmp_path: pathlib.Path, experiment: tuple[pathlib.Path, dict[str, Any]]) -> None:
+    """Each finished trial's curve.csv holds its whole best-so-far curve, so a folder kept
+    small (the logs dropped, as the README's result folders are) draws the same plot and
+    counts its trials finished."""
+    src, first = experiment
+    out = tmp_path / "small"
+    shutil.copytree(src, out)
+    logs = sorted(out.rglob("progress.jsonl"))
+    assert len(logs) == 2 * len(METHODS)
+    for log in logs:
+        rows = read_csv(log.parent / "curve.csv")
+        records = [json.loads(line) for line in log.read_text().splitlines()]
+        assert int(rows[0]["evaluation"]) == 1
+        assert int(rows[-1]["evaluation"]) == len(records)
+        xs = np.asarray([float(r["evaluation"]) for r in rows])
+        ys = np.asarray([float(r["best_reward"]) for r in rows])
+        grid = np.arange(1.0, len(records) + 1.0)
+        assert list(resample(xs, ys, grid)) == [r["best_reward"] for r in records]
+        log.unlink()
+    (out / "convergence.png").unlink()
+    summary = run_experiment("no/such/scenario.yaml", METHODS, 2, str(out), plot_only=True)
+    assert summary["methods"] == first["methods"]
+    assert (out / "convergence.png").read_bytes() == (src / "convergence.png").read_bytes()
+    again = run_experiment(MULT, METHODS, 2, str(out), max_evaluations=BUDGET, workers=1)
+    assert again["ran"] == 0 and again["skipped"] == 2 * len(METHODS)
+    (out / "random" / "trial-0" / "curve.csv").unlink()
+    with pytest.raises(UserInputError, match=r"without progress\.jsonl or curve\.csv"):
+        run_experiment(MULT, METHODS, 2, str(out), plot_only=True)
+
+
 def test_plot_only_needs_an_experiment(tmp_path: pathlib.Path) -> None:
     with pytest.raises(UserInputError, match="no experiment here"):
         run_experiment(MULT, METHODS, 2, str(tmp_path / "none"), plot_only=True)

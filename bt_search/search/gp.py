@@ -17,6 +17,11 @@ One generation, from a population of distinct trees with their fitness:
 
 The first generation is ``population`` distinct random trees. The search is deterministic
 given its generator and the evaluation results.
+
+When the caller's evaluation changes (the learner's rotating training worlds), the fitness
+values kept across generations no longer compare with new ones: :meth:`GeneticSearch.rescore`
+re-evaluates the population and replaces them, so selection always compares fitness from
+one evaluation.
 """
 
 from __future__ import annotations
@@ -135,6 +140,20 @@ class GeneticSearch:
                 self._survive(children, [ev.reward for ev in results])
         self.generation += 1
         return len(children), len(results)
+
+    def rescore(self, evaluate: EvaluateBatch, batch: int = 1) -> int:
+        """Re-evaluate the population through ``evaluate`` (after the caller changed what it
+        evaluates on, e.g. a new set of training worlds), in order, ``batch`` at a time:
+        its fitness becomes the new rewards and the best so far becomes the best of the
+        re-scored population (the old best was judged by the old evaluation). When the
+        budget ends part-way only the re-scored individuals are kept, so every fitness is
+        from the new evaluation (an empty population starts afresh at the next
+        :meth:`step`). Uses no random draws. Returns how many were re-scored."""
+        self.best_tree, self.best_reward = None, -math.inf  # _evaluate tracks the new one
+        results = self._evaluate(self.population, evaluate, batch)
+        self.population = self.population[:len(results)]
+        self.fitness = [ev.reward for ev in results]
+        return len(results)
 
     # --- one generation ------------------------------------------------------------------
     def _initial(self) -> list[Tree]:

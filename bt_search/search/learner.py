@@ -144,14 +144,16 @@ class Learner:
         """The final choice's ``n`` candidates (:meth:`TrainingWorlds.shortlist`)."""
         return self.worlds.shortlist(n, self.candidates)
 
-    def _rotate(self, block: int) -> None:
+    def _rotate(self, block: int, genetic: GeneticSearch | None = None) -> None:
         """Move to the training worlds of set ``block``. The last round's best and incumbent,
         the :data:`RESCORED` most promising candidates
         (:meth:`~bt_search.search.worlds.TrainingWorlds.promising`) and the best tree since
         the last reset are evaluated on the new worlds (distinct evaluations, in the
         budget); the incumbent becomes the most promising of them (a tree confirmed on
         later sets first, by its mean there), and every later comparison is made on the
-        new worlds."""
+        new worlds. A GP method's population (``genetic``) is then re-evaluated there too
+        (:meth:`GeneticSearch.rescore`), unless the budget already ended: its selection
+        must compare fitness from one set. Neither re-score sets the run's best itself."""
         self.evaluator = self.worlds.evaluator(block)
         self._optima.clear()  # a local optimum on the old worlds may not be one now
         newest = self.candidates[-2:]  # the last round's best and incumbent: to confirm
@@ -159,12 +161,12 @@ class Learner:
                                                                      RESCORED)]))
         epoch = self._epoch_best[0]
         tracked = ranked if epoch is None else list(dict.fromkeys([*ranked, epoch]))
-        if not tracked:
-            return
         self.phase = "rescore"
         self._rescoring = True
         try:
-            got = {ev.tree: ev.reward for ev in self.evaluate(tracked)}
+            got = {ev.tree: ev.reward for ev in self.evaluate(tracked)} if tracked else {}
+            if genetic is not None and genetic.population and not self._exhausted():
+                genetic.rescore(self.evaluate, self.config.batch_size)
         finally:
             self._rescoring = False
         scored = [t for t in ranked if t in got]
@@ -236,7 +238,7 @@ class Learner:
             self.round = i
             rng = np.random.default_rng(root_seq.spawn(1)[0])
             if cfg.rotate_worlds and (i - 1) // cfg.rotate_worlds != self.evaluator.block:
-                self._rotate((i - 1) // cfg.rotate_worlds)
+                self._rotate((i - 1) // cfg.rotate_worlds, genetic)
                 if self._exhausted():
                     break
             use_sa = st.annealing and is_sa_round(i, cfg.initial_mcdags_rounds)

@@ -10,9 +10,7 @@ class MethodSettings:
     """How one method configures the learner: the grammar variant, the search
     (``"mcdags"``, ``"mcts"`` or ``"random"``), SA rounds, restarts (a new DAG every round
     over the grammar with the retained shortcuts; without, one DAG and no shortcuts), hill
-    climbing between rounds when ``climb_literals > 0``, whether the paper compares it, and
-    whether it can learn on rotating training worlds (``rotate_worlds``: not when it keeps
-    fitness values from earlier worlds, as the GP population does)."""
+    climbing between rounds when ``climb_literals > 0``, and whether the paper compares it."""
 
     grammar: str
     search: str
@@ -20,7 +18,6 @@ class MethodSettings:
     restarts: bool = True
     climbing: bool = True
     paper: bool = True
-    rotating: bool = True
 
 
 METHODS: dict[str, MethodSettings] = {
@@ -34,10 +31,9 @@ METHODS: dict[str, MethodSettings] = {
     "random": MethodSettings("structured", "random", False, climbing=False),
     "random-climb": MethodSettings("structured", "random", False, paper=False),
     # genetic programming (bt_search.search.gp): one population across the rounds
-    "gp": MethodSettings("structured", "gp", False, restarts=False, climbing=False, paper=False,
-                         rotating=False),
+    "gp": MethodSettings("structured", "gp", False, restarts=False, climbing=False, paper=False),
     "gp-structured": MethodSettings("structured", "gp-structured", False, restarts=False,
-                                    climbing=False, paper=False, rotating=False),
+                                    climbing=False, paper=False),
 }
 """Every method by name, in the order tables and plots list them."""
 

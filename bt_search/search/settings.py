@@ -148,19 +148,6 @@ def gp_settings(s: Section) -> dict[str, Any]:
     return out
 
 
-def rotation(s: Section, d: LearningConfig) -> int:
-    """``rotate_worlds``: a fresh set of training worlds every that many rounds (0: the same
-    set throughout); the GP methods keep fitness across rounds and take only 0."""
-    n = s.count("rotate_worlds", d.rotate_worlds, 0, 100_000,
-                doc="draw fresh training worlds every this many rounds (0: the same worlds "
-                "throughout; not with the GP methods)")
-    method = s.data.get("method", d.method)
-    if n and method in METHODS and not METHODS[method].rotating:
-        raise ScenarioError(f"{s.path('rotate_worlds')}: expected 0 with method {method} "
-                            f"(its population keeps fitness from earlier worlds), got {n}")
-    return n
-
-
 def evaluation_from_mapping(value: object, where: str = "evaluation") -> EvaluationConfig:
     """The ``evaluation`` mapping ``value`` (at key path ``where``), validated."""
     return read_evaluation(Section(value, where, EVALUATION_KEYS))
@@ -179,7 +166,9 @@ def read_learning(s: Section) -> LearningConfig:
         episodes_per_evaluation=s.count(
             "episodes_per_evaluation", d.episodes_per_evaluation, 1, 10_000,
             doc="training worlds whose mean return is one evaluation f(b)"),
-        rotate_worlds=rotation(s, d),
+        rotate_worlds=s.count("rotate_worlds", d.rotate_worlds, 0, 100_000,
+                              doc="draw fresh training worlds every this many rounds (0: the "
+                              "same worlds throughout)"),
         selection=s.choice("selection", d.selection, tuple(UCT_FORMS),
                            doc="the UCT rule: ours on min-max-normalised means, or the "
                            "authors' on raw means with a random tie-break"),

@@ -7,7 +7,8 @@ a run without rotation uses throughout), so a search of R rounds learns from R/N
 instead of one, and a tree that wins only by exploiting one set's layouts stops winning
 when the set changes. Each set has its own evaluator and cache (a tree's reward on one set
 does not compare with its reward on another); the learner carries its incumbent across a
-change by evaluating it on the new set (:meth:`bt_search.search.learner.Learner._rotate`).
+change by evaluating it on the new set, and a GP method's whole population with it
+(:meth:`bt_search.search.learner.Learner._rotate`).
 """
 
 from __future__ import annotations

@@ -14,8 +14,9 @@ from bt_search import api
 from bt_search.errors import ScenarioError
 from bt_search.evaluation.evaluator import Evaluation, training_seeds
 from bt_search.io.scenario_files import scenario_path
-from bt_search.scenario.loader import Scenario, load_scenario
+from bt_search.scenario.loader import Scenario, load_scenario, scenario_from_text
 from bt_search.search.learner import Learner
+from bt_search.search.methods import METHODS
 from bt_search.search.settings import LearningConfig, learning_from_mapping
 from bt_search.search.worlds import TrainingWorlds
 
@@ -99,10 +100,14 @@ def test_promising_trusts_only_later_sets_and_ranks_confirmed_trees_first() -> N
     assert [e.tree for e in fixed.shortlist(2, ["x"])] == ["y", "z"]  # by training reward
 
 
-def test_gp_methods_refuse_rotation_with_a_one_line_error() -> None:
-    with pytest.raises(ScenarioError, match=r"learning\.rotate_worlds: expected 0 with method gp"):
-        learning_from_mapping({"method": "gp", "rotate_worlds": 1})
-    assert learning_from_mapping({"method": "mcdags", "rotate_worlds": 3}).rotate_worlds == 3
+def test_every_method_takes_rotation() -> None:
+    for method in METHODS:  # the GP methods too: their population is re-scored
+        assert learning_from_mapping({"method": method, "rotate_worlds": 3}).rotate_worlds == 3
+    with pytest.raises(ScenarioError, match=r"learning\.rotate_worlds: expected"):
+        learning_from_mapping({"method": "gp", "rotate_worlds": -1})
+    # a marine scenario that leaves rotate_worlds out gets the task's 1, with GP too
+    assert scenario_from_text("name: m\ntask: marine\nlearning: {method: gp}\n"
+                              ).learning.rotate_worlds == 1
 
 
 def test_serial_process_and_resume_give_the_same_rotating_run(tmp_path: Path) -> None:

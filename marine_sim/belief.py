@@ -33,7 +33,11 @@ slowly. Forgetting composes exactly (two steps of ``dt1`` and ``dt2`` are one of
 from __future__ import annotations
 
 import math
+from typing import Any
 
+import numpy as np
+
+from marine_sim.jit import COMPILED, kernel
 from marine_sim.params import BeliefParams, SensorParams
 from marine_sim.swath import Strip
 
@@ -52,14 +56,18 @@ class Prior:
         self.calibrated = belief.model == "calibrated"
         self.tau = belief.decay_s
         self._density = belief.density
-        self._looks: dict[tuple[int, int], list[tuple[float, float]]] | None = None
+        self._looks: list[Any] | None = None
+        """The disc's looks, in the order taken: their x, y and bucket column and row (as
+        floats), in float64 arrays of room for :attr:`_n_looks` and more (lists of Python
+        floats uncompiled: :func:`marine_sim.jit.data`)."""
+        self._n_looks = 0
         self._strips: dict[tuple[int, int], list[Strip]] | None = None
         self._sensor = sensor
         if self.calibrated and sensor.max_range > 0 and sensor.side_scan:
             self._strips = {}
             self._bucket = sensor.max_range + 20.0  # m: holds a strip up to 20 m long
         elif self.calibrated and sensor.max_range > 0:
-            self._looks = {}
+            self._looks = _room([], 64)
             self._range = sensor.max_range
             self._inv_r0 = 1.0 / sensor.r0
             self._p_max = sensor.p_max
@@ -104,33 +112,26 @@ class Prior:
                             seen.add(id(strip))
                             keep *= 1.0 - p_side(abs(s))
             return keep
-        looks = self._looks
-        if not looks:
+        n = self._n_looks
+        if not n:
             return 1.0
         r = self._range
-        cx, cy = int(x // r), int(y // r)
-        r2, k, pmax = r * r, self._inv_r0 * self._inv_r0, self._p_max
-        keep = 1.0
-        for gx in (cx - 1, cx, cx + 1):
-            for gy in (cy - 1, cy, cy + 1):
-                for vx, vy in looks.get((gx, gy), ()):
-                    d2 = (vx - x) ** 2 + (vy - y) ** 2
-                    if d2 <= r2:
-                        keep *= 1.0 - pmax * math.exp(-d2 * k)
-        return keep
+        lx, ly, lgx, lgy = self._looks  # type: ignore[misc]
+        return _undetected(lx, ly, lgx, lgy, n, float(int(x // r)), float(int(y // r)), x, y,
+                           r * r, self._inv_r0 * self._inv_r0, self._p_max, 2.0)
 
     def searched(self, x: float, y: float) -> None:
         """A look was taken from ``(x, y)``: later priors in its range account for it."""
         looks = self._looks
         if looks is None:
             return
+        n = self._n_looks
+        if n == len(looks[0]):
+            looks = self._looks = _room(looks, 2 * n)
         r = self._range
-        key = (int(x // r), int(y // r))
-        bucket = looks.get(key)
-        if bucket is None:
-            looks[key] = [(x, y)]
-        else:
-            bucket.append((x, y))
+        lx, ly, lgx, lgy = looks
+        lx[n], ly[n], lgx[n], lgy[n] = x, y, float(int(x // r)), float(int(y // r))
+        self._n_looks = n + 1
 
     def swept(self, strip: Strip) -> None:
         """A side-scan ping swept ``strip``: later priors in it account for it (kept in the
@@ -179,3 +180,31 @@ class Prior:
         w = [math.exp((1.0 - a) * q) for q in self._log_base]
         f = self._pow[dt] = (a, w[0], w[1], w[2], w[3], w[4])
         return f
+
+
+def _room(looks: list[Any], size: int) -> list[Any]:
+    """The four columns of :attr:`Prior._looks` grown to room for ``size`` looks."""
+    if not looks:
+        looks = [np.zeros(0) if COMPILED else [] for _ in range(4)]
+    if COMPILED:
+        return [np.concatenate([a, np.zeros(size - len(a))]) for a in looks]
+    return [a + [0.0] * (size - len(a)) for a in looks]
+
+
+@kernel
+def _undetected(lx: Any, ly: Any, lgx: Any, lgy: Any, n: int, cx: float, cy: float, x: float,
+                y: float, r2: float, k: float, pmax: float, two: float) -> float:
+    """:meth:`Prior.undetected` of the disc's first ``n`` looks from bucket ``(cx, cy)``:
+    the looks of the 3x3 buckets around it, bucket by bucket (column by column), each in
+    the order taken (the order of the product). ``two`` is 2.0: a power whose exponent is
+    an argument is the C library's ``pow``, as in CPython (a constant 2 compiles to a
+    product, which differs from ``pow`` in the last bit now and then)."""
+    keep = 1.0
+    for gx in (cx - 1.0, cx, cx + 1.0):
+        for gy in (cy - 1.0, cy, cy + 1.0):
+            for j in range(n):
+                if lgx[j] == gx and lgy[j] == gy:
+                    d2 = (lx[j] - x) ** two + (ly[j] - y) ** two
+                    if d2 <= r2:
+                        keep *= 1.0 - pmax * math.exp(-d2 * k)
+    return keep

@@ -92,40 +92,35 @@ class DeadReckoning:
         """Advance the error to time ``t`` for ``vehicle`` (truly) at ``(x, y)``; returns it."""
         dt = t - self._t
         self._t = t
+        drifts = True
         if vehicle.at_surface:
             if self._surfaced < 0.0:
                 self._surfaced = t
             if self.fixed:
-                pass
+                drifts = False
             elif t - self._surfaced >= self.params.fix_time_s - _EPS:
                 g, n = self.params.gps_sigma, self.normals
                 self.ex, self.ey = g * n.next(), g * n.next()
                 self.fixed = True
                 self.fixes += 1
                 self._var0, self._tau, self._bias = g * g, 0.0, 0.0
-            else:
-                self._drift(dt, t, x, y, vehicle)
+                drifts = False
         else:
             self._surfaced = -1.0
             self.fixed = False
-            self._drift(dt, t, x, y, vehicle)
-        err = math.hypot(self.ex, self.ey)
+        if drifts and dt > 0.0:  # drift (compiled: marine_sim.kernels.nav_drift)
+            self._tau += dt
+            n1, n2 = self.normals.pair()
+            self.ex, self.ey, self._bias = nav_drift(
+                self.current.kernel, vehicle.surface_factor, vehicle.depth, x, y, self.ex,
+                self.ey, t, dt, self._miss, self._q * math.sqrt(dt), n1, n2, self._bias)
+        ex, ey = self.ex, self.ey
+        err = math.hypot(ex, ey)
         self.updates += 1
         self.error_sum += err
         if err > self.error_max:
             self.error_max = err
-        return self.ex, self.ey
-
-    def _drift(self, dt: float, t: float, x: float, y: float, vehicle: Vehicle) -> None:
-        """Drift over ``dt`` (compiled: :func:`marine_sim.kernels.nav_drift`)."""
-        if dt <= 0.0:
-            return
-        self._tau += dt
-        n = self.normals
-        n1, n2 = n.next(), n.next()
-        self.ex, self.ey, self._bias = nav_drift(
-            self.current.kernel, vehicle.surface_factor, vehicle.depth, x, y, self.ex, self.ey,
-            t, dt, self._miss, self._q * math.sqrt(dt), n1, n2, self._bias)
+        return ex, ey
 
     @property
     def uncertainty(self) -> float:

@@ -146,7 +146,8 @@ class Sensor(Sonar):
         dets = self.sample(x, y, entities)
         if offset is not None:
             ox, oy = offset
-            dets = [(px + ox, py + oy, label, kind) for px, py, label, kind in dets]
+            if dets:
+                dets = [(px + ox, py + oy, label, kind) for px, py, label, kind in dets]
             x, y = x + ox, y + oy
         self.last_detections = dets
         self.detections += len(dets)
@@ -197,9 +198,10 @@ class Sensor(Sonar):
             return changed
         changed = self._associate(x, y, dets, near, now) if dets else False
         self.prior.searched(x, y)
-        look, forget, miss_update = self.looks, self.forget, missed
+        look, forget, miss_update = self.looks, self.prior.forget, missed
         inv_r0, pmax, sigma, sigma_per_m, gate0, fa_density, rmax2, drop, threshold = \
             self._constants
+        tau = self._tau
         dropping = False
         for c in near:
             if c.last == look or c.done:
@@ -208,8 +210,9 @@ class Sensor(Sonar):
             r2 = dx * dx + dy * dy
             if r2 > rmax2:
                 continue
-            if now > c.seen:
-                forget(c, now)
+            if tau and now > c.seen:  # self.forget(c, now), written out
+                c.p = forget(c.p, now - c.seen)
+                c.seen = now
             miss = 1.0 - pmax * math.exp(-r2 * inv_r0 * inv_r0)
             p = c.p
             g = 3.0 * (sigma + sigma_per_m * math.sqrt(r2))

@@ -53,6 +53,15 @@ class _Blocks:
         self._i += 1
         return u
 
+    def pair(self) -> tuple[float, float]:
+        """The next two numbers (``(next(), next())``)."""
+        i = self._i
+        if i + 2 <= len(self._buf):
+            self._i = i + 2
+            buf = self._buf
+            return buf[i], buf[i + 1]
+        return self.next(), self.next()
+
 
 class Uniforms(_Blocks):
     """Uniform [0, 1) numbers from a generator, drawn in blocks."""

@@ -9,28 +9,35 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["Normals", "Uniforms", "family_stream", "navigation_stream", "streams"]
+__all__ = ["Normals", "Uniforms", "family_stream", "navigation_stream", "stream", "streams"]
 
 _BLOCK = 1024
+LAYOUT, SENSOR, WALK, FAMILY, NAVIGATION = range(5)
+"""The streams' indices among the children of ``SeedSequence(seed)``."""
+
+
+def stream(seed: int, k: int) -> np.random.Generator:
+    """The generator of child ``k`` of ``SeedSequence(seed)`` (made directly: the child is
+    the ``SeedSequence`` of the same entropy and spawn key ``(k,)``, the one
+    ``SeedSequence(seed).spawn(k + 1)[k]`` builds, without building the others)."""
+    return np.random.default_rng(np.random.SeedSequence(seed, spawn_key=(k,)))
 
 
 def streams(seed: int) -> tuple[np.random.Generator, np.random.Generator, np.random.Generator]:
     """The layout, sensor and random-walk generators of world ``seed``."""
-    layout, sensor, walk = np.random.SeedSequence(seed).spawn(3)
-    return (np.random.default_rng(layout), np.random.default_rng(sensor),
-            np.random.default_rng(walk))
+    return stream(seed, LAYOUT), stream(seed, SENSOR), stream(seed, WALK)
 
 
 def family_stream(seed: int) -> np.random.Generator:
     """The generator world ``seed`` draws its ranged parameters from (the fourth child of
     ``SeedSequence(seed)``, so the other three streams are those of :func:`streams`)."""
-    return np.random.default_rng(np.random.SeedSequence(seed).spawn(4)[3])
+    return stream(seed, FAMILY)
 
 
 def navigation_stream(seed: int) -> np.random.Generator:
     """The generator world ``seed``'s navigation errors are drawn from (the fifth child of
     ``SeedSequence(seed)``: :mod:`marine_sim.navigation`)."""
-    return np.random.default_rng(np.random.SeedSequence(seed).spawn(5)[4])
+    return stream(seed, NAVIGATION)
 
 
 class _Blocks:

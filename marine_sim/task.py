@@ -41,7 +41,7 @@ from marine_sim.episode import Clock, play
 from marine_sim.layout import Layout, check_zones
 from marine_sim.params import MarineParams, parse_params
 from marine_sim.pymunk_calls import PymunkCalls
-from marine_sim.streams import family_stream, navigation_stream, streams
+from marine_sim.streams import SENSOR, WALK, family_stream, navigation_stream, stream, streams
 from marine_sim.trace import Recorder
 from marine_sim.world import World
 
@@ -173,9 +173,8 @@ class MarineTask:
     def world(self, seed: int) -> World:
         """A fresh world for episode ``seed``."""
         params, layout = self.plan(seed)
-        _, sensor_rng, walk_rng = streams(seed)
         nav_rng = navigation_stream(seed) if params.navigation.drifts else None
-        return World(params, layout, sensor_rng, walk_rng, nav_rng)
+        return World(params, layout, stream(seed, SENSOR), stream(seed, WALK), nav_rng)
 
     # --- calibration ---------------------------------------------------------------------------
     def calibration(self, tree: Tree, seed: int,

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
 import pytest
 from marine_helpers import believe, make_world
 
@@ -50,6 +51,43 @@ def test_a_look_lowers_the_prior_where_it_would_have_detected() -> None:
     keep = prior.undetected(X + 20, Y)
     assert prior.at(8.0, X + 20, Y)[TARGET_H] == pytest.approx(before[TARGET_H] * keep)
     assert prior.undetected(X + 200, Y) == 1.0  # out of range: untouched
+
+
+def _undetected_by_buckets(looks: list[tuple[float, float]], x: float, y: float, r: float,
+                           r0: float, pmax: float) -> float:
+    """The search-effort map as plain Python: the looks in buckets of ``r`` (a dict), the 3x3
+    buckets around ``(x, y)`` column by column, each bucket's looks in the order taken."""
+    buckets: dict[tuple[int, int], list[tuple[float, float]]] = {}
+    for vx, vy in looks:
+        buckets.setdefault((int(vx // r), int(vy // r)), []).append((vx, vy))
+    cx, cy = int(x // r), int(y // r)
+    k = (1.0 / r0) * (1.0 / r0)
+    keep = 1.0
+    for gx in (cx - 1, cx, cx + 1):
+        for gy in (cy - 1, cy, cy + 1):
+            for vx, vy in buckets.get((gx, gy), ()):
+                d2 = (vx - x) ** 2 + (vy - y) ** 2
+                if d2 <= r * r:
+                    keep *= 1.0 - pmax * math.exp(-d2 * k)
+    return keep
+
+
+def test_the_search_effort_map_is_the_bucketed_product_bit_for_bit() -> None:
+    """The compiled kernel (or its source uncompiled, MARINE_SIM_JIT=0) against the rule in
+    plain Python: equal as floats (the order of the product kept, squares by ``pow``)."""
+    p = parse_params(CAL)
+    s = p.sensor
+    prior = Prior(p.belief, s, p.width, p.height)
+    rng = np.random.default_rng(7)
+    looks = [tuple(v) for v in rng.uniform(-20.0, 620.0, (300, 2)).tolist()]
+    points = rng.uniform(-20.0, 620.0, (400, 2)).tolist()
+    for k, (vx, vy) in enumerate(looks):  # more looks than the first room (64)
+        prior.searched(vx, vy)
+        if k % 50 == 49:
+            for x, y in points:
+                want = _undetected_by_buckets(looks[:k + 1], x, y, s.max_range, s.r0, s.p_max)
+                assert repr(prior.undetected(x, y)) == repr(want), (k, x, y)
+    assert min(prior.undetected(x, y) for x, y in points) < 0.01  # the looks count
 
 
 def test_one_detection_gives_the_share_of_such_detections_from_targets() -> None:

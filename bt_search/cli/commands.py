@@ -247,7 +247,7 @@ def cmd_experiment(args: argparse.Namespace) -> int:
 
     view = TrialsView(terminal=sys.stderr.isatty())
     try:
-        summary = run_experiment(args.scenario, args.methods.split(","), args.trials, args.out,
+        summary = run_experiment(args.scenario, args.methods, args.trials, args.out,
                                  max_evaluations=args.max_evaluations, workers=args.workers,
                                  plot_only=args.plot_only,
                                  heldout_episodes=args.heldout_episodes,

@@ -168,9 +168,11 @@ def build_parser() -> argparse.ArgumentParser:
 
     x = sub.add_parser("experiment", help="compare methods over trials (the paper's Fig. 4/5)")
     x.add_argument("scenario", metavar="SCENARIO")
-    x.add_argument("--methods", default=",".join(PAPER_METHODS), help="comma-separated methods")
-    x.add_argument("--trials", type=_positive_int, default=3)
-    x.add_argument("--variants", default="ours",
+    x.add_argument("--methods", help="comma-separated methods (default: the paper's; with "
+                   "--plot-only, the folder's)")
+    x.add_argument("--trials", type=_positive_int,
+                   help="trials per method (default: 3; with --plot-only, the folder's)")
+    x.add_argument("--variants",
                    help="comma-separated settings variants each method runs in: ours (the "
                    "scenario as given), paper (its settings beyond the paper off: "
                    "climbing, rollouts in context, length bias, epochs); e.g. ours,paper")

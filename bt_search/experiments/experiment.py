@@ -62,7 +62,7 @@ from bt_search.io.run_folder import BEST, FORMAT_VERSION
 from bt_search.io.scenario_files import load_scenario_arg, scenario_label
 from bt_search.io.trial_watch import TrialsSnapshot, TrialWatch, WatchedTrial
 from bt_search.scenario.loader import Scenario, scenario_from_mapping, with_learning_settings
-from bt_search.search.methods import METHODS
+from bt_search.search.methods import METHODS, PAPER_METHODS
 from bt_search.search.settings import VARIANTS
 
 __all__ = ["TrialJob", "check_methods", "check_variants", "run_experiment",
@@ -72,6 +72,10 @@ log = logging.getLogger(__name__)
 
 
 # --- validation -----------------------------------------------------------------------------
+DEFAULT_TRIALS = 3
+"""Trials per method when none are asked for (and the folder holds none)."""
+
+
 def check_variants(variants: Sequence[str] | str | None) -> list[str]:
     """``variants`` (a sequence or one comma-separated string; None: ``ours``) as a list of
     known, distinct variant names in :data:`VARIANTS` order; else a one-line
@@ -120,7 +124,8 @@ def _check_count(value: object, name: str, optional: bool = True) -> int | None:
 
 
 # --- the experiment -------------------------------------------------------------------------
-def run_experiment(scenario_path: str, methods: Sequence[str], trials: int, out: str, *,
+def run_experiment(scenario_path: str, methods: Sequence[str] | str | None,
+                   trials: int | None, out: str, *,
                    max_evaluations: int | None = None, workers: int | None = None,
                    plot_only: bool = False, heldout_episodes: int | None = None,
                    progress: Callable[[TrialsSnapshot], None] | None = None,
@@ -144,27 +149,32 @@ def run_experiment(scenario_path: str, methods: Sequence[str], trials: int, out:
     ``initial_mcdags_rounds=2`` so that SA rounds run inside a small budget; they are part
     of the scenario the folder records, so resuming needs the same ones.
 
-    ``methods`` may also be one comma-separated string. ``workers`` defaults to the CPU
-    count; ``heldout_episodes`` to the scenario's ``evaluation.episodes``. ``progress``
-    receives a :class:`~bt_search.io.trial_watch.TrialsSnapshot` twice a second (from
-    another thread). With ``catch_signals`` (main thread only), the first SIGINT/SIGTERM
-    stops the trials in flight at once and writes the tables of the finished ones: running
-    the same experiment again skips those and resumes the others from their logs; a second
-    signal ends the process at once.
+    ``methods`` may also be one comma-separated string; None: the paper's methods, and
+    ``trials`` None: 3 (with ``plot_only``, both and ``variants`` default to the folder's).
+    ``workers`` defaults to the CPU count; ``heldout_episodes`` to the scenario's
+    ``evaluation.episodes``. ``progress`` receives a
+    :class:`~bt_search.io.trial_watch.TrialsSnapshot` twice a second (from another thread).
+    With ``catch_signals`` (main thread only), the first SIGINT/SIGTERM stops the trials in
+    flight at once and writes the tables of the finished ones: running the same experiment
+    again skips those and resumes the others from their logs; a second signal ends the
+    process at once.
     """
-    methods = check_methods(methods)
-    variants = check_variants(variants)
-    keys = [row_key(m, v) for m in methods for v in variants]
-    _check_count(trials, "trials", optional=False)
-    _check_count(max_evaluations, "max_evaluations")
-    _check_count(workers, "workers")
-    _check_count(heldout_episodes, "heldout_episodes")
     spec_path = os.path.join(out, EXPERIMENT)
+    spec: dict[str, Any] = {}
     if plot_only:
         if settings:
             raise UserInputError("--set: not with --plot-only (the folder's scenario, settings "
                                  "included, is what it tabulates)")
         spec = _read_spec(spec_path, out)
+    methods = check_methods(spec.get("methods", PAPER_METHODS) if methods is None else methods)
+    variants = check_variants(spec.get("variants") if variants is None else variants)
+    trials = int(spec.get("trials", DEFAULT_TRIALS)) if trials is None else trials
+    keys = [row_key(m, v) for m in methods for v in variants]
+    _check_count(trials, "trials", optional=False)
+    _check_count(max_evaluations, "max_evaluations")
+    _check_count(workers, "workers")
+    _check_count(heldout_episodes, "heldout_episodes")
+    if plot_only:
         ran, skipped, interrupted = 0, 0, 0
     else:
         sc = with_learning_settings(load_scenario_arg(scenario_path), settings,

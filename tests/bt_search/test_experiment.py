@@ -222,6 +222,18 @@ def test_a_results_folder_without_the_logs_replots_and_resumes(
         run_experiment(MULT, METHODS, 2, str(out), plot_only=True)
 
 
+def test_plot_only_tabulates_the_folders_methods_and_trials_unless_told(
+        tmp_path: pathlib.Path, experiment: tuple[pathlib.Path, dict[str, Any]]) -> None:
+    src, first = experiment
+    out = tmp_path / "out"
+    shutil.copytree(src, out)
+    summary = run_experiment("no/such/scenario.yaml", None, None, str(out), plot_only=True)
+    assert summary["methods"] == first["methods"]
+    assert {m: r["trials"] for m, r in summary["methods"].items()} == dict.fromkeys(METHODS, 2)
+    one = run_experiment("no/such/scenario.yaml", METHODS[:1], 1, str(out), plot_only=True)
+    assert list(one["methods"]) == METHODS[:1] and one["methods"][METHODS[0]]["trials"] == 1
+
+
 def test_plot_only_needs_an_experiment(tmp_path: pathlib.Path) -> None:
     with pytest.raises(UserInputError, match="no experiment here"):
         run_experiment(MULT, METHODS, 2, str(tmp_path / "none"), plot_only=True)

@@ -41,7 +41,7 @@ from marine_sim.episode import Clock, play
 from marine_sim.layout import Layout, check_zones
 from marine_sim.params import MarineParams, parse_params
 from marine_sim.pymunk_calls import PymunkCalls
-from marine_sim.streams import SENSOR, WALK, family_stream, navigation_stream, stream, streams
+from marine_sim.streams import LAYOUT, SENSOR, WALK, family_stream, navigation_stream, stream
 from marine_sim.trace import Recorder
 from marine_sim.world import World
 
@@ -155,7 +155,7 @@ class MarineTask:
         plan = self._plans.get(seed)
         if plan is None:
             params = self.params.draw(family_stream(seed))
-            layout = Layout.generate(params, streams(seed)[0])
+            layout = Layout.generate(params, stream(seed, LAYOUT))
             _log.debug("marine world %d: layout built (%d waypoints, %d entities)", seed,
                        layout.roadmap.n, len(layout.placement.kinds))
             plan = (params, layout)

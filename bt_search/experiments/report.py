@@ -17,7 +17,13 @@ the scenario sets ``learning.validation_episodes``, else the search's best). *No
 the answer's held-out mean over the manual design's on the same worlds. The curves are the
 best training reward so far, divided by the manual design's f(b) on each trial's training
 seeds when the task has one. For a task with a known optimal tree (multiplication: 1.0)
-the tables count the trials whose answer reaches it.
+the tables count the trials whose answer reaches it, and the *evaluations to the optimum*
+of each trial: the first evaluation at which its best training reward reaches the optimum
+(read off its curve), infinite for a trial that never does. Their median counts those
+trials as beyond the budget (no survivor bias: a method that fails half its trials has no
+finite median), and :data:`REFERENCE` is tested against every other method on them as on
+the rewards (Mann-Whitney ranks every unreached trial last, tied; statistics key
+``speed``), so a claim "reaches the optimum sooner" has its p-value too.
 """
 
 from __future__ import annotations
@@ -74,11 +80,13 @@ _ROW_FIELDS = ("method", "name", "trials", "reward_mean", "reward_sem", "reward_
                "normalized_mean", "normalized_sem", "normalized_median", "normalized_best",
                "optimum", "reached_optimum", "statistic", "stat_mean", "stat_sem", "ci_low",
                "ci_high", "reference", "p", "p_holm", "significant", "mcdags_rounds_mean",
-               "sa_rounds_mean", "sa_rounds_min", "search_rounds_mean")
+               "sa_rounds_mean", "sa_rounds_min", "search_rounds_mean",
+               "evaluations_to_optimum_median", "evaluations_to_optimum_median_reached",
+               "speed_p", "speed_p_holm", "speed_significant")
 _TRIAL_FIELDS = ("method", "trial", "seed", "reward", "evaluations", "stopped", "heldout_mean",
                  "manual_reward", "normalized_reward", "normalized", "reached_optimum",
                  "search_best_reward", "validation_reward", "seconds", "tree", "mcdags_rounds",
-                 "sa_rounds", "variant")
+                 "sa_rounds", "variant", "evaluations_to_optimum")
 MEASURES = (("normalized", "held-out normalized reward"),
             ("heldout_mean", "held-out reward"),
             ("reward", "training reward (no held-out evaluation)"))
@@ -125,6 +133,20 @@ def _optimum(sc: Scenario, spec: Mapping[str, Any]) -> float | None:
     return float(ho["mean"])
 
 
+def _evaluations_to(curve: tuple[np.ndarray, np.ndarray], optimum: float) -> float:
+    """The first evaluation of ``curve`` at which the best reward reaches ``optimum``
+    (``math.inf`` if it never does)."""
+    xs, ys = curve
+    hit = np.flatnonzero(ys >= optimum - OPTIMUM_TOLERANCE)
+    return float(xs[hit[0]]) if len(hit) else math.inf
+
+
+def _median_or_none(values: Sequence[float]) -> float | None:
+    """The median of ``values``, None when there are none or it is infinite."""
+    m = float(np.median(values)) if len(values) else math.inf
+    return m if math.isfinite(m) else None
+
+
 def _reached(best: Mapping[str, Any], optimum: float | None) -> bool | None:
     """Does the trial's answer reach the optimum (None when the task has none)?"""
     return None if optimum is None else bool(best["reward"] >= optimum - OPTIMUM_TOLERANCE)
@@ -148,6 +170,10 @@ def _method_row(method: str, bests: Sequence[Mapping[str, Any]],
     }
     if optimum is not None:
         row["reached_optimum"] = sum(bool(_reached(b, optimum)) for b in bests)
+        to = [float(b["evaluations_to_optimum"]) for b in bests]
+        row["evaluations_to_optimum_median"] = _median_or_none(to)
+        row["evaluations_to_optimum_median_reached"] = _median_or_none(
+            [x for x in to if math.isfinite(x)])
     for what in ("mcdags_rounds", "sa_rounds"):
         counts = [b[what] for b in bests if isinstance(b.get(what), int)]
         if counts and len(counts) == len(bests):
@@ -163,7 +189,11 @@ def _method_row(method: str, bests: Sequence[Mapping[str, Any]],
 
 def _add_statistics(rows: Sequence[dict[str, Any]], stats: Mapping[str, Any]) -> None:
     tests = {c["method"]: c for c in stats["comparisons"]}
+    speed = {c["method"]: c for c in stats["speed"]["comparisons"]} if stats.get("speed") else {}
     for row in rows:
+        test = speed.get(row["method"], {})
+        row.update(speed_p=test.get("p"), speed_p_holm=test.get("p_holm"),
+                   speed_significant=test.get("significant"))
         d = stats["methods"][row["method"]]
         row.update(statistic=stats["measure"], stat_mean=d["mean"], stat_sem=d["sem"],
                    ci_low=d["ci_low"], ci_high=d["ci_high"], reference=stats["reference"])
@@ -191,6 +221,13 @@ def statistics(found: Mapping[str, Sequence[Mapping[str, Any]]],
                    if isinstance(b.get(key), int | float) and math.isfinite(b[key])]
                for m in methods}
     reference = REFERENCE if REFERENCE in methods else methods[0]
+    speed = None
+    if all("evaluations_to_optimum" in b for bs in found.values() for b in bs):
+        speed = {"measure": "evaluations_to_optimum",
+                 "label": "evaluations to the optimum (never: ranked last)",
+                 "comparisons": significance.compare(
+                     {m: [float(b["evaluations_to_optimum"]) for b in found[m]]
+                      for m in methods}, reference)}
     return {
         "measure": key, "label": label,
         "bootstrap": {"method": significance.BOOTSTRAP_METHOD,
@@ -200,6 +237,7 @@ def statistics(found: Mapping[str, Sequence[Mapping[str, Any]]],
         "reference": reference, "reference_is_default": reference == REFERENCE,
         "test": significance.TEST, "correction": "holm", "alpha": significance.ALPHA,
         "comparisons": significance.compare(samples, reference),
+        "speed": speed,
     }
 
 
@@ -291,11 +329,6 @@ def _read_text(path: str) -> str | None:
         return None
 
 
-def _curve(folder: str, scale: float) -> tuple[np.ndarray, np.ndarray]:
-    xs, ys = trial_curve(folder)
-    return xs, ys / scale
-
-
 def write_summary(out: str, spec: Mapping[str, Any], methods: Sequence[str],
                   trials: int) -> dict[str, Any]:
     """Write results.csv, results.md, trials.csv and convergence.png from the trial folders."""
@@ -303,6 +336,11 @@ def write_summary(out: str, spec: Mapping[str, Any], methods: Sequence[str],
     has_manual = sc.task.manual_tree is not None
     optimum = _optimum(sc, spec)
     found, missing = _load_trials(out, methods, trials)
+    raw = {b["folder"]: trial_curve(b["folder"]) for bs in found.values() for b in bs}
+    if optimum is not None:
+        for bs in found.values():
+            for b in bs:
+                b["evaluations_to_optimum"] = _evaluations_to(raw[b["folder"]], optimum)
     if missing:
         log.warning("%d trials not finished: %s", len(missing), ", ".join(missing))
     rows = [_method_row(m, found[m], optimum) for m in methods]
@@ -316,6 +354,8 @@ def write_summary(out: str, spec: Mapping[str, Any], methods: Sequence[str],
         for b in found[m]:
             row = dict(b)
             row["reached_optimum"] = _reached(b, optimum)
+            if not math.isfinite(row.get("evaluations_to_optimum", 0.0)):
+                row["evaluations_to_optimum"] = None  # never reached: an empty cell
             trial_rows.append(row)
     files = {"results_csv": os.path.join(out, RESULTS_CSV),
              "results_md": os.path.join(out, RESULTS_MD),
@@ -338,7 +378,8 @@ def write_summary(out: str, spec: Mapping[str, Any], methods: Sequence[str],
     normalize = has_manual and all(b.get("manual_reward") for bs in found.values() for b in bs)
     if has_manual and not normalize:
         log.warning("a trial has no manual-design reward: the curves are not normalized")
-    curves = {m: [_curve(b["folder"], float(b["manual_reward"]) if normalize else 1.0)
+    curves = {m: [(raw[b["folder"]][0], raw[b["folder"]][1]
+                   / (float(b["manual_reward"]) if normalize else 1.0))
                   for b in found[m]] for m in methods}
     n = max((len(v) for v in found.values()), default=0)
     ylabel = ("best reward so far ÷ manual design's reward\n(training seeds; 1.0 = manual design)"

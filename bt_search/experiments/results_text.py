@@ -72,6 +72,21 @@ def _statistics_head(stats: Mapping[str, Any]) -> list[str]:
             f"Significant at {stats['alpha']}"]
 
 
+def _to_optimum(row: Mapping[str, Any]) -> str:
+    all_, reached = (row.get("evaluations_to_optimum_median"),
+                     row.get("evaluations_to_optimum_median_reached"))
+    return f"{'> budget' if all_ is None else f'{all_:.0f}'} ({_num(reached)})"
+
+
+def _speed_p(row: Mapping[str, Any], stats: Mapping[str, Any]) -> str:
+    if row["method"] == stats["reference"]:
+        return "(reference)"
+    if row.get("speed_p") is None:
+        return "–"
+    return (f"{_p(row['speed_p_holm'])} (raw {_p(row['speed_p'])})"
+            + (" *" if row.get("speed_significant") else ""))
+
+
 def _rounds_lines(rows: Sequence[Mapping[str, Any]],
                   found: Mapping[str, Sequence[Mapping[str, Any]]]) -> list[str]:
     lines = ["Rounds per trial, by the search each ran (a round the budget cut counts; a "
@@ -115,7 +130,13 @@ def markdown(sc: Scenario, spec: Mapping[str, Any], rows: Sequence[Mapping[str, 
                         if isinstance(spec.get("manual_heldout"), dict) else "") + ".")
     if optimum is not None:
         notes.append(f"*Reached optimum*: trials whose final reward is the optimum, "
-                     f"{optimum:#.3g}.")
+                     f"{optimum:#.3g}. *Evaluations to optimum*: the median over all "
+                     "trials of the first evaluation whose best training reward is the "
+                     "optimum, a trial that never gets there counted as beyond the budget "
+                     "(\"> budget\" when half or more do not), then in brackets the median "
+                     "over the trials that got there; its p: the same test on these "
+                     "evaluations, every trial that never got there ranked last, Holm-"
+                     "corrected.")
     if stats["measure"] == "heldout_mean":
         notes.append(f"*Held-out*: the answer's mean reward on "
                      f"{_plural(int(spec['heldout_episodes']), 'episode')} from seed "
@@ -134,7 +155,8 @@ def markdown(sc: Scenario, spec: Mapping[str, Any], rows: Sequence[Mapping[str, 
         head.append("Held-out (mean ± s.e.)")
     head += _statistics_head(stats)
     if optimum is not None:
-        head.append("Reached optimum")
+        head += ["Reached optimum", "Evaluations to optimum: median (of reached)",
+                 f"p vs {display_name(stats['reference'])} (Holm), evaluations"]
     head.append("Rounds: search / SA (mean)")
     lines += ["| " + " | ".join(head) + " |", "|" + "|".join("---" for _ in head) + "|"]
     for r in rows:
@@ -148,7 +170,8 @@ def markdown(sc: Scenario, spec: Mapping[str, Any], rows: Sequence[Mapping[str, 
             cells.append(_pm(r["heldout_mean"], r["heldout_sem"]))
         cells += _statistics_cells(stats, r["method"])
         if optimum is not None:
-            cells.append(f"{r['reached_optimum']} / {r['trials']}")
+            cells += [f"{r['reached_optimum']} / {r['trials']}", _to_optimum(r),
+                      _speed_p(r, stats)]
         cells.append(f"{_num(r.get('search_rounds_mean'))} / {_num(r.get('sa_rounds_mean'))}")
         lines.append("| " + " | ".join(cells) + " |")
     if missing:

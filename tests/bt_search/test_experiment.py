@@ -640,3 +640,45 @@ def test_a_bad_setting_is_refused_before_anything_is_written(
                        settings=[assignment])
     assert str(e.value).startswith(message) and "\n" not in str(e.value)
     assert not out.exists()
+
+
+def test_evaluations_to_the_optimum_are_read_off_the_curves_and_tested(
+        experiment: tuple[pathlib.Path, dict[str, Any]], tmp_path: pathlib.Path) -> None:
+    from bt_search.experiments.significance import holm, mann_whitney
+
+    src, _ = experiment
+    out = tmp_path / "out"
+    shutil.copytree(src, out)
+    for m in METHODS:  # the fixture's trials never reach 1.0 in 200 evaluations
+        for k in range(2):
+            records, _ = read_jsonl(str(out / m / f"trial-{k}" / "progress.jsonl"))
+            assert max(r["best_reward"] for r in records) < 1.0
+    # one MCDAGS+SA trial's curve reaches the optimum at evaluation 150 (the report reads
+    # the curve, so a folder without logs is enough to exercise it)
+    folder = out / "mcdags-sa" / "trial-1"
+    (folder / "progress.jsonl").unlink()
+    (folder / "curve.csv").write_text("evaluation,best_reward\n1,0.25\n150,1.0\n200,1.0\n",
+                                      encoding="utf-8")
+    summary = run_experiment(MULT, None, None, str(out), max_evaluations=BUDGET,
+                             plot_only=True)
+    trials = {(t["method"], t["trial"]): t for t in read_csv(out / "trials.csv")}
+    assert trials[("mcdags-sa", "1")]["evaluations_to_optimum"] == "150.0"
+    assert [trials[k]["evaluations_to_optimum"] for k in
+            [("mcdags-sa", "0"), ("random", "0"), ("random", "1")]] == ["", "", ""]
+    rows = {r["method"]: r for r in read_csv(out / "results.csv")}
+    # the median counts the trial that never got there as beyond the budget: none of 2
+    assert rows["mcdags-sa"]["evaluations_to_optimum_median"] == ""
+    assert rows["mcdags-sa"]["evaluations_to_optimum_median_reached"] == "150.0"
+    assert rows["random"]["evaluations_to_optimum_median_reached"] == ""
+    (speed,) = summary["statistics"]["speed"]["comparisons"]
+    u, p = mann_whitney([np.inf, 150.0], [np.inf, np.inf])  # type: ignore[misc]
+    assert speed["method"] == "random" and speed["u"] == u and speed["p"] == p
+    assert speed["p_holm"] == holm([p])[0]
+    assert rows["random"]["speed_p_holm"] == str(speed["p_holm"])
+    md = (out / "results.md").read_text(encoding="utf-8")
+    head = next(line for line in md.splitlines() if line.startswith("| Method"))
+    assert "Evaluations to optimum: median (of reached)" in head
+    ref_row = next(line for line in md.splitlines() if line.startswith("| MCDAGS+SA"))
+    assert "| > budget (150) |" in ref_row
+    other = next(line for line in md.splitlines() if line.startswith("| Random search"))
+    assert "| > budget (–) |" in other

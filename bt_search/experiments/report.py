@@ -30,7 +30,6 @@ from __future__ import annotations
 
 import csv
 import io
-import itertools
 import json
 import logging
 import math
@@ -45,19 +44,15 @@ from bt_search.evaluation.evaluator import held_out
 from bt_search.evaluation.stats import standard_error
 from bt_search.experiments import significance
 from bt_search.experiments.results_text import REFERENCE, TRIALS_PNG, markdown
+from bt_search.experiments.trial_checks import round_limit_warnings, sa_warnings
 from bt_search.io.files import atomic_write_bytes, atomic_write_json, atomic_write_text, read_jsonl
 from bt_search.io.plots import (
     convergence_comparison_png,
     display_name,
-    row_key,
-    split_row_key,
     trials_strip_png,
 )
 from bt_search.io.run_folder import BEST, PROGRESS
 from bt_search.scenario.loader import Scenario, scenario_from_mapping
-from bt_search.search.learner import is_sa_round
-from bt_search.search.methods import METHODS
-from bt_search.search.settings import LearningConfig
 
 log = logging.getLogger(__name__)
 
@@ -241,42 +236,6 @@ def statistics(found: Mapping[str, Sequence[Mapping[str, Any]]],
     }
 
 
-def _sa_rounds(bests: Sequence[Mapping[str, Any]]) -> list[int] | None:
-    """The trials' SA round counts (None when a trial predates them)."""
-    counts = [int(b["sa_rounds"]) for b in bests if isinstance(b.get("sa_rounds"), int)]
-    return counts if len(counts) == len(bests) else None
-
-
-def first_sa_round(initial_mcdags_rounds: int) -> int:
-    """The first round of a method with SA that is an SA round (:func:`is_sa_round`)."""
-    return next(i for i in itertools.count(1) if is_sa_round(i, initial_mcdags_rounds))
-
-
-def sa_warnings(found: Mapping[str, Sequence[Mapping[str, Any]]],
-                learning: LearningConfig) -> list[str]:
-    """One line per method with SA of which a trial ran no SA round within its budget."""
-    first = first_sa_round(learning.initial_mcdags_rounds)
-    before = (first - 1) * learning.samples_per_round
-    out = []
-    for m, bests in found.items():
-        counts = _sa_rounds(bests)
-        annealing = METHODS[split_row_key(m)[0]].annealing
-        if not annealing or not bests or counts is None or min(counts) > 0:
-            continue
-        none = sum(c == 0 for c in counts)
-        method, variant = split_row_key(m)
-        same = (f"; they are the runs of `{row_key('mcdags', variant)}`"
-                if method == "mcdags-sa" else "")
-        out.append(f"{display_name(m)} (`{m}`): {none} of {len(counts)} trials ran no "
-                   f"SA round within the budget, so they are runs without SA{same}. "
-                   f"The first SA round is round "
-                   f"{first} (initial_mcdags_rounds {learning.initial_mcdags_rounds}), after "
-                   f"{before} evaluations of rounds of {learning.samples_per_round} samples "
-                   f"(plus any climbs): give a larger max_evaluations, or lower "
-                   f"initial_mcdags_rounds or samples_per_round in the scenario")
-    return out
-
-
 def _csv(rows: Sequence[Mapping[str, Any]], fields: Sequence[str]) -> str:
     buf = io.StringIO()
     w = csv.DictWriter(buf, fieldnames=list(fields), extrasaction="ignore", lineterminator="\n")
@@ -349,6 +308,9 @@ def write_summary(out: str, spec: Mapping[str, Any], methods: Sequence[str],
     warnings = sa_warnings(found, sc.learning)
     for w in warnings:
         log.warning("no SA round ran: %s", w)
+    short = round_limit_warnings(found, spec.get("max_evaluations"))
+    for w in short:
+        log.warning("budget not spent: %s", w)
     trial_rows = []
     for m in methods:
         for b in found[m]:
@@ -366,7 +328,7 @@ def write_summary(out: str, spec: Mapping[str, Any], methods: Sequence[str],
     atomic_write_text(files["trials_csv"], _csv(trial_rows, _TRIAL_FIELDS))
     atomic_write_text(files["results_md"], markdown(sc, spec, rows, has_manual, optimum,
                                                      missing, stats, found, warnings,
-                                                     methods[0]))
+                                                     methods[0], short))
     _record_results(out, stats, found, warnings)
     atomic_write_bytes(files["trials_png"], trials_strip_png(
         {m: d["values"] for m, d in stats["methods"].items()},

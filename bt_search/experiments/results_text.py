@@ -107,7 +107,8 @@ def _round_text(best: Mapping[str, Any]) -> str:
 def markdown(sc: Scenario, spec: Mapping[str, Any], rows: Sequence[Mapping[str, Any]],
               has_manual: bool, optimum: float | None, missing: Sequence[str],
               stats: Mapping[str, Any], found: Mapping[str, Sequence[Mapping[str, Any]]],
-              warnings: Sequence[str], given_first: str) -> str:
+              warnings: Sequence[str], given_first: str,
+              short: Sequence[str] = ()) -> str:
     budget = spec.get("max_evaluations")
     lines = [f"# Experiment: {sc.name}", ""]
     what = (f"Scenario `{spec['source']}` (task `{sc.task_id}`); trial *k* learns with seed "
@@ -179,5 +180,7 @@ def markdown(sc: Scenario, spec: Mapping[str, Any], rows: Sequence[Mapping[str, 
     if warnings:
         for w in warnings:
             lines += ["", f"**Warning: no SA round ran.** {w}."]
+    for w in short:
+        lines += ["", f"**Warning: the budget was not spent.** {w}."]
     lines += ["", f"![Per-trial results]({TRIALS_PNG})", "", *_rounds_lines(rows, found)]
     return "\n".join(lines) + "\n"

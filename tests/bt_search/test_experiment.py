@@ -682,3 +682,20 @@ def test_evaluations_to_the_optimum_are_read_off_the_curves_and_tested(
     assert "| > budget (150) |" in ref_row
     other = next(line for line in md.splitlines() if line.startswith("| Random search"))
     assert "| > budget (–) |" in other
+
+
+def test_a_trial_the_round_limit_ends_before_the_budget_is_flagged(
+        tmp_path: pathlib.Path, caplog: pytest.LogCaptureFixture,
+        experiment: tuple[pathlib.Path, dict[str, Any]]) -> None:
+    src, _ = experiment
+    assert "budget was not spent" not in (src / "results.md").read_text()  # budget ended them
+    out = tmp_path / "out"
+    with caplog.at_level("WARNING"):
+        run_experiment(MULT, ["random"], 1, str(out), max_evaluations=BUDGET,
+                       settings=["rounds=2", "samples_per_round=40"])
+    b = best(out, "random", 0)
+    assert b["stopped"] == "rounds" and b["evaluations"] < BUDGET
+    line = (f"Random search (`random`): 1 of 1 trials ended at the round limit after "
+            f"{b['evaluations']}–{b['evaluations']} of the {BUDGET} distinct evaluations")
+    assert f"**Warning: the budget was not spent.** {line}" in (out / "results.md").read_text()
+    assert any(line in r.getMessage() for r in caplog.records)

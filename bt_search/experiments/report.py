@@ -77,7 +77,8 @@ _ROW_FIELDS = ("method", "name", "trials", "reward_mean", "reward_sem", "reward_
                "ci_high", "reference", "p", "p_holm", "significant", "mcdags_rounds_mean",
                "sa_rounds_mean", "sa_rounds_min", "search_rounds_mean",
                "evaluations_to_optimum_median", "evaluations_to_optimum_median_reached",
-               "speed_p", "speed_p_holm", "speed_significant")
+               "speed_p", "speed_p_holm", "speed_significant", "paired_p", "paired_p_holm",
+               "paired_significant")
 _TRIAL_FIELDS = ("method", "trial", "seed", "reward", "evaluations", "stopped", "heldout_mean",
                  "manual_reward", "normalized_reward", "normalized", "reached_optimum",
                  "search_best_reward", "validation_reward", "seconds", "tree", "mcdags_rounds",
@@ -185,7 +186,11 @@ def _method_row(method: str, bests: Sequence[Mapping[str, Any]],
 def _add_statistics(rows: Sequence[dict[str, Any]], stats: Mapping[str, Any]) -> None:
     tests = {c["method"]: c for c in stats["comparisons"]}
     speed = {c["method"]: c for c in stats["speed"]["comparisons"]} if stats.get("speed") else {}
+    paired = {c["method"]: c for c in stats.get("paired_comparisons", [])}
     for row in rows:
+        test = paired.get(row["method"], {})
+        row.update(paired_p=test.get("p"), paired_p_holm=test.get("p_holm"),
+                   paired_significant=test.get("significant"))
         test = speed.get(row["method"], {})
         row.update(speed_p=test.get("p"), speed_p_holm=test.get("p_holm"),
                    speed_significant=test.get("significant"))
@@ -232,6 +237,11 @@ def statistics(found: Mapping[str, Sequence[Mapping[str, Any]]],
         "reference": reference, "reference_is_default": reference == REFERENCE,
         "test": significance.TEST, "correction": "holm", "alpha": significance.ALPHA,
         "comparisons": significance.compare(samples, reference),
+        "paired_test": significance.PAIRED_TEST,
+        "paired_comparisons": significance.compare_paired(
+            {m: {int(b["trial"]): float(b[key]) for b in found[m]
+                 if isinstance(b.get(key), int | float) and math.isfinite(b[key])}
+             for m in methods}, reference),
         "speed": speed,
     }
 

@@ -48,7 +48,10 @@ def _statistics_note(stats: Mapping[str, Any], given_first: str) -> str:
                f", the first method given: `{REFERENCE}` is not in this experiment")
             + f"): {stats['test']}, p Holm-corrected over the {tested} tests made (a method "
             f"with fewer than 2 trials, or a reference with fewer, is not tested); "
-            f"significant: corrected p ≤ {stats['alpha']}.")
+            f"significant: corrected p ≤ {stats['alpha']}. *Paired p*: trial k of every "
+            f"method learns with the same seed, so the trials pair up by seed: "
+            f"{stats.get('paired_test', 'not computed')}, Holm-corrected over its own "
+            f"tests; * marks corrected p ≤ {stats['alpha']}.")
 
 
 def _statistics_cells(stats: Mapping[str, Any], method: str) -> list[str]:
@@ -56,12 +59,17 @@ def _statistics_cells(stats: Mapping[str, Any], method: str) -> list[str]:
     d = stats["methods"][method]
     test = next((c for c in stats["comparisons"] if c["method"] == method), None)
     ci = "–" if d["ci_low"] is None else f"[{d['ci_low']:.4g}, {d['ci_high']:.4g}]"
+    paired = next((c for c in stats.get("paired_comparisons", []) if c["method"] == method),
+                  None)
     if method == stats["reference"]:
-        return [ci, "(reference)", "–"]
+        return [ci, "(reference)", "–", "(reference)"]
+    pair = ("–" if paired is None or paired["p"] is None else
+            f"{_p(paired['p_holm'])} (raw {_p(paired['p'])})"
+            + (" *" if paired["significant"] else ""))
     if test is None or test["p"] is None:
-        return [ci, "–", "too few trials"]
+        return [ci, "–", "too few trials", pair]
     return [ci, f"{_p(test['p_holm'])} (raw {_p(test['p'])})",
-            "yes" if test["significant"] else "no"]
+            "yes" if test["significant"] else "no", pair]
 
 
 def _statistics_head(stats: Mapping[str, Any]) -> list[str]:
@@ -69,7 +77,7 @@ def _statistics_head(stats: Mapping[str, Any]) -> list[str]:
     shown = {"normalized": "normalized", "reward": "final reward"}
     what = shown.get(stats["measure"], stats["label"])
     return [f"95% CI ({what})", f"p vs {display_name(ref)} (Holm)",
-            f"Significant at {stats['alpha']}"]
+            f"Significant at {stats['alpha']}", "Paired p (Holm)"]
 
 
 def _to_optimum(row: Mapping[str, Any]) -> str:

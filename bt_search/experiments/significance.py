@@ -17,6 +17,14 @@ error is then below 0.002 at p = 0.05). Unlike the normal approximation, this is
 ties, which the tasks' rewards have.
 A method with fewer than two trials, or the reference with fewer than two, is not tested
 (p None). The p-values are Holm-corrected (:func:`holm`) across the comparisons made.
+
+Paired (:func:`compare_paired`): trial *k* of every method learns with the same seed, so
+the trials of two methods pair up by seed, and methods that share their first rounds (MCDAGS
+and MCDAGS+SA until the first SA round) are strongly correlated. The two-sided Wilcoxon
+signed-rank test of the seed-paired differences (:func:`scipy.stats.wilcoxon`, zero
+differences dropped, p-value from the sign-flip distribution: exact for up to 14 non-zero
+pairs, 2^14 = 16,384 flips) uses that pairing, which the Mann–Whitney test ignores; it
+is Holm-corrected separately across its own comparisons.
 """
 
 from __future__ import annotations
@@ -27,7 +35,8 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["ALPHA", "BOOTSTRAP_SEED", "compare", "describe", "holm", "mann_whitney"]
+__all__ = ["ALPHA", "BOOTSTRAP_SEED", "compare", "compare_paired", "describe", "holm",
+           "mann_whitney", "wilcoxon_paired"]
 
 ALPHA = 0.05
 """The significance level of the report's "yes/no" column (on Holm-corrected p-values)."""
@@ -39,6 +48,7 @@ PERMUTATIONS = 20_000
 PERMUTATION_SEED = 0x3A11
 BOOTSTRAP_METHOD = "percentile"
 TEST = "Mann-Whitney U, two-sided, permutation p-value (exact up to 20,000 splits)"
+PAIRED_TEST = "Wilcoxon signed-rank on seed-paired trials, two-sided, sign-flip p-value"
 
 
 def describe(values: Sequence[float]) -> dict[str, Any]:
@@ -83,6 +93,44 @@ def mann_whitney(x: Sequence[float], y: Sequence[float]) -> tuple[float, float] 
     return float(res.statistic), float(min(1.0, res.pvalue))
 
 
+def wilcoxon_paired(x: Sequence[float], y: Sequence[float]) -> tuple[float, float] | None:
+    """(W, two-sided sign-flip p-value) of the Wilcoxon signed-rank test of the pairs
+    ``(x[i], y[i])``, zero differences dropped; None for fewer than two pairs. No non-zero
+    difference gives p = 1 (nothing to rank)."""
+    from scipy import stats
+
+    a, b = np.asarray(x, dtype=float), np.asarray(y, dtype=float)
+    if len(a) != len(b):
+        raise ValueError("wilcoxon_paired: the two samples must pair up")
+    if len(a) < 2:
+        return None
+    if np.all(a == b):
+        return 0.0, 1.0
+    method = stats.PermutationMethod(n_resamples=PERMUTATIONS,
+                                     rng=np.random.default_rng(PERMUTATION_SEED))
+    res = stats.wilcoxon(a, b, zero_method="wilcox", alternative="two-sided", method=method)
+    return float(res.statistic), float(min(1.0, res.pvalue))
+
+
+def compare_paired(samples: Mapping[str, Mapping[int, float]], reference: str,
+                   alpha: float = ALPHA) -> list[dict[str, Any]]:
+    """As :func:`compare`, with :func:`wilcoxon_paired` on the trials the reference and each
+    method both have (``samples``: per method, value by trial number): dicts with
+    ``method``, ``reference``, ``pairs``, ``w``, ``p``, ``p_holm``, ``significant``."""
+    rows: list[dict[str, Any]] = []
+    ref = samples[reference]
+    for method, values in samples.items():
+        if method == reference:
+            continue
+        common = sorted(set(ref) & set(values))
+        test = wilcoxon_paired([ref[k] for k in common], [values[k] for k in common])
+        rows.append({"method": method, "reference": reference, "pairs": len(common),
+                     "w": None if test is None else test[0],
+                     "p": None if test is None else test[1], "p_holm": None,
+                     "significant": None})
+    return _corrected(rows, alpha)
+
+
 def holm(pvalues: Sequence[float]) -> list[float]:
     """Holm's step-down adjusted p-values, in the order given: sorted ascending, the i-th
     (from 0) of m is ``max over j <= i of min(1, (m - j) p_(j))``. Rejecting where the
@@ -112,6 +160,11 @@ def compare(samples: Mapping[str, Sequence[float]], reference: str,
                      "u": None if test is None else test[0],
                      "p": None if test is None else test[1], "p_holm": None,
                      "significant": None})
+    return _corrected(rows, alpha)
+
+
+def _corrected(rows: list[dict[str, Any]], alpha: float) -> list[dict[str, Any]]:
+    """``rows`` with ``p_holm`` and ``significant`` set over the tested ones (p not None)."""
     tested = [r for r in rows if r["p"] is not None]
     for r, p in zip(tested, holm([r["p"] for r in tested]), strict=True):
         r["p_holm"] = p

@@ -441,6 +441,11 @@ def test_statistics_in_the_tables_and_experiment_json(
     u, p = mann_whitney(values["mcdags-sa"], values["random"])  # type: ignore[misc]
     assert comparison["u"] == u and comparison["p"] == p
     assert comparison["p_holm"] == holm([p])[0] and comparison["significant"] == (p <= 0.05)
+    from bt_search.experiments.significance import wilcoxon_paired
+
+    (paired,) = stats["paired_comparisons"]  # trial k of each method: seed k, a pair
+    test = wilcoxon_paired(values["mcdags-sa"], values["random"])
+    assert paired["pairs"] == 2 and paired["p"] == (None if test is None else test[1])
     rows = {r["method"]: r for r in read_csv(out / "results.csv")}
     assert rows["random"]["p_holm"] == str(comparison["p_holm"])
     assert rows["mcdags-sa"]["p_holm"] == "" and rows["random"]["reference"] == "mcdags-sa"

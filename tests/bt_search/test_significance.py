@@ -85,3 +85,26 @@ def test_compare_corrects_only_the_tests_made() -> None:
     assert rows[0]["p"] == pytest.approx(2 / 252)
     assert rows[1]["significant"] is False
     assert rows[2]["p"] is None and rows[2]["significant"] is None
+
+
+def test_the_paired_test_is_scipys_wilcoxon_and_uses_the_pairing() -> None:
+    from scipy import stats
+
+    from bt_search.experiments.significance import compare_paired, wilcoxon_paired
+
+    base = np.array([1.04, 1.10, 1.08, 1.00, 0.94, 1.09, 0.95, 1.02, 0.99, 0.93])
+    shift = np.array([0.03, 0.02, 0.04, 0.01, 0.05, 0.02, 0.03, 0.06, 0.02, 0.01])
+    w, p = wilcoxon_paired(base, base - shift)  # type: ignore[misc]
+    exact = stats.wilcoxon(base, base - shift, method="exact")
+    assert w == exact.statistic and p == pytest.approx(exact.pvalue)
+    assert p < 0.01  # every pair moves the same way: paired, this is clear ...
+    _u, p_unpaired = mann_whitney(base, base - shift)  # type: ignore[misc]
+    assert p_unpaired > 0.2  # ... unpaired, the spread between seeds hides it
+    assert wilcoxon_paired(base, base) == (0.0, 1.0)
+    assert wilcoxon_paired([1.0], [0.0]) is None
+    rows = compare_paired({"ref": dict(enumerate(base)),
+                           "a": dict(enumerate(base - shift)),
+                           "b": {k: v for k, v in enumerate(base + 0.0) if k < 5}}, "ref")
+    assert [(r["method"], r["pairs"]) for r in rows] == [("a", 10), ("b", 5)]
+    assert rows[0]["p"] == p and rows[1]["p"] == 1.0
+    assert [r["p_holm"] for r in rows] == holm([p, 1.0])

@@ -21,6 +21,7 @@ from bt_search.io.run_text import summary_lines
 from bt_search.io.scenario_files import scenario_path, shipped_scenarios
 from bt_search.io.tree_files import format_tree, load_tree
 from bt_search.io.trial_watch import TrialsView
+from bt_search.scenario.loader import with_learning_settings
 from bt_search.search.stopping import StopSwitch
 
 DEFAULT_SCENARIO = "marine"
@@ -149,8 +150,8 @@ def _learning_flags(args: argparse.Namespace) -> dict[str, Any]:
 def cmd_learn(args: argparse.Namespace) -> int:
     if args.resume and args.scenario:
         raise UserInputError("learn: give either SCENARIO or --resume DIR, not both")
-    if args.resume and (args.seed is not None or args.out):
-        flag = "--seed" if args.seed is not None else "--out"
+    if args.resume and (args.seed is not None or args.out or args.settings):
+        flag = ("--seed" if args.seed is not None else "--out" if args.out else "--set")
         raise UserInputError(f"learn --resume: {flag} cannot change when resuming (the run "
                              f"in {args.resume} keeps its own); start a new run instead")
     bar = ProgressBar(enabled=not args.quiet and sys.stderr.isatty())
@@ -163,8 +164,9 @@ def cmd_learn(args: argparse.Namespace) -> int:
             out = args.resume
             result = api.resume(out, **common, **_learning_flags(args))
         else:
-            sc = api.configure(args.scenario or DEFAULT_SCENARIO, seed=args.seed,
-                               **_learning_flags(args))
+            sc = with_learning_settings(api.as_scenario(args.scenario or DEFAULT_SCENARIO),
+                                        args.settings)
+            sc = api.configure(sc, seed=args.seed, **_learning_flags(args))
             out = args.out or os.path.join(
                 "runs", f"{sc.name}-{sc.learning.method}-seed{sc.seed}")
             result = api.learn(sc, out=out, runtime=args.runtime, **common)

@@ -152,6 +152,9 @@ def build_parser() -> argparse.ArgumentParser:
     ln.add_argument("--runtime", choices=RUNTIMES, default="fast")
     ln.add_argument("--validation-episodes", type=_non_negative_int,
                     help="worlds the final choice among the top trees is made on (0: none)")
+    ln.add_argument("--set", action="append", default=[], dest="settings", metavar="KEY=VALUE",
+                    help="any learning setting of the scenario file (repeatable), e.g. "
+                    "initial_mcdags_rounds=3; the flags above win over it")
     ln.add_argument("--quiet", action="store_true", help="no progress bar or summary")
     ln.add_argument("--json", action="store_true", help="print the summary as JSON (also "
                     "when stdout is not a terminal)")

@@ -130,6 +130,9 @@ def test_bad_command_line_arguments(tmp_path: pathlib.Path) -> None:
         (["learn", MULT, "--rounds", "0"], "expected a positive integer, got 0"),
         (["learn", MULT, "--method", "best"], "invalid choice: 'best'"),
         (["learn", "--resume", str(tmp_path / "nope")], "no such folder"),
+        (["learn", MULT, "--set", "shortcut_reset=-1"], "--set shortcut_reset=-1: "),
+        (["learn", MULT, "--set", "nonsense=1"], "--set nonsense=1: "),
+        (["learn", "--resume", str(tmp_path), "--set", "rounds=3"], "--set cannot change"),
         (["evaluate", MULT, str(tmp_path / "tree.txt")], "tree.txt: no such file"),
         (["evaluate", MULT, GOOD_TREE, "--episodes", "0"], "expected a positive integer"),
         (["frobnicate"], "invalid choice: 'frobnicate'"),
@@ -212,3 +215,19 @@ def test_show_png_and_experiment_through_the_command_line(tmp_path: pathlib.Path
     res = run("experiment", MULT, "--variants", "mine", "--trials", "1", "--out",
               str(tmp_path / "exp3"))
     assert res.returncode == 2 and "unknown variant 'mine'" in res.stderr
+
+
+def test_learn_set_changes_a_learning_setting_and_the_run_records_it(
+        tmp_path: pathlib.Path) -> None:
+    out = tmp_path / "run"
+    res = run("learn", MULT, "--out", str(out), "--json", "--max-evaluations", "60",
+              "--set", "samples_per_round=20", "--set", "climb_literals=0",
+              "--executor", "serial")
+    assert res.returncode == 0, res.stderr
+    learning = json.loads((out / "run.json").read_text())["scenario"]["learning"]
+    assert learning["samples_per_round"] == 20 and learning["climb_literals"] == 0
+    assert learning["max_evaluations"] == 60
+    records = [json.loads(line) for line in (out / "progress.jsonl").read_text().splitlines()]
+    # 20 samples a round (repeats cost no evaluation): at least 3 rounds for 60
+    assert sum(r["round"] == 1 for r in records) <= 20 and records[-1]["round"] >= 3
+

@@ -44,7 +44,11 @@ from bt_search.evaluation.evaluator import held_out
 from bt_search.evaluation.stats import standard_error
 from bt_search.experiments import significance
 from bt_search.experiments.results_text import REFERENCE, TRIALS_PNG, markdown
-from bt_search.experiments.trial_checks import round_limit_warnings, sa_warnings
+from bt_search.experiments.trial_checks import (
+    round_limit_warnings,
+    sa_warnings,
+    same_run_notes,
+)
 from bt_search.io.files import atomic_write_bytes, atomic_write_json, atomic_write_text, read_jsonl
 from bt_search.io.plots import (
     convergence_comparison_png,
@@ -321,6 +325,9 @@ def write_summary(out: str, spec: Mapping[str, Any], methods: Sequence[str],
     short = round_limit_warnings(found, spec.get("max_evaluations"))
     for w in short:
         log.warning("budget not spent: %s", w)
+    same = same_run_notes(found, raw)
+    for w in same:
+        log.info("the same runs: %s", w)
     trial_rows = []
     for m in methods:
         for b in found[m]:
@@ -338,7 +345,7 @@ def write_summary(out: str, spec: Mapping[str, Any], methods: Sequence[str],
     atomic_write_text(files["trials_csv"], _csv(trial_rows, _TRIAL_FIELDS))
     atomic_write_text(files["results_md"], markdown(sc, spec, rows, has_manual, optimum,
                                                      missing, stats, found, warnings,
-                                                     methods[0], short))
+                                                     methods[0], short, same))
     _record_results(out, stats, found, warnings)
     atomic_write_bytes(files["trials_png"], trials_strip_png(
         {m: d["values"] for m, d in stats["methods"].items()},

@@ -83,7 +83,8 @@ def _statistics_head(stats: Mapping[str, Any]) -> list[str]:
 def _to_optimum(row: Mapping[str, Any]) -> str:
     all_, reached = (row.get("evaluations_to_optimum_median"),
                      row.get("evaluations_to_optimum_median_reached"))
-    return f"{'> budget' if all_ is None else f'{all_:.0f}'} ({_num(reached)})"
+    return (f"{'> budget' if all_ is None else f'{all_:.0f}'} "
+            f"({'–' if reached is None else f'{reached:.0f}'})")
 
 
 def _speed_p(row: Mapping[str, Any], stats: Mapping[str, Any]) -> str:
@@ -116,7 +117,7 @@ def markdown(sc: Scenario, spec: Mapping[str, Any], rows: Sequence[Mapping[str, 
               has_manual: bool, optimum: float | None, missing: Sequence[str],
               stats: Mapping[str, Any], found: Mapping[str, Sequence[Mapping[str, Any]]],
               warnings: Sequence[str], given_first: str,
-              short: Sequence[str] = ()) -> str:
+              short: Sequence[str] = (), same: Sequence[str] = ()) -> str:
     budget = spec.get("max_evaluations")
     lines = [f"# Experiment: {sc.name}", ""]
     what = (f"Scenario `{spec['source']}` (task `{sc.task_id}`); trial *k* learns with seed "
@@ -190,5 +191,7 @@ def markdown(sc: Scenario, spec: Mapping[str, Any], rows: Sequence[Mapping[str, 
             lines += ["", f"**Warning: no SA round ran.** {w}."]
     for w in short:
         lines += ["", f"**Warning: the budget was not spent.** {w}."]
+    for w in same:
+        lines += ["", f"**The same runs.** {w}."]
     lines += ["", f"![Per-trial results]({TRIALS_PNG})", "", *_rounds_lines(rows, found)]
     return "\n".join(lines) + "\n"

@@ -23,6 +23,8 @@ DISPLAY_NAMES: dict[str, str] = {
     "no-restarts": "No Restarts",
     "random": "Random search",
     "random-climb": "Random + climbing",
+    "gp": "GP",
+    "gp-structured": "GP (structured)",
 }
 _COLORS = {m: f"C{i}" for i, m in enumerate(METHODS)}  # a method keeps its colour in every plot
 VARIANT_SEP = "@"

@@ -704,3 +704,21 @@ def test_a_trial_the_round_limit_ends_before_the_budget_is_flagged(
             f"{b['evaluations']}–{b['evaluations']} of the {BUDGET} distinct evaluations")
     assert f"**Warning: the budget was not spent.** {line}" in (out / "results.md").read_text()
     assert any(line in r.getMessage() for r in caplog.records)
+
+
+def test_a_variant_row_that_repeats_its_methods_runs_is_noted_and_an_early_stop_explained(
+        tmp_path: pathlib.Path) -> None:
+    out = tmp_path / "out"
+    summary = run_experiment(MULT, ["mcdags-sa", "gp"], 2, str(out), max_evaluations=100,
+                             variants="ours,paper", settings=["stop_reward=0.5"])
+    md = (out / "results.md").read_text(encoding="utf-8")
+    # GP reads none of the paper variant's settings (rollouts, climbing): the same runs
+    assert ("**The same runs.** GP (paper settings) (`gp@paper`): each of its 2 trials is "
+            "the run of `gp`") in md
+    assert "(`mcdags-sa@paper`): each of" not in md  # MCDAGS reads them: different runs
+    for k in range(2):
+        assert best(out, "gp@paper", k)["tree"] == best(out, "gp", k)["tree"]
+    # MCDAGS+SA reaches 0.5 before its first SA round: said so, without the budget advice
+    (line,) = [w for w in summary["sa_warnings"] if w.startswith("MCDAGS+SA (`mcdags-sa`)")]
+    assert "2 of 2 trials ran no SA round (all of them reached the stop reward first)" in line
+    assert "give a larger max_evaluations" not in line

@@ -22,6 +22,7 @@ from bt_search.io.scenario_files import scenario_path, shipped_scenarios
 from bt_search.io.tree_files import format_tree, load_tree
 from bt_search.io.trial_watch import TrialsView
 from bt_search.scenario.loader import with_learning_settings
+from bt_search.search.methods import PAPER_METHODS
 from bt_search.search.stopping import StopSwitch
 
 DEFAULT_SCENARIO = "marine"
@@ -197,9 +198,37 @@ def cmd_learn(args: argparse.Namespace) -> int:
     return 0
 
 
+SEARCH_ONLY = {"methods": "--methods", "seeds": "--seeds", "max_evaluations":
+               "--max-evaluations", "target": "--target", "heldout_episodes":
+               "--heldout-episodes", "full_budget": "--full-budget", "settings": "--set",
+               "out": "--out"}
+"""``bench`` flags that only ``--search`` reads (refused without it, never ignored)."""
+SEARCH_DEFAULTS = {"methods": ",".join(PAPER_METHODS), "seeds": 10,
+                   "max_evaluations": 50_000, "target": "1.0"}
+
+
+SPEED_ONLY = {"quick": "--quick", "compare_scenario": "--compare-scenario",
+              "baseline_python": "--baseline-python", "baseline_scenario": "--baseline-scenario"}
+"""``bench`` flags of the speed figures, which ``--search`` does not read."""
+
+
 def cmd_bench(args: argparse.Namespace) -> int:
     if args.search:
+        given = [flag for key, flag in SPEED_ONLY.items() if getattr(args, key) not in
+                 (None, False)]
+        if given:
+            raise UserInputError(f"bench --search: {given[0]} is a flag of the speed "
+                                 "figures (bench without --search); leave it out")
+        for key, value in SEARCH_DEFAULTS.items():
+            if getattr(args, key) is None:
+                setattr(args, key, value)
         return _search_bench(args)
+    given = [flag for key, flag in SEARCH_ONLY.items() if getattr(args, key) not in
+             (None, False, [])]
+    if given:
+        raise UserInputError(f"bench: {given[0]} is a flag of bench --search (the search "
+                             "benchmark); add --search, or leave it out for the speed "
+                             "figures")
     from bt_search.experiments.bench import run_bench, target_lines
 
     args.scenario = scenario_path(args.scenario)
@@ -274,6 +303,7 @@ def _search_bench(args: argparse.Namespace) -> int:
         check_target,
         format_table,
         manual_heldout,
+        open_folder,
         parse_target,
         run_to_target_trials,
         summarise,
@@ -287,13 +317,16 @@ def _search_bench(args: argparse.Namespace) -> int:
                 else args.heldout_episodes)
     manual = manual_heldout(sc, episodes) if episodes > 0 else None
     check_target(target, manual, episodes)
+    if args.out:
+        open_folder(args.out, sc, args.max_evaluations, target, not args.full_budget,
+                    episodes, manual)
     # progress: one line per finished trial (logged by the workers, which inherit this)
     logging.getLogger("bt_search.experiments.search_bench").setLevel(logging.INFO)
     sys.stderr.write(f"bench --search: {len(methods)} methods x {args.seeds} seeds, up to "
                      f"{args.max_evaluations} distinct evaluations each; a line per trial\n")
     trials = run_to_target_trials(sc, methods, range(args.seeds), args.max_evaluations,
                                   args.workers or default_workers(), target,
-                                  not args.full_budget, episodes, manual)
+                                  not args.full_budget, episodes, manual, args.out)
     rows = summarise(trials, methods)
     if args.json:
         print(json.dumps({"scenario": sc.name, "target": target,

@@ -24,7 +24,7 @@ from bt_search.errors import UserInputError
 from bt_search.evaluation.executors import EXECUTORS
 from bt_search.io.tree_files import TREE_FORMATS
 from bt_search.runtime.runner import RUNTIMES
-from bt_search.search.methods import METHODS, PAPER_METHODS
+from bt_search.search.methods import METHODS
 
 
 # --- argument types -----------------------------------------------------------------------
@@ -209,14 +209,14 @@ def build_parser() -> argparse.ArgumentParser:
     b.add_argument("--search", action="store_true",
                    help="search quality instead of speed: how often and how fast each method "
                    "reaches --target")
-    b.add_argument("--methods", default=",".join(PAPER_METHODS),
-                   help="with --search: comma-separated methods")
-    b.add_argument("--seeds", type=_positive_int, default=10,
-                   help="with --search: trials per method (seeds 0..N-1)")
+    b.add_argument("--methods", help="with --search: comma-separated methods (default: the "
+                   "paper's)")
+    b.add_argument("--seeds", type=_positive_int,
+                   help="with --search: trials per method (seeds 0..N-1; default 10)")
     b.add_argument("--max-evaluations", type=_positive_int,
-                   default=50_000, help="with --search: budget of distinct evaluations")
-    b.add_argument("--target", default="1.0",
-                   help="with --search: the reward that counts as reached, or "
+                   help="with --search: budget of distinct evaluations (default 50,000)")
+    b.add_argument("--target",
+                   help="with --search: the reward that counts as reached (default 1.0), or "
                    "'manual-heldout': the manual design's reward on the held-out worlds, "
                    "measured for each new incumbent outside the budget")
     b.add_argument("--heldout-episodes", type=_non_negative_int,
@@ -227,5 +227,7 @@ def build_parser() -> argparse.ArgumentParser:
                    "at equal budget) instead of stopping at the target")
     b.add_argument("--set", action="append", default=[], dest="settings", metavar="KEY=VALUE",
                    help="with --search: a learning setting for every trial (repeatable)")
+    b.add_argument("--out", metavar="DIR", help="with --search: keep each finished trial in "
+                   "DIR; the same command resumes there, running only the trials it lacks")
     b.set_defaults(func=cmd_bench)
     return p

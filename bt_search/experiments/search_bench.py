@@ -32,24 +32,33 @@ How a trial runs:
   ``learning`` block for every trial, checked as in the file, to compare a method with a
   setting changed (e.g. ``--set selection=authors``);
 - trials run in separate processes (``concurrent.futures.ProcessPoolExecutor``) when
-  ``workers > 1``; what travels to a worker is the scenario as JSON text.
+  ``workers > 1``; what travels to a worker is the scenario as JSON text;
+- with ``out`` (``--out DIR``) every finished trial is written to ``DIR/trials/`` as it
+  ends (:data:`BENCH_SPEC` records what the benchmark is), and a run given the same
+  folder runs only the trials it lacks: an interrupted benchmark resumes, on this machine
+  or another, with the same trials (each is deterministic in its seed; only ``seconds``
+  is measured anew), and more ``--methods`` or ``--seeds`` extend it. A folder that holds
+  a benchmark of another scenario, budget, target or held-out setting is refused.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import logging
 import math
+import os
 import statistics
 import time
 from collections.abc import Iterable, Sequence
-from concurrent.futures import ProcessPoolExecutor
+from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass
 from typing import Any
 
 from bt_search.errors import UserInputError
 from bt_search.evaluation.evaluator import held_out
 from bt_search.evaluation.stats import ratio
+from bt_search.io.files import atomic_write_json
 from bt_search.scenario.loader import Scenario, scenario_from_mapping, with_learning_settings
 
 log = logging.getLogger(__name__)
@@ -193,21 +202,90 @@ def run_to_target(scenario_json: str, source: str, method: str, seed: int,
                  answer.normalized_reward, heldout, ratio(heldout, manual), len(checked))
 
 
+BENCH_SPEC = "bench-search.json"
+"""What a benchmark folder's trials are (scenario, budget, target, held-out worlds)."""
+
+
+def _trial_path(out: str, method: str, seed: int) -> str:
+    return os.path.join(out, "trials", f"{method}-seed{seed}.json")
+
+
+def open_folder(out: str, scenario: Scenario, max_evaluations: int, target: Target,
+                stop_at_target: bool, heldout_episodes: int, manual: float | None) -> None:
+    """Make ``out`` a benchmark folder of these settings, or check that it is one (a
+    one-line :class:`~bt_search.errors.UserInputError` if it holds another benchmark)."""
+    _open_folder(out, {"scenario": json.loads(scenario.to_json()),
+                       "max_evaluations": max_evaluations, "target": target,
+                       "stop_at_target": stop_at_target,
+                       "heldout_episodes": heldout_episodes, "manual": manual})
+
+
+def _open_folder(out: str, spec: dict[str, Any]) -> None:
+    path = os.path.join(out, BENCH_SPEC)
+    try:
+        with open(path, encoding="utf-8") as f:
+            old = json.load(f)
+    except FileNotFoundError:
+        os.makedirs(os.path.join(out, "trials"), exist_ok=True)
+        atomic_write_json(path, spec)
+        return
+    except (OSError, ValueError) as e:
+        raise UserInputError(f"{path}: unreadable: {e}") from None
+    differ = [k for k in spec if old.get(k) != spec[k]]
+    if differ:
+        raise UserInputError(f"--out {out}: it holds a benchmark with another {differ[0]} "
+                             f"({', '.join(differ)} differ); give another folder")
+
+
+def _finished(out: str, method: str, seed: int) -> Trial | None:
+    path = _trial_path(out, method, seed)
+    try:
+        with open(path, encoding="utf-8") as f:
+            return Trial(**json.load(f))
+    except FileNotFoundError:
+        return None
+    except (OSError, ValueError, TypeError) as e:
+        raise UserInputError(f"{path}: unreadable trial: {e}") from None
+
+
 def run_to_target_trials(scenario: Scenario, methods: Sequence[str], seeds: Iterable[int],
                max_evaluations: int, workers: int = 1, target: Target = 1.0,
                stop_at_target: bool = True, heldout_episodes: int = 0,
-               manual: float | None = None) -> list[Trial]:
+               manual: float | None = None, out: str | None = None) -> list[Trial]:
     """Every (method, seed) trial, in that order (methods outer); ``heldout_episodes`` and
-    ``manual`` as in :func:`run_to_target`."""
+    ``manual`` as in :func:`run_to_target`; ``out``: the benchmark folder (module
+    docstring) the trials are kept in and resumed from."""
     check_target(target, manual, heldout_episodes)
     seed_list = [int(s) for s in seeds]
-    jobs = [(scenario.to_json(), scenario.source, m, s, max_evaluations, target,
-             stop_at_target, heldout_episodes, manual) for m in methods for s in seed_list]
+    keys = [(m, s) for m in methods for s in seed_list]
+    done: dict[tuple[str, int], Trial] = {}
+    if out is not None:
+        open_folder(out, scenario, max_evaluations, target, stop_at_target,
+                    heldout_episodes, manual)
+        for key in keys:
+            if (t := _finished(out, *key)) is not None:
+                done[key] = t
+        if done:
+            log.info("%s: %d of %d trials finished before; running the other %d", out,
+                     len(done), len(keys), len(keys) - len(done))
+    todo = [k for k in keys if k not in done]
+    jobs = {k: (scenario.to_json(), scenario.source, k[0], k[1], max_evaluations, target,
+                stop_at_target, heldout_episodes, manual) for k in todo}
+
+    def keep(key: tuple[str, int], trial: Trial) -> None:
+        done[key] = trial
+        if out is not None:
+            atomic_write_json(_trial_path(out, *key), dataclasses.asdict(trial))
+
     if workers <= 1:
-        return [run_to_target(*job) for job in jobs]
-    with ProcessPoolExecutor(max_workers=workers) as pool:
-        futures = [pool.submit(run_to_target, *job) for job in jobs]
-        return [f.result() for f in futures]
+        for k in todo:
+            keep(k, run_to_target(*jobs[k]))
+    else:
+        with ProcessPoolExecutor(max_workers=workers) as pool:
+            futures = {pool.submit(run_to_target, *jobs[k]): k for k in todo}
+            for f in as_completed(futures):
+                keep(futures[f], f.result())
+    return [done[k] for k in keys]
 
 
 def summarise(trials: Sequence[Trial], methods: Sequence[str]) -> list[dict[str, Any]]:

@@ -97,6 +97,45 @@ def test_bench_search_rejects_a_bad_setting_in_one_line() -> None:
         assert message in res.stderr and len(res.stderr.strip().splitlines()) == 1, res.stderr
 
 
+def test_bench_search_out_keeps_each_trial_and_resumes_with_the_same_trials(
+        tmp_path: pathlib.Path) -> None:
+    out = tmp_path / "b"
+    args = ("--search", "--methods", "mcdags,random", "--max-evaluations", "200",
+            "--target", "0.7", "--workers", "2", "--json", "--out", str(out))
+    whole = json.loads(_bench(*args, "--seeds", "2").stdout)
+    assert sorted(os.listdir(out / "trials")) == [
+        "mcdags-seed0.json", "mcdags-seed1.json", "random-seed0.json", "random-seed1.json"]
+    # as if interrupted: two trials lost; the rerun makes exactly those and the same answer
+    kept = {n: (out / "trials" / n).stat().st_mtime_ns for n in ("mcdags-seed0.json",
+                                                                 "random-seed1.json")}
+    for name in ("mcdags-seed1.json", "random-seed0.json"):
+        (out / "trials" / name).unlink()
+    again = json.loads(_bench(*args, "--seeds", "2").stdout)
+    assert {n: (out / "trials" / n).stat().st_mtime_ns for n in kept} == kept
+    strip = [{k: v for k, v in t.items() if k != "seconds"} for t in whole["trials"]]
+    assert [{k: v for k, v in t.items() if k != "seconds"} for t in again["trials"]] == strip
+    assert again["rows"][0]["reached"] == whole["rows"][0]["reached"]
+    # a third seed extends it; another budget in the same folder is refused
+    more = json.loads(_bench(*args, "--seeds", "3").stdout)
+    assert [(t["method"], t["seed"]) for t in more["trials"]] == [
+        ("mcdags", 0), ("mcdags", 1), ("mcdags", 2), ("random", 0), ("random", 1), ("random", 2)]
+    res = _bench("--search", "--methods", "mcdags", "--seeds", "1", "--max-evaluations", "300",
+                 "--target", "0.7", "--workers", "1", "--out", str(out))
+    assert res.returncode == 2 and len(res.stderr.strip().splitlines()) == 1
+    assert f"--out {out}: it holds a benchmark with another max_evaluations" in res.stderr
+
+
+def test_bench_refuses_the_flags_of_the_other_benchmark() -> None:
+    for args, message in ((("--quick", "--seeds", "3"), "bench: --seeds is a flag of bench "
+                           "--search"),
+                          (("--out", "x"), "bench: --out is a flag of bench --search"),
+                          (("--search", "--quick"), "bench --search: --quick is a flag of "
+                           "the speed figures")):
+        res = _bench(*args)
+        assert res.returncode == 2, args
+        assert message in res.stderr and len(res.stderr.strip().splitlines()) == 1, res.stderr
+
+
 # --- episode figures, side by side, and the machine ------------------------------------------
 def _short(tmp_path: pathlib.Path, name: str) -> pathlib.Path:
     """Shipped scenario ``name`` with one-minute episodes (fast to time)."""

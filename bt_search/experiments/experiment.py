@@ -221,6 +221,28 @@ def _read_spec(path: str, out: str) -> dict[str, Any]:
 _SAME = ("scenario", "max_evaluations", "heldout_episodes", "heldout_seed")
 
 
+def _canonical(scenario: Any) -> Any:
+    """A scenario mapping with its ``learning`` and ``evaluation`` blocks complete (every
+    key, defaults filled in), so that a folder written before a learning key existed (its
+    default keeps the old behaviour) is the same experiment to the code that has it."""
+    try:
+        sc = scenario_from_mapping(scenario, EXPERIMENT)
+    except BtSearchError:
+        return scenario
+    return {**sc.raw, "learning": sc.learning.to_dict(), "evaluation": sc.evaluation.to_dict()}
+
+
+def _difference(a: Any, b: Any, where: str) -> str | None:
+    """The dotted path of the first place ``a`` and ``b`` differ (None if equal)."""
+    if isinstance(a, dict) and isinstance(b, dict):
+        for k in sorted({*a, *b}, key=str):
+            d = _difference(a.get(k), b.get(k), f"{where}.{k}")
+            if d is not None:
+                return d
+        return None
+    return None if a == b else f"{where} ({a!r} there, {b!r} now)"
+
+
 def _merge_spec(path: str, spec: dict[str, Any], methods: list[str], trials: int,
                 out: str, variants: Sequence[str] = ("ours",)) -> dict[str, Any]:
     """Write experiment.json; an existing one must describe the same experiment (more
@@ -228,11 +250,14 @@ def _merge_spec(path: str, spec: dict[str, Any], methods: list[str], trials: int
     if os.path.exists(path):
         old = _read_spec(path, out)
         for key in _SAME:
-            if old.get(key) != spec[key]:
+            there, now = old.get(key), spec[key]
+            if key == "scenario":
+                there, now = _canonical(there), _canonical(now)
+            differ = _difference(there, now, key)
+            if differ is not None:
                 raise UserInputError(
-                    f"{out}: holds an experiment with a different {key.replace('_', ' ')} "
-                    f"({old.get(key)!r} there, {spec[key]!r} now); choose another output "
-                    "folder, or re-plot it with plot_only")
+                    f"{out}: holds an experiment with a different {differ}; choose another "
+                    "output folder, or re-plot it with plot_only")
         spec = {**old, **spec}
         spec["methods"] = list(dict.fromkeys([*old.get("methods", []), *methods]))
         spec["trials"] = max(int(old.get("trials", 0)), trials)

@@ -631,6 +631,24 @@ def test_settings_change_every_trial_as_the_scenario_file_would(tmp_path: pathli
                        settings=SA_SETTINGS)
 
 
+def test_a_folder_from_before_a_learning_key_existed_resumes_and_a_change_is_named(
+        tmp_path: pathlib.Path) -> None:
+    out = tmp_path / "out"
+    run_experiment(MULT, ["random"], 1, str(out), max_evaluations=60, workers=1,
+                   settings=["climb_literals=0"])
+    spec_path = out / "experiment.json"
+    spec = json.loads(spec_path.read_text())
+    del spec["scenario"]["learning"]["stop_reward"]  # as written before the key existed
+    spec_path.write_text(json.dumps(spec), encoding="utf-8")
+    summary = run_experiment(MULT, ["random"], 2, str(out), max_evaluations=60, workers=1,
+                             settings=["climb_literals=0"])
+    assert summary["ran"] == 1 and summary["skipped"] == 1  # the new key's default: the same
+    with pytest.raises(UserInputError) as e:
+        run_experiment(MULT, ["random"], 2, str(out), max_evaluations=60, workers=1,
+                       settings=["climb_literals=1"])
+    assert "a different scenario.learning.climb_literals (0 there, 1 now)" in str(e.value)
+
+
 @pytest.mark.parametrize(("assignment", "message"), [
     ("method=gp", "--set method: set by the experiment itself (--methods, --max-evaluations); "
                   "not a setting to change"),

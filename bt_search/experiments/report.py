@@ -53,6 +53,8 @@ from bt_search.io.files import atomic_write_bytes, atomic_write_json, atomic_wri
 from bt_search.io.plots import (
     convergence_comparison_png,
     display_name,
+    row_key,
+    split_row_key,
     trials_strip_png,
 )
 from bt_search.io.run_folder import BEST, PROGRESS
@@ -200,7 +202,8 @@ def _add_statistics(rows: Sequence[dict[str, Any]], stats: Mapping[str, Any]) ->
                    speed_significant=test.get("significant"))
         d = stats["methods"][row["method"]]
         row.update(statistic=stats["measure"], stat_mean=d["mean"], stat_sem=d["sem"],
-                   ci_low=d["ci_low"], ci_high=d["ci_high"], reference=stats["reference"])
+                   ci_low=d["ci_low"], ci_high=d["ci_high"],
+                   reference=stats.get("references", {}).get(row["method"]))
         test = tests.get(row["method"], {})
         row.update(p=test.get("p"), p_holm=test.get("p_holm"),
                    significant=test.get("significant"))
@@ -215,6 +218,19 @@ def _measure(found: Mapping[str, Sequence[Mapping[str, Any]]]) -> tuple[str, str
     return MEASURES[-1]
 
 
+def references(methods: Sequence[str], reference: str) -> dict[str, str]:
+    """What each method but ``reference`` is tested against: in a settings variant, the
+    reference method in the same variant (``mcdags@paper`` against ``mcdags-sa@paper``), and
+    that one against ``reference`` itself (what the scenario's own settings add)."""
+    base = split_row_key(reference)[0]
+    out = {}
+    for m in methods:
+        own = row_key(base, split_row_key(m)[1])
+        if m != reference:
+            out[m] = own if own in methods and own != m else reference
+    return out
+
+
 def statistics(found: Mapping[str, Sequence[Mapping[str, Any]]],
                methods: Sequence[str]) -> dict[str, Any]:
     """The experiment's statistics (:mod:`bt_search.experiments.significance`): what they are
@@ -225,13 +241,14 @@ def statistics(found: Mapping[str, Sequence[Mapping[str, Any]]],
                    if isinstance(b.get(key), int | float) and math.isfinite(b[key])]
                for m in methods}
     reference = REFERENCE if REFERENCE in methods else methods[0]
+    refs = references(methods, reference)
     speed = None
     if all("evaluations_to_optimum" in b for bs in found.values() for b in bs):
         speed = {"measure": "evaluations_to_optimum",
                  "label": "evaluations to the optimum (never: ranked last)",
                  "comparisons": significance.compare(
                      {m: [float(b["evaluations_to_optimum"]) for b in found[m]]
-                      for m in methods}, reference)}
+                      for m in methods}, reference, references=refs)}
     return {
         "measure": key, "label": label,
         "bootstrap": {"method": significance.BOOTSTRAP_METHOD,
@@ -240,12 +257,13 @@ def statistics(found: Mapping[str, Sequence[Mapping[str, Any]]],
         "methods": {m: {**significance.describe(v), "values": v} for m, v in samples.items()},
         "reference": reference, "reference_is_default": reference == REFERENCE,
         "test": significance.TEST, "correction": "holm", "alpha": significance.ALPHA,
-        "comparisons": significance.compare(samples, reference),
+        "references": refs,
+        "comparisons": significance.compare(samples, reference, references=refs),
         "paired_test": significance.PAIRED_TEST,
         "paired_comparisons": significance.compare_paired(
             {m: {int(b["trial"]): float(b[key]) for b in found[m]
                  if isinstance(b.get(key), int | float) and math.isfinite(b[key])}
-             for m in methods}, reference),
+             for m in methods}, reference, references=refs),
         "speed": speed,
     }
 

@@ -51,7 +51,17 @@ def _statistics_note(stats: Mapping[str, Any], given_first: str) -> str:
             f"significant: corrected p ≤ {stats['alpha']}. *Paired p*: trial k of every "
             f"method learns with the same seed, so the trials pair up by seed: "
             f"{stats.get('paired_test', 'not computed')}, Holm-corrected over its own "
-            f"tests; * marks corrected p ≤ {stats['alpha']}.")
+            f"tests; * marks corrected p ≤ {stats['alpha']}."
+            + ("" if not _own_references(stats) else
+               f" With settings variants, each row of a variant is tested against "
+               f"{display_name(ref)} in the same settings, and that row against "
+               f"{display_name(ref)} (what the scenario's own settings add): the "
+               f"*Tested against* column."))
+
+
+def _own_references(stats: Mapping[str, Any]) -> bool:
+    """Is some row tested against another reference than the experiment's?"""
+    return any(r != stats["reference"] for r in stats.get("references", {}).values())
 
 
 def _statistics_cells(stats: Mapping[str, Any], method: str) -> list[str]:
@@ -158,7 +168,9 @@ def markdown(sc: Scenario, spec: Mapping[str, Any], rows: Sequence[Mapping[str, 
                      f"same scenario and seeds with {changes}.")
     notes.append(_statistics_note(stats, given_first))
     lines += [" ".join(notes), ""]
-    head = ["Method", "Trials", "Final reward (mean ± s.e.)", "Median", "Best"]
+    against = _own_references(stats)
+    head = ["Method", "Trials", *(["Tested against"] if against else []),
+            "Final reward (mean ± s.e.)", "Median", "Best"]
     if has_manual:
         head += ["Normalized (mean ± s.e.)", "Normalized median", "Normalized best"]
     if stats["measure"] == "heldout_mean":
@@ -170,7 +182,9 @@ def markdown(sc: Scenario, spec: Mapping[str, Any], rows: Sequence[Mapping[str, 
     head.append("Rounds: search / SA (mean)")
     lines += ["| " + " | ".join(head) + " |", "|" + "|".join("---" for _ in head) + "|"]
     for r in rows:
+        ref = stats.get("references", {}).get(r["method"])
         cells = [f"{r['name']} (`{r['method']}`)", str(r["trials"]),
+                 *([("(reference)" if ref is None else f"`{ref}`")] if against else []),
                  _pm(r["reward_mean"], r["reward_sem"]), _num(r["reward_median"]),
                  _num(r["reward_best"])]
         if has_manual:

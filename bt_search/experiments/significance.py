@@ -17,6 +17,8 @@ error is then below 0.002 at p = 0.05). Unlike the normal approximation, this is
 ties, which the tasks' rewards have.
 A method with fewer than two trials, or the reference with fewer than two, is not tested
 (p None). The p-values are Holm-corrected (:func:`holm`) across the comparisons made.
+``references`` may name each method's own reference instead (an experiment's settings
+variants: each row against the reference method in the same settings).
 
 Paired (:func:`compare_paired`): trial *k* of every method learns with the same seed, so
 the trials of two methods pair up by seed, and methods that share their first rounds (MCDAGS
@@ -113,18 +115,20 @@ def wilcoxon_paired(x: Sequence[float], y: Sequence[float]) -> tuple[float, floa
 
 
 def compare_paired(samples: Mapping[str, Mapping[int, float]], reference: str,
-                   alpha: float = ALPHA) -> list[dict[str, Any]]:
+                   alpha: float = ALPHA,
+                   references: Mapping[str, str] | None = None) -> list[dict[str, Any]]:
     """As :func:`compare`, with :func:`wilcoxon_paired` on the trials the reference and each
     method both have (``samples``: per method, value by trial number): dicts with
     ``method``, ``reference``, ``pairs``, ``w``, ``p``, ``p_holm``, ``significant``."""
     rows: list[dict[str, Any]] = []
-    ref = samples[reference]
     for method, values in samples.items():
-        if method == reference:
+        ref = _reference_of(method, reference, references)
+        if ref is None:
             continue
-        common = sorted(set(ref) & set(values))
-        test = wilcoxon_paired([ref[k] for k in common], [values[k] for k in common])
-        rows.append({"method": method, "reference": reference, "pairs": len(common),
+        base = samples[ref]
+        common = sorted(set(base) & set(values))
+        test = wilcoxon_paired([base[k] for k in common], [values[k] for k in common])
+        rows.append({"method": method, "reference": ref, "pairs": len(common),
                      "w": None if test is None else test[0],
                      "p": None if test is None else test[1], "p_holm": None,
                      "significant": None})
@@ -146,17 +150,19 @@ def holm(pvalues: Sequence[float]) -> list[float]:
 
 
 def compare(samples: Mapping[str, Sequence[float]], reference: str,
-            alpha: float = ALPHA) -> list[dict[str, Any]]:
+            alpha: float = ALPHA,
+            references: Mapping[str, str] | None = None) -> list[dict[str, Any]]:
     """The reference method against each other method of ``samples`` (in their order): one
     dict each with ``method``, ``reference``, ``u``, ``p``, ``p_holm`` and ``significant``
     (``p_holm <= alpha``); the untestable ones (too few trials) have None for the last four
     and do not count towards Holm's m."""
     rows: list[dict[str, Any]] = []
     for method, values in samples.items():
-        if method == reference:
+        ref = _reference_of(method, reference, references)
+        if ref is None:
             continue
-        test = mann_whitney(samples[reference], values)
-        rows.append({"method": method, "reference": reference,
+        test = mann_whitney(samples[ref], values)
+        rows.append({"method": method, "reference": ref,
                      "u": None if test is None else test[0],
                      "p": None if test is None else test[1], "p_holm": None,
                      "significant": None})
@@ -170,3 +176,11 @@ def _corrected(rows: list[dict[str, Any]], alpha: float) -> list[dict[str, Any]]
         r["p_holm"] = p
         r["significant"] = bool(p <= alpha)
     return rows
+
+
+def _reference_of(method: str, reference: str,
+                  references: Mapping[str, str] | None) -> str | None:
+    """What ``method`` is tested against: ``references[method]`` when given (None when
+    absent: not tested), else ``reference``; never itself."""
+    ref = reference if references is None else references.get(method)
+    return None if ref == method else ref

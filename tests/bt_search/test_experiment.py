@@ -379,7 +379,7 @@ def test_refuses_a_different_experiment_in_the_same_folder(
     src, _ = experiment
     out = tmp_path / "out"
     shutil.copytree(src, out)
-    with pytest.raises(UserInputError, match="different max evaluations"):
+    with pytest.raises(UserInputError, match=r"different max_evaluations \(200 there, 201 now\)"):
         run_experiment(MULT, METHODS, 2, str(out), max_evaluations=BUDGET + 1)
     other = tmp_path / "other"
     other.mkdir()

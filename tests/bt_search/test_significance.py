@@ -108,3 +108,19 @@ def test_the_paired_test_is_scipys_wilcoxon_and_uses_the_pairing() -> None:
     assert [(r["method"], r["pairs"]) for r in rows] == [("a", 10), ("b", 5)]
     assert rows[0]["p"] == p and rows[1]["p"] == 1.0
     assert [r["p_holm"] for r in rows] == holm([p, 1.0])
+
+
+def test_each_variant_row_is_tested_against_the_reference_in_its_own_settings() -> None:
+    from bt_search.experiments.report import references
+
+    methods = ["mcdags-sa", "mcdags-sa@paper", "mcdags", "mcdags@paper", "random@paper"]
+    assert references(methods, "mcdags-sa") == {
+        "mcdags-sa@paper": "mcdags-sa", "mcdags": "mcdags-sa",
+        "mcdags@paper": "mcdags-sa@paper", "random@paper": "mcdags-sa@paper"}
+    # no reference of the variant in the experiment: the experiment's own
+    assert references(["mcdags-sa", "random@paper"], "mcdags-sa") == {
+        "random@paper": "mcdags-sa"}
+    samples = {"a": [1.0, 2.0, 3.0], "b": [1.5, 2.5, 3.5], "c": [9.0, 9.0, 9.5]}
+    rows = compare(samples, "a", references={"b": "a", "c": "b"})
+    assert [(r["method"], r["reference"]) for r in rows] == [("b", "a"), ("c", "b")]
+    assert rows[1]["p"] == mann_whitney(samples["b"], samples["c"])[1]  # type: ignore[index]

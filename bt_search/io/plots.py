@@ -120,12 +120,17 @@ def identical_curve(drawn: Sequence[tuple[str, np.ndarray]], curve: np.ndarray) 
     return next((m for m, c in drawn if np.array_equal(c, curve, equal_nan=True)), None)
 
 
+LEGEND_INSIDE = 10
+"""A convergence plot of more curves than this has its legend beside the axes."""
+
+
 def convergence_comparison_png(curves: Mapping[str, Sequence[tuple[np.ndarray, np.ndarray]]],
                                *, title: str, ylabel: str, manual: bool = False,
                                optimum: float | None = None, points: int = 600) -> bytes:
     """Mean and standard-error band over trials of each method's best-so-far curve, the
     curves resampled on a common grid of distinct evaluations (the paper's Fig. 4/5)."""
-    fig = Figure(figsize=(7.5, 4.6), layout="constrained")
+    many = len(curves) > LEGEND_INSIDE  # then the legend goes beside the plot, not on it
+    fig = Figure(figsize=(12.5, 5.6) if many else (7.5, 4.6), layout="constrained")
     ax = fig.add_subplot()
     ends = [xs[-1] for trials in curves.values() for xs, _ in trials if len(xs)]
     top = int(max(ends, default=1))
@@ -163,7 +168,10 @@ def convergence_comparison_png(curves: Mapping[str, Sequence[tuple[np.ndarray, n
     ax.set_ylabel(ylabel)
     ax.set_title(title)
     ax.grid(alpha=0.3)
-    ax.legend(loc="lower right", fontsize=8, framealpha=0.9)
+    if many:
+        fig.legend(loc="outside right upper", fontsize=8)
+    else:
+        ax.legend(loc="lower right", fontsize=8, framealpha=0.9)
     return figure_png(fig, dpi=120)
 
 

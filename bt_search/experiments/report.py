@@ -190,23 +190,18 @@ def _method_row(method: str, bests: Sequence[Mapping[str, Any]],
 
 
 def _add_statistics(rows: Sequence[dict[str, Any]], stats: Mapping[str, Any]) -> None:
-    tests = {c["method"]: c for c in stats["comparisons"]}
-    speed = {c["method"]: c for c in stats["speed"]["comparisons"]} if stats.get("speed") else {}
-    paired = {c["method"]: c for c in stats.get("paired_comparisons", [])}
+    speed = stats["speed"]["comparisons"] if stats.get("speed") else []
+    tests = {prefix: {c["method"]: c for c in comparisons} for prefix, comparisons in
+             (("", stats["comparisons"]), ("paired_", stats.get("paired_comparisons", [])),
+              ("speed_", speed))}
     for row in rows:
-        test = paired.get(row["method"], {})
-        row.update(paired_p=test.get("p"), paired_p_holm=test.get("p_holm"),
-                   paired_significant=test.get("significant"))
-        test = speed.get(row["method"], {})
-        row.update(speed_p=test.get("p"), speed_p_holm=test.get("p_holm"),
-                   speed_significant=test.get("significant"))
         d = stats["methods"][row["method"]]
         row.update(statistic=stats["measure"], stat_mean=d["mean"], stat_sem=d["sem"],
                    ci_low=d["ci_low"], ci_high=d["ci_high"],
                    reference=stats.get("references", {}).get(row["method"]))
-        test = tests.get(row["method"], {})
-        row.update(p=test.get("p"), p_holm=test.get("p_holm"),
-                   significant=test.get("significant"))
+        for prefix, by_method in tests.items():  # p, p_holm, significant of each test
+            test = by_method.get(row["method"], {})
+            row.update({f"{prefix}{k}": test.get(k) for k in ("p", "p_holm", "significant")})
 
 
 def _measure(found: Mapping[str, Sequence[Mapping[str, Any]]]) -> tuple[str, str]:

@@ -73,9 +73,8 @@ def _statistics_cells(stats: Mapping[str, Any], method: str) -> list[str]:
                   None)
     if method == stats["reference"]:
         return [ci, "(reference)", "–", "(reference)"]
-    pair = ("–" if paired is None or paired["p"] is None else
-            f"{_p(paired['p_holm'])} (raw {_p(paired['p'])})"
-            + (" *" if paired["significant"] else ""))
+    pair = ("–" if paired is None else
+            _starred(paired["p"], paired["p_holm"], paired["significant"]))
     if test is None or test["p"] is None:
         return [ci, "–", "too few trials", pair]
     return [ci, f"{_p(test['p_holm'])} (raw {_p(test['p'])})",
@@ -100,10 +99,14 @@ def _to_optimum(row: Mapping[str, Any]) -> str:
 def _speed_p(row: Mapping[str, Any], stats: Mapping[str, Any]) -> str:
     if row["method"] == stats["reference"]:
         return "(reference)"
-    if row.get("speed_p") is None:
+    return _starred(row.get("speed_p"), row.get("speed_p_holm"), row.get("speed_significant"))
+
+
+def _starred(p: float | None, p_holm: float | None, significant: bool | None) -> str:
+    """A test's cell: corrected p (raw p), * when significant; – when not tested."""
+    if p is None:
         return "–"
-    return (f"{_p(row['speed_p_holm'])} (raw {_p(row['speed_p'])})"
-            + (" *" if row.get("speed_significant") else ""))
+    return f"{_p(p_holm)} (raw {_p(p)})" + (" *" if significant else "")
 
 
 def _rounds_lines(rows: Sequence[Mapping[str, Any]],

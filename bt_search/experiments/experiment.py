@@ -54,6 +54,7 @@ from bt_search.errors import BtSearchError, UserInputError
 from bt_search.evaluation.evaluator import held_out
 from bt_search.evaluation.executors import PebbleExecutor, default_workers
 from bt_search.experiments.report import EXPERIMENT, trial_folder, write_summary
+from bt_search.experiments.same_runs import difference, scenario_difference
 from bt_search.experiments.trial import TrialJob, run_experiment_trial
 from bt_search.io.files import atomic_write_json, read_versioned_json
 from bt_search.io.plots import row_key, split_row_key
@@ -178,7 +179,7 @@ def run_experiment(scenario_path: str, methods: Sequence[str] | str | None,
         ran, skipped, interrupted = 0, 0, 0
     else:
         sc = with_learning_settings(load_scenario_arg(scenario_path), settings,
-                                    ("method", "max_evaluations"),
+                                    SET_BY_EXPERIMENT,
                                     "set by the experiment itself (--methods, "
                                     "--max-evaluations)")
         _check_variants_differ(sc, variants)
@@ -206,7 +207,9 @@ def _spec(sc: Scenario, max_evaluations: int | None,
         "version": FORMAT_VERSION,
         "scenario": dict(sc.raw),
         "source": scenario_label(sc.source),
-        "max_evaluations": max_evaluations,
+        # the budget the trials get: the experiment's, else the scenario's own
+        "max_evaluations": (sc.learning.max_evaluations if max_evaluations is None
+                            else max_evaluations),
         "heldout_episodes": heldout_episodes or sc.evaluation.episodes,
         "heldout_seed": sc.evaluation.seed,
     }
@@ -219,28 +222,8 @@ def _read_spec(path: str, out: str) -> dict[str, Any]:
 
 
 _SAME = ("scenario", "max_evaluations", "heldout_episodes", "heldout_seed")
-
-
-def _canonical(scenario: Any) -> Any:
-    """A scenario mapping with its ``learning`` and ``evaluation`` blocks complete (every
-    key, defaults filled in), so that a folder written before a learning key existed (its
-    default keeps the old behaviour) is the same experiment to the code that has it."""
-    try:
-        sc = scenario_from_mapping(scenario, EXPERIMENT)
-    except BtSearchError:
-        return scenario
-    return {**sc.raw, "learning": sc.learning.to_dict(), "evaluation": sc.evaluation.to_dict()}
-
-
-def _difference(a: Any, b: Any, where: str) -> str | None:
-    """The dotted path of the first place ``a`` and ``b`` differ (None if equal)."""
-    if isinstance(a, dict) and isinstance(b, dict):
-        for k in sorted({*a, *b}, key=str):
-            d = _difference(a.get(k), b.get(k), f"{where}.{k}")
-            if d is not None:
-                return d
-        return None
-    return None if a == b else f"{where} ({a!r} there, {b!r} now)"
+SET_BY_EXPERIMENT = ("method", "max_evaluations")
+"""Learning keys every trial gets from the experiment (``--methods``, ``--max-evaluations``)."""
 
 
 def _merge_spec(path: str, spec: dict[str, Any], methods: list[str], trials: int,
@@ -251,9 +234,8 @@ def _merge_spec(path: str, spec: dict[str, Any], methods: list[str], trials: int
         old = _read_spec(path, out)
         for key in _SAME:
             there, now = old.get(key), spec[key]
-            if key == "scenario":
-                there, now = _canonical(there), _canonical(now)
-            differ = _difference(there, now, key)
+            differ = (scenario_difference(there, now, SET_BY_EXPERIMENT, EXPERIMENT)
+                      if key == "scenario" else difference(there, now, key))
             if differ is not None:
                 raise UserInputError(
                     f"{out}: holds an experiment with a different {differ}; choose another "

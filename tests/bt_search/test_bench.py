@@ -122,7 +122,17 @@ def test_bench_search_out_keeps_each_trial_and_resumes_with_the_same_trials(
     res = _bench("--search", "--methods", "mcdags", "--seeds", "1", "--max-evaluations", "300",
                  "--target", "0.7", "--workers", "1", "--out", str(out))
     assert res.returncode == 2 and len(res.stderr.strip().splitlines()) == 1
-    assert f"--out {out}: it holds a benchmark with another max_evaluations" in res.stderr
+    assert (f"--out {out}: it holds a benchmark with a different max_evaluations (200 there, "
+            "300 now)") in res.stderr
+    # a learning setting is named by its key path; the file's own budget and rounds are not
+    # the folder's (every trial sets them), so a changed one still resumes
+    res = _bench(*args, "--seeds", "1", "--set", "length_bias=3")
+    assert res.returncode == 2 and "a different scenario.learning.length_bias" in res.stderr
+    spec_path = out / "bench-search.json"
+    spec = json.loads(spec_path.read_text())
+    spec["scenario"]["learning"].update(max_evaluations=77, rounds=3)
+    spec_path.write_text(json.dumps(spec), encoding="utf-8")
+    assert json.loads(_bench(*args, "--seeds", "3").stdout)["trials"] == more["trials"]
 
 
 def test_bench_refuses_the_flags_of_the_other_benchmark() -> None:

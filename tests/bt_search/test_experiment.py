@@ -649,6 +649,27 @@ def test_a_folder_from_before_a_learning_key_existed_resumes_and_a_change_is_nam
     assert "a different scenario.learning.climb_literals (0 there, 1 now)" in str(e.value)
 
 
+def test_the_budget_is_the_experiments_or_else_the_files_and_only_it_must_match(
+        tmp_path: pathlib.Path) -> None:
+    import yaml
+
+    data = yaml.safe_load(pathlib.Path(MULT).read_text())
+    data["learning"]["max_evaluations"] = 40
+    path = tmp_path / "mult-40.yaml"
+    path.write_text(yaml.safe_dump(data), encoding="utf-8")
+    out = tmp_path / "out"
+    run_experiment(str(path), ["random"], 1, str(out), workers=1)
+    assert json.loads((out / "experiment.json").read_text())["max_evaluations"] == 40
+    assert best(out, "random", 0)["evaluations"] == 40
+    # the file's own budget changes; the trials' budget is the experiment's, so it resumes
+    data["learning"]["max_evaluations"] = 70
+    path.write_text(yaml.safe_dump(data), encoding="utf-8")
+    summary = run_experiment(str(path), ["random"], 2, str(out), max_evaluations=40, workers=1)
+    assert summary["ran"] == 1 and summary["skipped"] == 1
+    with pytest.raises(UserInputError, match=r"a different max_evaluations \(40 there, 70 now"):
+        run_experiment(str(path), ["random"], 2, str(out), workers=1)
+
+
 @pytest.mark.parametrize(("assignment", "message"), [
     ("method=gp", "--set method: set by the experiment itself (--methods, --max-evaluations); "
                   "not a setting to change"),

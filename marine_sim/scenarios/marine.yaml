@@ -12,7 +12,10 @@
 # scenarios/marine-fixed.yaml). marine-classic.yaml is this family with exact navigation.
 # Learning: fresh training worlds every round (rotate_worlds) and hill climbing with small
 # rules after each round (climb_literals), on 100 MCDAGS samples a round; why: the README's
-# Results ("Rotating worlds and climbing").
+# Results ("Rotating worlds and climbing"). The learn ends at 1,200 distinct evaluations
+# (in its sixth round), with SA from round 5 (initial_mcdags_rounds: 3): Fig. 5's budget and
+# schedule, at which held-out rewards were no lower than 20 full rounds' (4,500 evaluations)
+# in a third of the time; why: the README's Results ("The default learn").
 name: marine-default
 task: marine
 seed: 0
@@ -48,5 +51,6 @@ groups:
   - {name: coverage, actions: [coverage], conditions: []}
   - {name: navigation, actions: [get_fix], conditions: [fix_needed, at_surface]}
 default_action: coverage
-learning: {method: mcdags-sa, rotate_worlds: 1, climb_literals: 2, climb_evaluations: 100, rounds: 20, samples_per_round: 100, episodes_per_evaluation: 8, batch_size: 8, sa_iterations: 200, validation_episodes: 64}
+learning: {method: mcdags-sa, rotate_worlds: 1, climb_literals: 2, climb_evaluations: 100, rounds: 20, samples_per_round: 100, episodes_per_evaluation: 8, batch_size: 8, sa_iterations: 200, validation_episodes: 64,
+          initial_mcdags_rounds: 3, max_evaluations: 1200}
 evaluation: {episodes: 100, seed: 100000}

@@ -135,10 +135,11 @@ def run_experiment(scenario_path: str, methods: Sequence[str] | str | None,
                    settings: Sequence[str] = ()) -> dict[str, Any]:
     """Run ``trials`` trials of each of ``methods`` on the scenario (a file or a shipped
     name) into ``out`` (see the module docstring), then write the tables and the
-    convergence plot. Returns a summary: ``out``, ``scenario``, ``ran``/``skipped`` (trials
-    finished now / before), ``missing`` (trials without a ``best.json``), ``methods`` (the
-    per-method rows of ``results.csv``), ``files`` and ``interrupted`` (the signal that
-    stopped it, or 0).
+    convergence plot of every row and trial the folder holds (with ``plot_only``, of
+    ``methods`` and ``trials`` when given). Returns a summary: ``out``, ``scenario``,
+    ``ran``/``skipped`` (trials finished now / before), ``missing`` (trials without a
+    ``best.json``), ``methods`` (the per-method rows of ``results.csv``), ``files`` and
+    ``interrupted`` (the signal that stopped it, or 0).
 
     ``variants`` (default ``ours``: the scenario as given) runs every method in each
     settings variant of :data:`~bt_search.search.settings.VARIANTS`: ``paper`` turns the
@@ -188,6 +189,9 @@ def run_experiment(scenario_path: str, methods: Sequence[str] | str | None,
         ran, skipped, interrupted = _run_trials(spec, keys, trials, out,
                                                 workers or default_workers(), progress,
                                                 catch_signals)
+        # the tables are the folder's: every row and trial it holds, not only those asked
+        keys = [row_key(m, v) for m in spec["methods"] for v in spec["variants"]]
+        trials = int(spec["trials"])
     summary = write_summary(out, spec, keys, trials)
     summary.update({"ran": ran, "skipped": skipped, "interrupted": interrupted})
     return summary

@@ -596,10 +596,12 @@ def test_variants_run_every_method_with_and_without_the_non_paper_settings(
     spec = json.loads((out / "experiment.json").read_text())
     assert spec["variants"] == ["ours", "paper"]
     assert list(spec["statistics"]["methods"]) == keys
-    # re-running with the default variant keeps the folder's paper rows and runs nothing
+    # re-running with the default variant keeps the folder's paper rows and runs nothing;
+    # the tables are still the whole folder's (a run of some rows does not drop the others)
     again = run_experiment("multiplication", ["mcdags"], 1, str(out), max_evaluations=150,
                            workers=1)
-    assert again["ran"] == 0 and list(again["methods"]) == ["mcdags"]
+    assert again["ran"] == 0 and list(again["methods"]) == keys
+    assert (out / "results.md").read_text() == md
     assert json.loads((out / "experiment.json").read_text())["variants"] == ["ours", "paper"]
     with pytest.raises(UserInputError, match=r"unknown variant 'papr' \(did you mean 'paper'"):
         run_experiment("multiplication", ["mcdags"], 1, str(tmp_path / "x"), variants="papr")

@@ -73,9 +73,11 @@ MANUAL_TREE_TEXT = (
 LEARNING_DEFAULTS: Mapping[str, object] = {
     "rounds": 20, "samples_per_round": 100, "episodes_per_evaluation": 8,
     "rotate_worlds": 1, "climb_literals": 2, "climb_evaluations": 100,
-    "sa_iterations": 200, "validation_episodes": 64, "batch_size": 8}
+    "sa_iterations": 200, "validation_episodes": 64, "batch_size": 8,
+    "initial_mcdags_rounds": 3, "max_evaluations": 1200}
 """The ``learning`` keys a marine scenario gets when it leaves them out: the settings the
-README's headline was measured with (``marine.yaml``: rotating worlds and climbing)."""
+README's headline was measured with (``marine.yaml``: rotating worlds and climbing, 1,200
+distinct evaluations with SA from round 5)."""
 
 MANUAL_TREE_INSPECTING_TEXT = MANUAL_TREE_TEXT.replace(
     "-> ( (mine_found) ? ( ! ( (is_armed) ) [disarm] ) )", "-> ( (mine_found) [disarm] )")

@@ -43,5 +43,5 @@ groups:
   - {name: coverage, actions: [coverage], conditions: []}
   - {name: navigation, actions: [get_fix], conditions: [fix_needed, at_surface]}
 default_action: coverage
-learning: {method: mcdags-sa, rotate_worlds: 0, climb_literals: 0, rounds: 20, samples_per_round: 200, episodes_per_evaluation: 8, batch_size: 8, sa_iterations: 200, validation_episodes: 64}
+learning: {method: mcdags-sa, rotate_worlds: 0, climb_literals: 0, rounds: 20, samples_per_round: 200, episodes_per_evaluation: 8, batch_size: 8, sa_iterations: 200, validation_episodes: 64, initial_mcdags_rounds: 10, max_evaluations: null}
 evaluation: {episodes: 100, seed: 100000}

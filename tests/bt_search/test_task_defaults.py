@@ -14,11 +14,13 @@ def test_a_minimal_marine_scenario_gets_the_headline_settings() -> None:
     shipped = load_scenario_arg("marine").learning
     for key in ("rounds", "samples_per_round", "episodes_per_evaluation", "sa_iterations",
                 "validation_episodes", "validation_candidates", "method", "batch_size",
-                "rotate_worlds", "climb_literals", "climb_evaluations"):
+                "rotate_worlds", "climb_literals", "climb_evaluations",
+                "initial_mcdags_rounds", "max_evaluations"):
         assert getattr(minimal, key) == getattr(shipped, key), key
     assert (minimal.rounds, minimal.samples_per_round, minimal.episodes_per_evaluation,
             minimal.validation_episodes, minimal.rotate_worlds) == (20, 100, 8, 64, 1)
     assert minimal.batch_size == 8
+    assert (minimal.initial_mcdags_rounds, minimal.max_evaluations) == (3, 1200)
 
 
 def test_given_keys_win_and_other_tasks_keep_bt_search_defaults() -> None:
@@ -36,3 +38,4 @@ def test_the_other_shipped_marine_files_keep_the_fixed_world_settings() -> None:
         learning = load_scenario_arg(name).learning
         assert (learning.rotate_worlds, learning.climb_literals) == (0, 0), name
         assert learning.samples_per_round == 200, name
+        assert (learning.initial_mcdags_rounds, learning.max_evaluations) == (10, None), name

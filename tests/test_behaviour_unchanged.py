@@ -27,8 +27,10 @@ seed: 3
 task_params: {duration_s: 240, integrator: stepped}
 learning: {method: mcdags-sa, rounds: 12, samples_per_round: 6, episodes_per_evaluation: 2,
            sa_iterations: 8, rotate_worlds: 0, climb_literals: 0,
-           validation_episodes: 3, validation_candidates: 3}
+           validation_episodes: 3, validation_candidates: 3, initial_mcdags_rounds: 10}
 """
+# initial_mcdags_rounds: the marine task's default when the records were made (it is 3 now);
+# the records guard the code's behaviour, not the task's defaults
 ROTATING_MARINE = SMALL_MARINE.replace("rotate_worlds: 0, climb_literals: 0",
                                        "rotate_worlds: 1, climb_literals: 2, "
                                        "climb_evaluations: 6")

@@ -157,8 +157,12 @@ def test_more_trials_extend_the_experiment(tmp_path: pathlib.Path,
     summary = run_experiment(MULT, ["random"], 3, str(out), max_evaluations=BUDGET, workers=1)
     assert summary["ran"] == 1 and summary["skipped"] == 2
     assert best(out, "random", 2)["seed"] == 2
-    # mcdags-sa has trials 0 and 1 only: not listed in this call, so not tabulated
-    assert [r["method"] for r in read_csv(out / "results.csv")] == ["random"]
+    # the tables are the folder's: mcdags-sa, not run by this call, has trials 0 and 1 of 3
+    rows = {r["method"]: r for r in read_csv(out / "results.csv")}
+    assert list(rows) == ["mcdags-sa", "random"]
+    assert (rows["mcdags-sa"]["trials"], rows["random"]["trials"]) == ("2", "3")
+    assert summary["missing"] == ["mcdags-sa/trial-2"]
+    assert "Not finished (1): mcdags-sa/trial-2." in (out / "results.md").read_text()
     spec = json.loads((out / "experiment.json").read_text())
     assert spec["methods"] == METHODS and spec["trials"] == 3
 

@@ -54,7 +54,7 @@ from bt_search.errors import BtSearchError, UserInputError
 from bt_search.evaluation.evaluator import held_out
 from bt_search.evaluation.executors import PebbleExecutor, default_workers
 from bt_search.experiments.report import EXPERIMENT, trial_folder, write_summary
-from bt_search.experiments.same_runs import difference, scenario_difference
+from bt_search.experiments.same_runs import folder_difference
 from bt_search.experiments.trial import TrialJob, run_experiment_trial
 from bt_search.io.files import atomic_write_json, read_versioned_json
 from bt_search.io.plots import row_key, split_row_key
@@ -236,14 +236,11 @@ def _merge_spec(path: str, spec: dict[str, Any], methods: list[str], trials: int
     methods or trials may be added)."""
     if os.path.exists(path):
         old = _read_spec(path, out)
-        for key in _SAME:
-            there, now = old.get(key), spec[key]
-            differ = (scenario_difference(there, now, SET_BY_EXPERIMENT, EXPERIMENT)
-                      if key == "scenario" else difference(there, now, key))
-            if differ is not None:
-                raise UserInputError(
-                    f"{out}: holds an experiment with a different {differ}; choose another "
-                    "output folder, or re-plot it with plot_only")
+        differ = folder_difference(old, spec, _SAME, SET_BY_EXPERIMENT, EXPERIMENT)
+        if differ is not None:
+            raise UserInputError(
+                f"{out}: holds an experiment with a different {differ}; choose another "
+                "output folder, or re-plot it with plot_only")
         spec = {**old, **spec}
         spec["methods"] = list(dict.fromkeys([*old.get("methods", []), *methods]))
         spec["trials"] = max(int(old.get("trials", 0)), trials)

@@ -12,14 +12,14 @@ A real difference is named by its dotted key path.
 
 from __future__ import annotations
 
-from collections.abc import Iterable
+from collections.abc import Collection, Iterable, Mapping
 from typing import Any
 
 from bt_search.errors import BtSearchError
 from bt_search.scenario.loader import scenario_from_mapping
 
 
-def canonical(scenario: Any, trial_keys: Iterable[str], source: str) -> Any:
+def canonical(scenario: Any, trial_keys: Collection[str], source: str) -> Any:
     """``scenario`` (a mapping) with complete ``learning`` and ``evaluation`` blocks and
     without the learning keys in ``trial_keys``; a mapping that does not load is returned
     as it is (it then differs from any that does)."""
@@ -27,8 +27,7 @@ def canonical(scenario: Any, trial_keys: Iterable[str], source: str) -> Any:
         sc = scenario_from_mapping(scenario, source)
     except BtSearchError:
         return scenario
-    drop = set(trial_keys)
-    learning = {k: v for k, v in sc.learning.to_dict().items() if k not in drop}
+    learning = {k: v for k, v in sc.learning.to_dict().items() if k not in trial_keys}
     return {**sc.raw, "learning": learning, "evaluation": sc.evaluation.to_dict()}
 
 
@@ -44,10 +43,17 @@ def difference(a: Any, b: Any, where: str) -> str | None:
     return None if a == b else f"{where} ({a!r} there, {b!r} now)"
 
 
-def scenario_difference(there: Any, now: Any, trial_keys: Iterable[str],
-                        source: str) -> str | None:
-    """Where the recorded scenario ``there`` and ``now`` differ as runs (None if they do
-    not), e.g. ``scenario.learning.rounds (20 there, 40 now)``."""
-    keys = tuple(trial_keys)
-    return difference(canonical(there, keys, source), canonical(now, keys, source),
-                      "scenario")
+def folder_difference(there: Mapping[str, Any], now: Mapping[str, Any], keys: Iterable[str],
+                      trial_keys: Collection[str], source: str) -> str | None:
+    """The first of ``keys`` in which a folder's recorded spec ``there`` and ``now`` differ,
+    named by its dotted path with both values (None if none does), e.g.
+    ``scenario.learning.rounds (20 there, 40 now)``; the ``scenario`` key is compared as
+    runs (:func:`canonical`)."""
+    for key in keys:
+        a, b = there.get(key), now.get(key)
+        if key == "scenario":
+            a, b = canonical(a, trial_keys, source), canonical(b, trial_keys, source)
+        d = difference(a, b, key)
+        if d is not None:
+            return d
+    return None

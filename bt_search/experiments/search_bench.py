@@ -58,7 +58,7 @@ from typing import Any
 from bt_search.errors import UserInputError
 from bt_search.evaluation.evaluator import held_out
 from bt_search.evaluation.stats import ratio
-from bt_search.experiments.same_runs import difference, scenario_difference
+from bt_search.experiments.same_runs import folder_difference
 from bt_search.io.files import atomic_write_json
 from bt_search.scenario.loader import Scenario, scenario_from_mapping, with_learning_settings
 
@@ -232,12 +232,10 @@ def _open_folder(out: str, spec: dict[str, Any]) -> None:
         return
     except (OSError, ValueError) as e:
         raise UserInputError(f"{path}: unreadable: {e}") from None
-    for key, now in spec.items():
-        differ = (scenario_difference(old.get(key), now, TRIAL_KEYS, path)
-                  if key == "scenario" else difference(old.get(key), now, key))
-        if differ is not None:
-            raise UserInputError(f"--out {out}: it holds a benchmark with a different "
-                                 f"{differ}; give another folder")
+    differ = folder_difference(old, spec, spec, TRIAL_KEYS, path)
+    if differ is not None:
+        raise UserInputError(f"--out {out}: it holds a benchmark with a different {differ}; "
+                             "give another folder")
 
 
 def _finished(out: str, method: str, seed: int) -> Trial | None:

@@ -47,11 +47,16 @@ class Contact:
     """A believed thing at an estimated position."""
 
     __slots__ = ("armed", "done", "flags", "hits", "id", "inspected", "last", "obs_ax",
-                 "obs_ay", "obs_p", "obs_r", "p", "seen", "w", "x", "y")
+                 "obs_ay", "obs_p", "obs_r", "p", "seen", "sx", "sy", "w", "x", "y")
 
     def __init__(self, cid: int, x: float, y: float, w: float, p: list[float]):
         self.id = cid
         self.x, self.y, self.w = x, y, w
+        self.sx = self.sy = 0.0
+        """The navigation error its detections were recorded with (the estimate less the
+        truth of each look, weighted as its position is): ``(x - sx, y - sy)`` is where the
+        detections truly came from. Only the calibration figures read it
+        (:mod:`marine_sim.firelog`); 0 where navigation is exact."""
         self.p = p
         self.done = False  # handled: reported / disarmed / picked up (or found empty there)
         self.inspected = False  # looked at closely by go_to_likely_target
@@ -132,6 +137,8 @@ class Sensor(Sonar):
         self._next_id = 0
         self.last_detections: list[tuple[float, float, int, int]] = []
         """The last look's detections: ``(x, y, label, kind)``, kind -1 for a false alarm."""
+        self.look_offset: tuple[float, float] | None = None
+        """The navigation error the last look's detections were shifted by (None: exact)."""
 
     def look(self, x: float, y: float, entities: Entities, now: float = 0.0,
              offset: tuple[float, float] | None = None) -> bool:
@@ -144,6 +151,7 @@ class Sensor(Sonar):
         updated from the estimate."""
         self.looks += 1
         dets = self.sample(x, y, entities)
+        self.look_offset = offset
         if offset is not None:
             ox, oy = offset
             if dets:
@@ -263,6 +271,7 @@ class Sensor(Sonar):
         look = self.looks
         _, _, sigma, sigma_per_m, gate0, _, _, _, _ = self._constants
         fa_density = self._fa_density
+        off = self.look_offset
         changed = False
         for dx, dy, label, _kind in dets:
             s = sigma + sigma_per_m * self._det_range(dx, dy, x, y)
@@ -281,6 +290,8 @@ class Sensor(Sonar):
                 best = self.new_contact(dx, dy, w, self.prior.at(gate, dx, dy))
                 best.seen = now
                 near.append(best)
+                if off is not None:
+                    best.sx, best.sy = off
             else:
                 if not best.done:
                     self.forget(best, now)
@@ -288,6 +299,9 @@ class Sensor(Sonar):
                 tot = best.w + w
                 best.x = (best.x * best.w + dx * w) / tot
                 best.y = (best.y * best.w + dy * w) / tot
+                if off is not None:
+                    best.sx = (best.sx * best.w + off[0] * w) / tot
+                    best.sy = (best.sy * best.w + off[1] * w) / tot
                 best.w = tot
             best.last = look
             if best.done:

@@ -108,6 +108,7 @@ class SideScanSensor(Sensor):
                                    self._gap, self._rmax)
         self.looks += 1
         dets = self.sample_strip(strip, entities)
+        self.look_offset = offset
         if offset is not None:
             ox, oy = offset
             dets = [(px + ox, py + oy, label, kind) for px, py, label, kind in dets]

@@ -180,10 +180,10 @@ class MarineTask:
 
     # --- calibration ---------------------------------------------------------------------------
     def calibration(self, tree: Tree, seed: int,
-                    runtime: str = "fast") -> dict[str, tuple[int, int]]:
+                    runtime: str = "fast") -> dict[str, tuple[int, int, int]]:
         """Run ``tree`` in world ``seed`` like :meth:`episode` and return, per belief
-        condition, the contacts it fired on and how many of them were real
-        (:class:`~marine_sim.firelog.FireLog`): the task's calibration hook."""
+        condition, the contacts it fired on, how many of them were real and how many
+        located (:class:`~marine_sim.firelog.FireLog`): the task's calibration hook."""
         world = self.world(seed)
         log = world.track()
         play(world, build_runner(tree, leaf_factory(world), runtime))

@@ -47,12 +47,14 @@ class CalibratedTask(Protocol):
 
     ``calibration(tree, seed, runtime)`` runs the episode ``episode`` would and returns, for
     each condition that reads a belief, ``(fired, real)``: the distinct things (contacts) it
-    returned SUCCESS because of, and how many of them were really what it claims. Used by
-    ``bt-search evaluate --calibration``.
+    returned SUCCESS because of, and how many of them were really what it claims; or
+    ``(fired, real, located)`` for a task whose robot can misjudge where a thing is: also how
+    many were what it claims *where the robot believes them* (real counts them wherever
+    they truly are). Used by ``bt-search evaluate --calibration``.
     """
 
     def calibration(self, tree: Tree, seed: int,
-                    runtime: str = "fast") -> Mapping[str, tuple[int, int]]: ...
+                    runtime: str = "fast") -> Mapping[str, tuple[int, ...]]: ...
 
 
 def runnable_leaves(task: object) -> tuple[frozenset[str], frozenset[str]]:

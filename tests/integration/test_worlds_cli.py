@@ -65,6 +65,15 @@ def test_evaluate_reports_calibration_per_condition(capsys: pytest.CaptureFixtur
     assert set(cal) == {"target_found", "mine_found", "is_armed", "object_found",
                         "likely_target_found"}
     for c in cal.values():
-        assert 0 <= c["real"] <= c["fired"]
+        assert 0 <= c["real"] <= c["fired"] and 0 <= c["located"] <= c["fired"]
         assert c["precision"] == (c["real"] / c["fired"] if c["fired"] else None)
+        assert c["located_precision"] == (c["located"] / c["fired"] if c["fired"] else None)
     assert cal["likely_target_found"]["fired"] > 0
+
+
+def test_real_and_located_are_one_where_navigation_is_exact() -> None:
+    classic = str(ROOT / "marine_sim" / "scenarios" / "marine-classic.yaml")
+    rows = api.calibration(classic, MANUAL_TREE_TEXT, episodes=3, executor="serial")
+    assert any(r.fired for r in rows)
+    for r in rows:
+        assert r.located == r.real, r.condition

@@ -174,6 +174,23 @@ def test_contacts_are_recorded_in_the_estimated_frame(offset: tuple[float, float
     assert (world.true_x, world.true_y) == (300.0, 260.0)
 
 
+def test_a_contact_remembers_the_error_its_detections_were_recorded_with() -> None:
+    """Two looks at a target under two known errors: the contact lies at the mean of the two
+    shifted detections, its ``sx, sy`` at the mean of the two errors (equal weights), so
+    its estimate less them is the target (what the calibration's *real* is judged on)."""
+    world = make_world(merge(_SHARP, _nav(random_walk=0.0, unmodelled_current=0.0)),
+                       [("target", 300.0, 300.0)], start=(300.0, 260.0))
+    assert world.nav is not None
+    for offset in ((3.0, -2.0), (-2.0, 4.0)):
+        world.nav.ex, world.nav.ey = offset
+        world.sense()
+    (c,) = world.sensor.contacts
+    assert c.hits == 2
+    assert (c.x, c.y) == pytest.approx((300.5, 301.0))
+    assert (c.sx, c.sy) == pytest.approx((0.5, 1.0))
+    assert (c.x - c.sx, c.y - c.sy) == pytest.approx((300.0, 300.0))
+
+
 def _steer(task_params: dict[str, object], offset: tuple[float, float] | None,
            goal: tuple[float, float]) -> World:
     world = make_world(task_params, start=(250.0, 250.0))

@@ -52,8 +52,20 @@ def test_fire_log_counts_each_contact_once_and_checks_it_against_the_truth() -> 
     cond = CONDITIONS["target_found"](world)
     for _ in range(3):
         cond.tick()
-    assert log.counts()["target_found"] == (2, 1)
+    assert log.counts()["target_found"] == (2, 1, 1)
     believe(world, "mine", 100, 100, p=0.6)  # likely: a target lies there
     CONDITIONS["likely_target_found"](world).tick()
-    assert log.counts()["likely_target_found"] == (1, 1)
-    assert log.counts()["mine_found"] == (0, 0)
+    assert log.counts()["likely_target_found"] == (1, 1, 1)
+    assert log.counts()["mine_found"] == (0, 0, 0)
+
+
+def test_fire_log_judges_real_where_the_detections_came_from_and_located_where_believed() -> None:
+    world = make_world(QUIET, [("target", 100, 100), ("target", 300, 300)])
+    log = world.track()
+    drifted = believe(world, "target", 114, 100)  # recorded 14 m east of the truth ...
+    drifted.sx = 14.0  # ... because the estimate was 14 m east when it was seen
+    wrong = believe(world, "target", 300, 300)  # at a target, but seen from 20 m off:
+    wrong.sx, wrong.sy = 20.0, 0.0  # its detections came from (280, 300), where nothing is
+    from marine_sim.behaviours import CONDITIONS
+    CONDITIONS["target_found"](world).tick()
+    assert log.counts()["target_found"] == (2, 1, 1)  # real: drifted; located: wrong

@@ -92,9 +92,9 @@ class StopSwitch:
         raises :class:`SkipFinalChoice` out of it; a skip asked for before raises at once."""
         if self.skip_final:
             raise SkipFinalChoice
-        self.announce("final-choice", **details)
-        self._in_final = True
+        self._in_final = True  # before the announcement: a Ctrl-C typed on seeing it skips
         try:
+            self.announce("final-choice", **details)
             yield
         finally:
             self._in_final = False

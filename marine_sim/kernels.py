@@ -24,8 +24,8 @@ from typing import Any
 
 from marine_sim.jit import kernel
 
-__all__ = ["at_depth", "control_period", "current_at", "held_command", "nav_drift",
-           "period_correct", "period_predict", "pilot_force", "py_hypot"]
+__all__ = ["at_depth", "control_period", "control_periods", "current_at", "held_command",
+           "nav_drift", "period_correct", "period_predict", "pilot_force", "py_hypot"]
 
 # CurrentField.kernel layout: 11 numbers, then 5 per eddy (x, y, 1/R, k, cutoff^2)
 CUR_DX, CUR_DY, CUR_SPEED, CUR_SHEAR, CUR_CX, CUR_CY, CUR_TIDAL, CUR_AMP, CUR_OMEGA, \
@@ -267,6 +267,45 @@ def control_period(cur: Any, veh: Any, wps: Any, index: int, nav: bool,
     dx, dy, vxe, vye, dist = period_correct(vx, vy, cx, cy, thrust, theta, omega, h, mass, a)
     inv = veh[VEH_INV_H]
     return index, omega, dx * inv, dy * inv, vxe, vye, dist
+
+
+@kernel
+def control_periods(cur: Any, veh: Any, wps: Any, index: int, nav: bool, ox: float,
+                    oy: float, px: float, py: float, vx: float, vy: float, theta: float,
+                    step: int, n: int, depth: float, target: float, rates: Any,
+                    steady: bool, distance: float) -> tuple[int, float, float, float, float,
+                                                            float, float, float, float]:
+    """``n`` control periods from physics step ``step`` of a body that nothing can collide
+    with (:meth:`marine_sim.vehicle.Vehicle.advance`), each as ``begin_period``, the space's
+    step and ``end_period`` make it: the pilot and :func:`control_period`, the depth moved at
+    its rate (``rates``: dive and surface rates per step, speeds per second), then the step
+    pymunk would make, ``p + v dt`` and ``angle + omega dt`` with the mean velocity and the
+    turn rate (``cpBodyUpdatePosition``; the velocity update is the identity in a space
+    without damping, gravity or forces), and the end velocity. Returns the waypoint index,
+    the position, the end velocity, the angle, the last turn rate, the depth and the
+    distance (``distance`` plus each period's, in turn)."""
+    h = veh[VEH_H]
+    omega = 0.0
+    for k in range(n):
+        moving = depth != target
+        varying = not (steady and depth >= 1.0 and not moving)
+        rate = 0.0 if not moving else rates[2] if target > depth else -rates[3]
+        index, omega, mx, my, vxe, vye, dist = control_period(
+            cur, veh, wps, index, nav, ox, oy, px, py, vx, vy, theta, (step + k) * h, depth,
+            rate, varying)
+        distance += dist
+        if moving:
+            if target > depth:
+                d = depth + rates[0]
+                depth = 1.0 if d >= 1.0 - 1e-9 else d
+            else:
+                d = depth - rates[1]
+                depth = 0.0 if d <= 1e-9 else d
+        px += mx * h
+        py += my * h
+        theta += omega * h
+        vx, vy = vxe, vye
+    return index, px, py, vx, vy, theta, omega, depth, distance
 
 
 @kernel

@@ -3,7 +3,10 @@
 A profiler cannot separate pymunk's own time from the Python around it (the vehicle's
 planning between the steps) without slowing both. Instead :meth:`PymunkCalls.attach`
 records, during an episode, every space step the world makes, with its ``dt`` (through
-:attr:`marine_sim.vehicle.Vehicle.space_step`, the callable the world's step loop calls).
+:attr:`marine_sim.vehicle.Vehicle.space_step`, the callable the world's step loop calls),
+and those the vehicle's kernel makes in pymunk's place where the space holds nothing the
+vehicle could collide with (:meth:`marine_sim.vehicle.Vehicle.advance`: the same ``p + v
+dt`` as pymunk's step, bit for bit), so the replay is what pymunk would cost for them.
 The sonar's spatial queries are not per episode: the entities of a world seed lie in a
 :class:`~marine_sim.entities.Seabed` that makes each box query once and keeps its answer,
 so after a seed's first episode an episode makes no pymunk query at all (the first pays
@@ -57,13 +60,19 @@ class PymunkCalls:
 
     def attach(self, world: World) -> None:
         """Record ``world``'s space steps from now on (the world behaves as before)."""
-        dts, step = self.dts, world.vehicle.space_step
+        vehicle = world.vehicle
+        dts, step, advance, dt0 = self.dts, vehicle.space_step, vehicle.advance, world.dt
 
         def recorded_step(dt: float) -> None:
             dts.append(dt)
             step(dt)
 
-        world.vehicle.space_step = recorded_step
+        def recorded_advance(step: int, n: int) -> None:
+            dts.extend([dt0] * n)
+            advance(step, n)
+
+        vehicle.space_step = recorded_step
+        vehicle.advance = recorded_advance  # type: ignore[method-assign]
 
     def replay(self, world: World) -> tuple[float, float]:
         """Make the recorded steps on ``world`` (fresh, of the recorded episode's seed) and

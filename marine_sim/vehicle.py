@@ -26,14 +26,13 @@ from __future__ import annotations
 
 import copy
 import math
-from collections.abc import Callable
 from enum import Enum
-from functools import partial
 
 import numpy as np
 import pymunk
 
 from marine_sim import kernels as _k
+from marine_sim.chipmunk import BodyAccess
 from marine_sim.chipmunk import lib as _lib
 from marine_sim.current import CurrentField
 from marine_sim.drag import held_command, reference_period
@@ -97,6 +96,8 @@ class Vehicle:
         self._inv_dt = 1.0 / dt
         self._steady = current.steady
         self._steady_uv = current.at(0.0, 0.0, 0.0)
+        self._rates = data(np.array([self._dive_rate, self._surface_rate, self._dive_speed,
+                                     self._surface_speed]))
         self._turning = False
         k = np.zeros(_k.VEH_SIZE)
         k[[_k.VEH_SURFACE, _k.VEH_WR2, _k.VEH_VMAX2, _k.VEH_TRACK, _k.VEH_C1, _k.VEH_C2,
@@ -127,56 +128,17 @@ class Vehicle:
         Chooses how the body is read and written (see :data:`FAST_PYMUNK`); call it again
         after copying the body into another space (:meth:`marine_sim.world.World.copy`).
         """
-        body = self.body
-        self.fast = (FAST_PYMUNK and space is not None and hasattr(body, "_body")
-                     and hasattr(space, "_space"))
-        self._cbody: object | None = None
-        if self.fast and space is not None:
-            cbody, cspace = body._body, space._space
-            self._cbody = cbody
-            get_p, get_v = _lib.cpBodyGetPosition, _lib.cpBodyGetVelocity
-            get_a, set_f = _lib.cpBodyGetAngle, _lib.cpBodySetForce
-            set_w, step = _lib.cpBodySetAngularVelocity, _lib.cpSpaceStep
-            set_v = _lib.cpBodySetVelocity
-
-            def state() -> tuple[float, float, float, float]:
-                p = get_p(cbody)
-                v = get_v(cbody)
-                return p.x, p.y, v.x, v.y
-
-            self._state: Callable[[], tuple[float, float, float, float]] = state
-            self._angle: Callable[[], float] = partial(get_a, cbody)
-            self._set_force: Callable[[tuple[float, float]], None] = partial(set_f, cbody)
-            self._set_omega: Callable[[float], None] = partial(set_w, cbody)
-            self._set_velocity: Callable[[tuple[float, float]], None] = partial(set_v, cbody)
-            self.space_step: Callable[[float], None] = partial(step, cspace)
-        else:
-            def state() -> tuple[float, float, float, float]:
-                px, py = body.position
-                vx, vy = body.velocity
-                return px, py, vx, vy
-
-            def set_force(f: tuple[float, float]) -> None:
-                body.force = f
-
-            def set_omega(w: float) -> None:
-                body.angular_velocity = w
-
-            def set_velocity(v: tuple[float, float]) -> None:
-                body.velocity = v
-
-            self._state = state
-            self._angle = lambda: body.angle
-            self._set_force = set_force
-            self._set_omega = set_omega
-            self._set_velocity = set_velocity
-            self.space_step = space.step if space is not None else _no_space
+        acc = BodyAccess(self.body, space, FAST_PYMUNK)
+        self.fast, self._cbody = acc.fast, acc.cbody
+        self._state, self._angle, self._put = acc.state, acc.angle, acc.put
+        self._set_force, self._set_omega = acc.set_force, acc.set_omega
+        self._set_velocity, self.space_step = acc.set_velocity, acc.space_step
 
     def __deepcopy__(self, memo: dict[int, object]) -> Vehicle:
         new = object.__new__(Vehicle)
         memo[id(self)] = new
         skip = {"_state", "_angle", "_set_force", "_set_omega", "_set_velocity", "space_step",
-                "_cbody"}
+                "_cbody", "_put"}
         for k, v in self.__dict__.items():
             if k not in skip:
                 setattr(new, k, copy.deepcopy(v, memo))
@@ -394,6 +356,29 @@ class Vehicle:
         inv = self._inv_dt
         return omega, (dx * inv, dy * inv), (vxe, vye), dist
 
+    def advance(self, step: int, n: int) -> None:
+        """``n`` ``exact`` control periods from physics step ``step`` in one compiled call
+        (:func:`marine_sim.kernels.control_periods`), for a body nothing can collide with:
+        what ``n`` rounds of :meth:`begin_period`, ``space.step`` and :meth:`end_period` make
+        of it, bit for bit, the body written back once."""
+        cbody = self._cbody
+        if cbody is not None:
+            pos, vel = _lib.cpBodyGetPosition(cbody), _lib.cpBodyGetVelocity(cbody)
+            px, py, vx, vy = pos.x, pos.y, vel.x, vel.y
+            theta = _lib.cpBodyGetAngle(cbody)
+        else:
+            px, py, vx, vy = self._state()
+            theta = self._angle()
+        off = self.nav_offset
+        ox, oy = (0.0, 0.0) if off is None else off
+        (self.index, px, py, vx, vy, theta, omega, self.depth,
+         self.distance) = _k.control_periods(
+            self.current.kernel, self._kernel, self._wps, self.index, off is not None, ox, oy,
+            px, py, vx, vy, theta, step, n, self.depth, self.depth_target, self._rates,
+            self._steady, self.distance)
+        self._v_end = (vx, vy)
+        self._put((px, py), theta, (vx, vy), omega)
+
     def end_period(self) -> None:
         """After the period's ``space.step``: the body's velocity is the period's end
         velocity."""
@@ -414,6 +399,3 @@ class Vehicle:
             d = self.depth - self._surface_rate
             self.depth = 0.0 if d <= 1e-9 else d
 
-
-def _no_space(dt: float) -> None:
-    raise RuntimeError("this vehicle's body is in no space: copy whole worlds (World.copy)")

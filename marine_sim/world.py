@@ -74,6 +74,8 @@ class World:
         obstacles = layout.obstacles
         self.collider = (Collider(obstacles, self.vehicle, space, params.collision)
                          if obstacles is not None else None)
+        # the space holds only the vehicle, colliding with nothing: Vehicle.advance steps it
+        self._alone = params.integrator == "exact" and self.collider is None
         self.entities = Entities(layout.placement, params.entities.radius)
         self.sensor = make_sensor(params, sensor_rng, self.vehicle)
         self.walk = Uniforms(walk_rng)
@@ -202,6 +204,9 @@ class World:
                 vstep(steps * dt)
                 space_step(dt)
                 steps += 1
+        elif self._alone:  # nothing to collide with: n periods in one compiled call
+            vehicle.advance(steps, n)
+            steps += n
         else:
             begin, end = vehicle.begin_period, vehicle.end_period
             for _ in range(n):

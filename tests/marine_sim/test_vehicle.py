@@ -177,3 +177,42 @@ def test_public_api_path_is_bit_identical_to_the_fast_path(monkeypatch: pytest.M
     monkeypatch.setattr(vehicle_module, "FAST_PYMUNK", False)
     slow = trajectory()
     assert fast == slow
+
+
+def _body(world: World) -> tuple[float, ...]:
+    b = world.vehicle.body
+    return (*b.position, *b.velocity, b.angle, *b.rotation_vector, b.angular_velocity,
+            world.vehicle.depth, world.vehicle.distance, float(world.vehicle.index))
+
+
+@pytest.mark.parametrize("fast", [True, False])
+def test_the_kernel_steps_the_body_as_pymunk_does(monkeypatch: pytest.MonkeyPatch,
+                                                  fast: bool) -> None:
+    """Without obstacles the vehicle's kernel makes a tick's control periods and the space's
+    steps in one call (Vehicle.advance); the body, the depth and the pilot must be bit for
+    bit what begin_period, pymunk's space.step and end_period make of them, period by
+    period, through a dive, a surfacing and a drifting estimate, on both body paths."""
+    import marine_sim.vehicle as vehicle_module
+
+    monkeypatch.setattr(vehicle_module, "FAST_PYMUNK", fast)
+
+    def run(alone: bool) -> list[tuple[float, ...]]:
+        world = _world(0.8, 60.0, vortices=[{"x": 350, "y": 320, "radius": 60, "speed": 0.5}],
+                       tidal_amplitude=0.3)
+        assert world._alone and world.vehicle.fast == fast
+        world._alone = alone
+        world.vehicle.command(object(), [(200.0, 200.0), (450.0, 400.0)])
+        out = []
+        for tick in range(120):
+            if tick == 20:
+                world.vehicle.surface()
+            if tick == 50:
+                world.vehicle.dive()
+            world.vehicle.nav_offset = (0.01 * tick, -0.02 * tick) if tick > 70 else None
+            world.step_physics(4)
+            out.append(_body(world))
+        return out
+
+    kernel, stepped = run(True), run(False)
+    assert kernel == stepped
+    assert len({row[8] for row in kernel}) > 3  # it dived and surfaced

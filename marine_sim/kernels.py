@@ -24,8 +24,9 @@ from typing import Any
 
 from marine_sim.jit import kernel
 
-__all__ = ["at_depth", "control_period", "control_periods", "current_at", "held_command",
-           "nav_drift", "period_correct", "period_predict", "pilot_force", "py_hypot"]
+__all__ = ["at_depth", "control_period", "control_periods", "current_at", "depth_moved",
+           "depth_period", "held_command", "nav_drift", "period_correct", "period_predict",
+           "pilot_force", "py_hypot"]
 
 # CurrentField.kernel layout: 11 numbers, then 5 per eddy (x, y, 1/R, k, cutoff^2)
 CUR_DX, CUR_DY, CUR_SPEED, CUR_SHEAR, CUR_CX, CUR_CY, CUR_TIDAL, CUR_AMP, CUR_OMEGA, \
@@ -270,6 +271,29 @@ def control_period(cur: Any, veh: Any, wps: Any, index: int, nav: bool,
 
 
 @kernel
+def depth_period(depth: float, target: float, steady: bool,
+                 rates: Any) -> tuple[bool, bool, float]:
+    """For a control period from ``depth`` towards ``target``: whether the depth moves,
+    whether the current varies along the period (not when it is steady and the vehicle stays
+    submerged) and the depth's rate (per second; ``rates``: dive and surface rates per
+    period, then per second)."""
+    moving = depth != target
+    varying = not (steady and depth >= 1.0 and not moving)
+    rate = 0.0 if not moving else rates[2] if target > depth else -rates[3]
+    return moving, varying, rate
+
+
+@kernel
+def depth_moved(depth: float, target: float, rates: Any) -> float:
+    """The depth one period on towards ``target`` (snapped to 0 or 1 at the end)."""
+    if target > depth:
+        d = depth + rates[0]
+        return 1.0 if d >= 1.0 - 1e-9 else d
+    d = depth - rates[1]
+    return 0.0 if d <= 1e-9 else d
+
+
+@kernel
 def control_periods(cur: Any, veh: Any, wps: Any, index: int, nav: bool, ox: float,
                     oy: float, px: float, py: float, vx: float, vy: float, theta: float,
                     step: int, n: int, depth: float, target: float, rates: Any,
@@ -287,20 +311,13 @@ def control_periods(cur: Any, veh: Any, wps: Any, index: int, nav: bool, ox: flo
     h = veh[VEH_H]
     omega = 0.0
     for k in range(n):
-        moving = depth != target
-        varying = not (steady and depth >= 1.0 and not moving)
-        rate = 0.0 if not moving else rates[2] if target > depth else -rates[3]
+        moving, varying, rate = depth_period(depth, target, steady, rates)
         index, omega, mx, my, vxe, vye, dist = control_period(
             cur, veh, wps, index, nav, ox, oy, px, py, vx, vy, theta, (step + k) * h, depth,
             rate, varying)
         distance += dist
         if moving:
-            if target > depth:
-                d = depth + rates[0]
-                depth = 1.0 if d >= 1.0 - 1e-9 else d
-            else:
-                d = depth - rates[1]
-                depth = 0.0 if d <= 1e-9 else d
+            depth = depth_moved(depth, target, rates)
         px += mx * h
         py += my * h
         theta += omega * h

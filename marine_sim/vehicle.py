@@ -86,18 +86,16 @@ class Vehicle:
         self.surface_factor = surface_factor
         self._max_turn = math.radians(params.turn_rate_deg_s) * dt
         self._drag_cap = params.mass / dt  # drag coefficient that would stop u in one step
-        self._dive_rate = dt / params.dive_time_s if params.dive_time_s > 0 else 2.0
-        self._surface_rate = dt / params.surface_time_s if params.surface_time_s > 0 else 2.0
-        self._dive_speed = self._dive_rate / dt  # depth fraction per second
-        self._surface_speed = self._surface_rate / dt
+        dive = dt / params.dive_time_s if params.dive_time_s > 0 else 2.0
+        rise = dt / params.surface_time_s if params.surface_time_s > 0 else 2.0
+        self._rates = data(np.array([dive, rise, dive / dt, rise / dt]))
+        """Depth fraction per period diving and surfacing, then per second."""
         self._t0 = self._d0 = self._rate = 0.0  # the period being planned (begin_period)
         self._c1, self._c2 = params.drag_linear, params.drag_quadratic
         self._tmax = params.max_thrust
         self._inv_dt = 1.0 / dt
         self._steady = current.steady
         self._steady_uv = current.at(0.0, 0.0, 0.0)
-        self._rates = data(np.array([self._dive_rate, self._surface_rate, self._dive_speed,
-                                     self._surface_speed]))
         self._turning = False
         k = np.zeros(_k.VEH_SIZE)
         k[[_k.VEH_SURFACE, _k.VEH_WR2, _k.VEH_VMAX2, _k.VEH_TRACK, _k.VEH_C1, _k.VEH_C2,
@@ -304,21 +302,11 @@ class Vehicle:
         coming ``space.step(dt)`` moves it there; :meth:`end_period` then sets the end
         velocity. Under ``exact`` one compiled call does it all
         (:func:`marine_sim.kernels.control_period`)."""
-        cbody = self._cbody
-        if cbody is not None:
-            pos = _lib.cpBodyGetPosition(cbody)
-            vel = _lib.cpBodyGetVelocity(cbody)
-            px, py, vx, vy = pos.x, pos.y, vel.x, vel.y
-            theta = _lib.cpBodyGetAngle(cbody)
-        else:
-            px, py, vx, vy = self._state()
-            theta = self._angle()
+        px, py, vx, vy, theta = self._pose()
         d0 = self.depth
-        moving = d0 != self.depth_target
-        varying = not (self._steady and d0 >= 1.0 and not moving)
+        moving, varying, self._rate = _k.depth_period(d0, self.depth_target, self._steady,
+                                                      self._rates)
         self._t0, self._d0 = t, d0
-        self._rate = (0.0 if not moving else self._dive_speed
-                      if self.depth_target > d0 else -self._surface_speed)
         if self._reference:
             omega, mean, self._v_end, dist = self._reference_period(px, py, vx, vy, theta,
                                                                     varying)
@@ -361,14 +349,7 @@ class Vehicle:
         (:func:`marine_sim.kernels.control_periods`), for a body nothing can collide with:
         what ``n`` rounds of :meth:`begin_period`, ``space.step`` and :meth:`end_period` make
         of it, bit for bit, the body written back once."""
-        cbody = self._cbody
-        if cbody is not None:
-            pos, vel = _lib.cpBodyGetPosition(cbody), _lib.cpBodyGetVelocity(cbody)
-            px, py, vx, vy = pos.x, pos.y, vel.x, vel.y
-            theta = _lib.cpBodyGetAngle(cbody)
-        else:
-            px, py, vx, vy = self._state()
-            theta = self._angle()
+        px, py, vx, vy, theta = self._pose()
         off = self.nav_offset
         ox, oy = (0.0, 0.0) if off is None else off
         (self.index, px, py, vx, vy, theta, omega, self.depth,
@@ -392,10 +373,14 @@ class Vehicle:
         return self.at_depth(cx, cy, self._d0 + self._rate * s)
 
     def _change_depth(self) -> None:
-        if self.depth_target > self.depth:
-            d = self.depth + self._dive_rate
-            self.depth = 1.0 if d >= 1.0 - 1e-9 else d
-        else:
-            d = self.depth - self._surface_rate
-            self.depth = 0.0 if d <= 1e-9 else d
+        self.depth = _k.depth_moved(self.depth, self.depth_target, self._rates)
+
+    def _pose(self) -> tuple[float, float, float, float, float]:
+        """The body's ``(x, y, vx, vy, angle)`` now."""
+        cbody = self._cbody
+        if cbody is not None:
+            pos, vel = _lib.cpBodyGetPosition(cbody), _lib.cpBodyGetVelocity(cbody)
+            return pos.x, pos.y, vel.x, vel.y, _lib.cpBodyGetAngle(cbody)
+        px, py, vx, vy = self._state()
+        return px, py, vx, vy, self._angle()
 

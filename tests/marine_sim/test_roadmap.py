@@ -61,6 +61,20 @@ def test_nearest_and_near() -> None:
         assert sorted(near) == truth
 
 
+def test_nearest_is_numpys_argmin_ties_included() -> None:
+    """The compiled nearest is the argmin of numpy's squared distances (the lowest index on
+    a tie), bit for bit, also at points equidistant from two waypoints."""
+    rm = _build(3)
+    rng = np.random.default_rng(0)
+    points = [tuple(p) for p in rng.uniform(-50, 650, size=(500, 2))]
+    points += [((rm.xs[i] + rm.xs[i + 1]) / 2, (rm.ys[i] + rm.ys[i + 1]) / 2)
+               for i in range(rm.n - 1)]  # midpoints: ties wherever the halves round alike
+    points += [(rm.xs[i], rm.ys[i]) for i in range(rm.n)]
+    xa, ya = np.array(rm.xs), np.array(rm.ys)
+    for x, y in points:
+        assert rm.nearest(x, y) == int(np.argmin((xa - x) ** 2 + (ya - y) ** 2))
+
+
 def test_coverage_order_is_a_boustrophedon_over_every_waypoint() -> None:
     rm = _build(0)
     order = rm.coverage_order

@@ -3,10 +3,13 @@
 A profiler cannot separate pymunk's own time from the Python around it (the vehicle's
 planning between the steps) without slowing both. Instead :meth:`PymunkCalls.attach`
 records, during an episode, every space step the world makes, with its ``dt`` (through
-:attr:`marine_sim.vehicle.Vehicle.space_step`, the callable the world's step loop calls),
-and those the vehicle's kernel makes in pymunk's place where the space holds nothing the
-vehicle could collide with (:meth:`marine_sim.vehicle.Vehicle.advance`: the same ``p + v
-dt`` as pymunk's step, bit for bit), so the replay is what pymunk would cost for them.
+:attr:`marine_sim.vehicle.Vehicle.space_step`, the callable the world's step loop calls).
+Where the space holds nothing the vehicle could collide with (:attr:`World.alone
+<marine_sim.world.World.alone>`), the vehicle's kernel makes the steps in pymunk's place
+(:meth:`marine_sim.vehicle.Vehicle.advance`: the same ``p + v dt``, bit for bit); the
+recorded steps are then the world's, :attr:`~marine_sim.world.World.steps` of its ``dt``,
+so the replay is what pymunk would cost for them. Nothing but that one callable is
+replaced (no method is patched).
 The sonar's spatial queries are not per episode: the entities of a world seed lie in a
 :class:`~marine_sim.entities.Seabed` that makes each box query once and keeps its answer,
 so after a seed's first episode an episode makes no pymunk query at all (the first pays
@@ -46,7 +49,16 @@ class PymunkCalls:
     """The space steps of one recorded episode."""
 
     def __init__(self) -> None:
-        self.dts: list[float] = []
+        self._dts: list[float] = []
+        self._world: World | None = None
+
+    @property
+    def dts(self) -> list[float]:
+        """The recorded steps' ``dt``, in order."""
+        w = self._world
+        if w is not None and w.alone:  # the kernel made them: the world's clock counts them
+            return [w.dt] * w.steps
+        return self._dts
 
     @property
     def steps(self) -> int:
@@ -60,19 +72,14 @@ class PymunkCalls:
 
     def attach(self, world: World) -> None:
         """Record ``world``'s space steps from now on (the world behaves as before)."""
-        vehicle = world.vehicle
-        dts, step, advance, dt0 = self.dts, vehicle.space_step, vehicle.advance, world.dt
+        dts, step = self._dts, world.vehicle.space_step
 
         def recorded_step(dt: float) -> None:
             dts.append(dt)
             step(dt)
 
-        def recorded_advance(step: int, n: int) -> None:
-            dts.extend([dt0] * n)
-            advance(step, n)
-
-        vehicle.space_step = recorded_step
-        vehicle.advance = recorded_advance  # type: ignore[method-assign]
+        world.vehicle.space_step = recorded_step
+        self._world = world
 
     def replay(self, world: World) -> tuple[float, float]:
         """Make the recorded steps on ``world`` (fresh, of the recorded episode's seed) and

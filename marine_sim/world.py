@@ -74,8 +74,8 @@ class World:
         obstacles = layout.obstacles
         self.collider = (Collider(obstacles, self.vehicle, space, params.collision)
                          if obstacles is not None else None)
-        # the space holds only the vehicle, colliding with nothing: Vehicle.advance steps it
-        self._alone = params.integrator == "exact" and self.collider is None
+        self.alone = params.integrator == "exact" and self.collider is None
+        """The space holds only the vehicle, colliding with nothing: Vehicle.advance steps."""
         self.entities = Entities(layout.placement, params.entities.radius)
         self.sensor = make_sensor(params, sensor_rng, self.vehicle)
         self.walk = Uniforms(walk_rng)
@@ -204,7 +204,7 @@ class World:
                 vstep(steps * dt)
                 space_step(dt)
                 steps += 1
-        elif self._alone:  # nothing to collide with: n periods in one compiled call
+        elif self.alone:  # nothing to collide with: n periods in one compiled call
             vehicle.advance(steps, n)
             steps += n
         else:

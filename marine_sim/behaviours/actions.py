@@ -8,6 +8,7 @@ the roadmap; what each action does is listed in :mod:`marine_sim.behaviours`.
 from __future__ import annotations
 
 import math
+from typing import ClassVar
 
 from bt_search.runtime.leaf import Status
 from marine_sim.sensors import FOUND_MINE, FOUND_OBJECT, Contact
@@ -42,7 +43,7 @@ class Action:
     holds it.
     """
 
-    name = ""
+    name: ClassVar[str] = ""
     """The action's name in trees."""
 
     def __init__(self, world: World):
@@ -107,7 +108,7 @@ class Action:
 
 
 class GoToComms(Action):
-    name = "go_to_comms"
+    name: ClassVar[str] = "go_to_comms"
 
     def act(self, fresh: bool) -> Status:
         c = self.world.params.comms
@@ -118,7 +119,7 @@ class GoToComms(Action):
 
 
 class Report(Action):
-    name = "report"
+    name: ClassVar[str] = "report"
 
     def act(self, fresh: bool) -> Status:
         w = self.world
@@ -139,8 +140,8 @@ class Report(Action):
 class _WorkAtContact(Action):
     """Go to the nearest believed contact of one class, hold there, then do the work."""
 
-    flag = FOUND_MINE
-    work_time = "disarm_s"
+    flag: ClassVar[int] = FOUND_MINE
+    work_time: ClassVar[str] = "disarm_s"
 
     def __init__(self, world: World):
         super().__init__(world)
@@ -195,9 +196,9 @@ class _WorkAtContact(Action):
 
 
 class Disarm(_WorkAtContact):
-    name = "disarm"
-    flag = FOUND_MINE
-    work_time = "disarm_s"
+    name: ClassVar[str] = "disarm"
+    flag: ClassVar[int] = FOUND_MINE
+    work_time: ClassVar[str] = "disarm_s"
 
     def _candidates(self) -> list[Contact]:
         return self.world.mines()
@@ -218,9 +219,9 @@ class Disarm(_WorkAtContact):
 
 
 class PickUp(_WorkAtContact):
-    name = "pick_up"
-    flag = FOUND_OBJECT
-    work_time = "pick_up_s"
+    name: ClassVar[str] = "pick_up"
+    flag: ClassVar[int] = FOUND_OBJECT
+    work_time: ClassVar[str] = "pick_up_s"
 
     def _applicable(self) -> bool:
         return self.world.carrying < 0
@@ -233,7 +234,7 @@ class PickUp(_WorkAtContact):
 
 
 class TakeToDropOff(Action):
-    name = "take_to_drop_off"
+    name: ClassVar[str] = "take_to_drop_off"
 
     def act(self, fresh: bool) -> Status:
         w = self.world
@@ -257,7 +258,7 @@ class GoToLikelyTarget(Action):
     an aspect unlike its last independent observation (:meth:`_plan_pass`); the contact is
     inspected after :data:`PASSES` passes."""
 
-    name = "go_to_likely_target"
+    name: ClassVar[str] = "go_to_likely_target"
 
     def __init__(self, world: World):
         super().__init__(world)
@@ -350,7 +351,7 @@ class GoToLikelyTarget(Action):
 class GetFix(Action):
     """Surface, keep station there until the GPS fix, SUCCESS (the position is known: at once)."""
 
-    name = "get_fix"
+    name: ClassVar[str] = "get_fix"
 
     def act(self, fresh: bool) -> Status:
         w = self.world

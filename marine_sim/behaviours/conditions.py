@@ -9,6 +9,7 @@ one, which contacts they fired on.
 from __future__ import annotations
 
 from collections.abc import Callable
+from typing import ClassVar
 
 from bt_search.runtime.leaf import Status
 from marine_sim.sensors import Contact
@@ -57,7 +58,7 @@ class BeliefCondition(Condition):
     at binding as the world's bound method); tells the fire log which, under :attr:`name`."""
 
     __slots__ = ("_found",)
-    name = ""
+    name: ClassVar[str] = ""
 
     def __init__(self, world: World):
         super().__init__(world)
@@ -78,7 +79,7 @@ class BeliefCondition(Condition):
 
 
 class TargetFound(BeliefCondition):
-    name = "target_found"
+    name: ClassVar[str] = "target_found"
 
     @staticmethod
     def contacts(world: World) -> Callable[[], list[Contact]]:
@@ -86,7 +87,7 @@ class TargetFound(BeliefCondition):
 
 
 class MineFound(BeliefCondition):
-    name = "mine_found"
+    name: ClassVar[str] = "mine_found"
 
     @staticmethod
     def contacts(world: World) -> Callable[[], list[Contact]]:
@@ -109,7 +110,7 @@ class IsArmed(Condition):
 
 
 class ObjectFound(BeliefCondition):
-    name = "object_found"
+    name: ClassVar[str] = "object_found"
 
     @staticmethod
     def contacts(world: World) -> Callable[[], list[Contact]]:
@@ -122,7 +123,7 @@ class CarryingObject(Condition):
 
 
 class LikelyTargetFound(BeliefCondition):
-    name = "likely_target_found"
+    name: ClassVar[str] = "likely_target_found"
 
     @staticmethod
     def contacts(world: World) -> Callable[[], list[Contact]]:

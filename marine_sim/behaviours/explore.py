@@ -9,6 +9,8 @@ afresh once every waypoint is visited.
 
 from __future__ import annotations
 
+from typing import ClassVar
+
 from bt_search.runtime.leaf import Status
 from marine_sim.behaviours.actions import Action
 from marine_sim.world import World
@@ -67,7 +69,7 @@ class Coverage(Explore):
     clear (:meth:`~marine_sim.roadmap.Roadmap.route`). :attr:`node` is then the index of the
     lane point headed for."""
 
-    name = "coverage"
+    name: ClassVar[str] = "coverage"
 
     def act(self, fresh: bool) -> Status:
         w = self.world
@@ -104,7 +106,7 @@ class Coverage(Explore):
 
 
 class ShortestPath(Explore):
-    name = "shortest_path"
+    name: ClassVar[str] = "shortest_path"
 
     def next_node(self) -> int:
         w = self.world
@@ -120,7 +122,7 @@ class ShortestPath(Explore):
 
 
 class RandomWalk(Explore):
-    name = "random_walk"
+    name: ClassVar[str] = "random_walk"
 
     def __init__(self, world: World):
         super().__init__(world)

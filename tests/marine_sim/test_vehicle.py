@@ -199,8 +199,8 @@ def test_the_kernel_steps_the_body_as_pymunk_does(monkeypatch: pytest.MonkeyPatc
     def run(alone: bool) -> list[tuple[float, ...]]:
         world = _world(0.8, 60.0, vortices=[{"x": 350, "y": 320, "radius": 60, "speed": 0.5}],
                        tidal_amplitude=0.3)
-        assert world._alone and world.vehicle.fast == fast
-        world._alone = alone
+        assert world.alone and world.vehicle.fast == fast
+        world.alone = alone
         world.vehicle.command(object(), [(200.0, 200.0), (450.0, 400.0)])
         out = []
         for tick in range(120):

@@ -50,6 +50,7 @@ credited (the reported contact's position, in the estimated frame, must lie with
 from __future__ import annotations
 
 import math
+from typing import Protocol
 
 import numpy as np
 
@@ -57,9 +58,19 @@ from marine_sim.current import CurrentField
 from marine_sim.kernels import nav_drift
 from marine_sim.params import NavigationParams
 from marine_sim.streams import Normals
-from marine_sim.vehicle import Vehicle
 
-__all__ = ["DeadReckoning", "make_navigation"]
+__all__ = ["DeadReckoning", "Hull", "make_navigation"]
+
+
+class Hull(Protocol):
+    """What the dead reckoning reads of a vehicle (:class:`marine_sim.vehicle.Vehicle`):
+    whether it is at the surface, its depth and how the current grows towards the surface."""
+
+    @property
+    def at_surface(self) -> bool: ...
+
+    depth: float
+    surface_factor: float
 
 _EPS = 1e-9
 
@@ -88,7 +99,7 @@ class DeadReckoning:
         self.error_sum = 0.0
         self.error_max = 0.0
 
-    def update(self, t: float, x: float, y: float, vehicle: Vehicle) -> tuple[float, float]:
+    def update(self, t: float, x: float, y: float, vehicle: Hull) -> tuple[float, float]:
         """Advance the error to time ``t`` for ``vehicle`` (truly) at ``(x, y)``; returns it."""
         dt = t - self._t
         self._t = t

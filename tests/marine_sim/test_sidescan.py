@@ -20,7 +20,7 @@ from bt_search.scenario.loader import load_scenario
 from bt_search.tree.model import Kind
 from marine_sim.behaviours import leaf_factory
 from marine_sim.params import parse_params
-from marine_sim.sensors import EMPTY, TARGET_H, Contact
+from marine_sim.sensors import EMPTY, TARGET_H
 from marine_sim.sidescan import SideScanSensor
 from marine_sim.swath import Strip
 from marine_sim.sweep import lanes
@@ -344,22 +344,16 @@ def test_go_to_likely_target_inspects_by_passes_abeam_from_new_aspects() -> None
     c = believe(world, "target", X, Y, p=0.6)
     c.obs_ax, c.obs_ay, c.obs_r = 0.0, 1.0, 20.0  # seen from a lane to its south
     aspects: list[tuple[float, float]] = []
-    sensor = world.sensor
-    assert isinstance(sensor, SideScanSensor)
-    fresh = sensor._fresh
-
-    def noted(contact: Contact, s: float, strip: Strip) -> bool:
-        new = fresh(contact, s, strip)
-        if new and contact is c:
-            aspects.append((contact.obs_ax, contact.obs_ay))
-        return new
-
-    sensor._fresh = noted  # type: ignore[method-assign]
+    assert isinstance(world.sensor, SideScanSensor)
+    last = (c.obs_ax, c.obs_ay, c.obs_r)  # a new independent observation of c changes it
     leaf = leaf_factory(world)(Kind.ACTION, "go_to_likely_target")
     closest = math.inf
     status = Status.RUNNING
     for _ in range(400):
         status = tick_once(world, leaf)
+        if (c.obs_ax, c.obs_ay, c.obs_r) != last:  # at most one ping a tick
+            last = (c.obs_ax, c.obs_ay, c.obs_r)
+            aspects.append((c.obs_ax, c.obs_ay))
         closest = min(closest, math.dist((world.x, world.y), (X, Y)))
         if status is not Status.RUNNING:
             break

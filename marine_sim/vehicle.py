@@ -357,7 +357,6 @@ class Vehicle:
             self.current.kernel, self._kernel, self._wps, self.index, off is not None, ox, oy,
             px, py, vx, vy, theta, step, n, self.depth, self.depth_target, self._rates,
             self._steady, self.distance)
-        self._v_end = (vx, vy)
         self._put((px, py), theta, (vx, vy), omega)
 
     def end_period(self) -> None:

@@ -19,6 +19,8 @@ from __future__ import annotations
 import time
 from dataclasses import dataclass
 
+from mypy_extensions import mypyc_attr
+
 from bt_search.runtime.runner import TreeRunner
 from bt_search.tasks.base import EpisodeResult
 from marine_sim.trace import Recorder, make_frame
@@ -28,6 +30,7 @@ __all__ = ["Clock", "play"]
 
 
 @dataclass
+@mypyc_attr(allow_interpreted_subclasses=True)
 class Clock:
     """Seconds an episode spent in its three parts; :func:`play` adds to them."""
 

@@ -21,6 +21,8 @@ from __future__ import annotations
 
 from collections.abc import Iterable
 
+from mypy_extensions import mypyc_attr
+
 from marine_sim.entities import MINE, OBJECT, TARGET, Entities
 from marine_sim.sensors import Contact
 
@@ -33,6 +35,7 @@ CALIBRATED: dict[str, tuple[int, ...]] = {
 """The conditions logged, and the kinds that make a contact they fire on real."""
 
 
+@mypyc_attr(allow_interpreted_subclasses=True)
 class FireLog:
     """Per condition: the contacts it fired on (each once), how many were real and how many
     located."""

@@ -53,6 +53,7 @@ import math
 from typing import Protocol
 
 import numpy as np
+from mypy_extensions import mypyc_attr
 
 from marine_sim.current import CurrentField
 from marine_sim.kernels import nav_drift
@@ -75,6 +76,7 @@ class Hull(Protocol):
 _EPS = 1e-9
 
 
+@mypyc_attr(allow_interpreted_subclasses=True)
 class DeadReckoning:
     """The error of one episode's position estimate (see the module docstring)."""
 

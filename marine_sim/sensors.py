@@ -31,6 +31,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from mypy_extensions import mypyc_attr
 
 from marine_sim.belief import Prior
 from marine_sim.entities import Entities
@@ -43,6 +44,7 @@ FOUND_TARGET, FOUND_MINE, FOUND_OBJECT, LIKELY = 1, 2, 4, 8
 """Bits of :attr:`Contact.flags`: which thresholds its posterior passes."""
 
 
+@mypyc_attr(allow_interpreted_subclasses=True)
 class Contact:
     """A believed thing at an estimated position."""
 
@@ -104,6 +106,7 @@ def missed(p: list[float], miss: float, q: float) -> bool:
     return True
 
 
+@mypyc_attr(allow_interpreted_subclasses=True)
 class Sensor(Sonar):
     """A sonar (:class:`~marine_sim.sonar.Sonar`) whose looks update a belief."""
 

@@ -42,6 +42,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from mypy_extensions import mypyc_attr
 
 from marine_sim.entities import Entities
 from marine_sim.params import BeliefParams, MarineParams, SensorParams
@@ -52,6 +53,7 @@ from marine_sim.vehicle import Vehicle
 __all__ = ["SideScanSensor", "make_sensor"]
 
 
+@mypyc_attr(allow_interpreted_subclasses=True)
 class SideScanSensor(Sensor):
     """A side-scan sonar on ``vehicle`` whose pings update a belief with correlated looks."""
 

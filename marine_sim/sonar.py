@@ -27,6 +27,7 @@ import itertools
 import math
 
 import numpy as np
+from mypy_extensions import mypyc_attr
 
 from marine_sim.entities import Entities
 from marine_sim.params import SensorParams
@@ -37,6 +38,7 @@ _BLOCK = 4096
 _TWO_PI = 2 * math.pi
 
 
+@mypyc_attr(allow_interpreted_subclasses=True)
 class Sonar:
     """A range-limited, misclassifying, false-alarming sonar (:meth:`sample`)."""
 

@@ -23,9 +23,12 @@ from __future__ import annotations
 
 import math
 
+from mypy_extensions import mypyc_attr
+
 __all__ = ["Strip"]
 
 
+@mypyc_attr(allow_interpreted_subclasses=True)
 class Strip:
     """The footprint between two pings (see the module docstring); immutable.
 

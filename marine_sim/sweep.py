@@ -23,6 +23,8 @@ import functools
 import math
 from typing import TYPE_CHECKING
 
+from mypy_extensions import mypyc_attr
+
 if TYPE_CHECKING:
     from marine_sim.obstacles import Obstacles
 
@@ -82,6 +84,7 @@ def mark_within(candidates: list[int], xs: tuple[float, ...] | list[float],
     return left, marked, clear * clear if clear > 0.0 else -1.0
 
 
+@mypyc_attr(allow_interpreted_subclasses=True)
 class LanePattern:
     """A lane pattern's points and, per grid cell of ``swath / 2``, the points that can lie
     within ``swath / 2`` of a spot in it (the 3x3 block of cells around it, built on first
@@ -123,6 +126,7 @@ def lane_pattern(width: float, height: float, margin: float, swath: float,
     return LanePattern(lanes(width, height, margin, swath, start, obstacles, clearance), swath)
 
 
+@mypyc_attr(allow_interpreted_subclasses=True)
 class LaneSweep:
     """One episode's progress over a lane pattern (see the module docstring)."""
 

@@ -30,6 +30,7 @@ from enum import Enum
 
 import numpy as np
 import pymunk
+from mypy_extensions import mypyc_attr
 
 from marine_sim import kernels as _k
 from marine_sim.chipmunk import BodyAccess
@@ -63,6 +64,7 @@ class DepthState(str, Enum):
     AT_SURFACE = "at_surface"
 
 
+@mypyc_attr(allow_interpreted_subclasses=True)
 class Vehicle:
     """A drifting, thrust- and turn-limited vehicle with a waypoint pilot."""
 
@@ -133,13 +135,15 @@ class Vehicle:
         self._set_velocity, self.space_step = acc.set_velocity, acc.space_step
 
     def __deepcopy__(self, memo: dict[int, object]) -> Vehicle:
-        new = object.__new__(Vehicle)
+        new = Vehicle.__new__(Vehicle)  # no __init__ (a compiled Vehicle is serializable)
         memo[id(self)] = new
         skip = {"_state", "_angle", "_set_force", "_set_omega", "_set_velocity", "space_step",
                 "_cbody", "_put"}
-        for k, v in self.__dict__.items():
-            if k not in skip:
-                setattr(new, k, copy.deepcopy(v, memo))
+        # A compiled class has no __dict__; it lists its attributes in __mypyc_attrs__.
+        names = getattr(Vehicle, "__mypyc_attrs__", None) or tuple(vars(self))
+        for k in names:
+            if k not in skip and hasattr(self, k):
+                setattr(new, k, copy.deepcopy(getattr(self, k), memo))
         new.bind(new.body.space)  # None when the body was copied without its space
         return new
 

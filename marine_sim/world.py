@@ -31,6 +31,7 @@ import math
 
 import numpy as np
 import pymunk
+from mypy_extensions import mypyc_attr
 
 from marine_sim.current import CurrentField
 from marine_sim.entities import DONE, MINE, OBJECT, TARGET, Entities
@@ -49,8 +50,7 @@ REWARD_REPORT, REWARD_DISARM, REWARD_PICK_UP, REWARD_DELIVER = 3.0, 3.0, 3.0, 2.
 _NO_BOX = (math.inf, math.inf, -math.inf, -math.inf)  # holds no point
 
 
-
-
+@mypyc_attr(allow_interpreted_subclasses=True)
 class World:
     """Everything that changes during one episode."""
 

@@ -10,6 +10,8 @@ from __future__ import annotations
 import math
 from typing import ClassVar
 
+from mypy_extensions import mypyc_attr
+
 from bt_search.runtime.leaf import Status
 from marine_sim.sensors import FOUND_MINE, FOUND_OBJECT, Contact
 from marine_sim.world import World
@@ -33,6 +35,7 @@ PASSES = 2
 contact's last)."""
 
 
+@mypyc_attr(allow_interpreted_subclasses=True)
 class Action:
     """An action leaf on ``world``: freshness, pilot ownership and travel.
 
@@ -107,6 +110,7 @@ class Action:
         return w.distance_to(gx, gy)
 
 
+@mypyc_attr(allow_interpreted_subclasses=True)
 class GoToComms(Action):
     name: ClassVar[str] = "go_to_comms"
 
@@ -118,6 +122,7 @@ class GoToComms(Action):
         return RUNNING
 
 
+@mypyc_attr(allow_interpreted_subclasses=True)
 class Report(Action):
     name: ClassVar[str] = "report"
 
@@ -137,6 +142,7 @@ class Report(Action):
         return RUNNING
 
 
+@mypyc_attr(allow_interpreted_subclasses=True)
 class _WorkAtContact(Action):
     """Go to the nearest believed contact of one class, hold there, then do the work."""
 
@@ -195,6 +201,7 @@ class _WorkAtContact(Action):
         self._start = -1.0
 
 
+@mypyc_attr(allow_interpreted_subclasses=True)
 class Disarm(_WorkAtContact):
     name: ClassVar[str] = "disarm"
     flag: ClassVar[int] = FOUND_MINE
@@ -218,6 +225,7 @@ class Disarm(_WorkAtContact):
         return None
 
 
+@mypyc_attr(allow_interpreted_subclasses=True)
 class PickUp(_WorkAtContact):
     name: ClassVar[str] = "pick_up"
     flag: ClassVar[int] = FOUND_OBJECT
@@ -233,6 +241,7 @@ class PickUp(_WorkAtContact):
         return self.world.pick_up(contact)
 
 
+@mypyc_attr(allow_interpreted_subclasses=True)
 class TakeToDropOff(Action):
     name: ClassVar[str] = "take_to_drop_off"
 
@@ -250,6 +259,7 @@ class TakeToDropOff(Action):
         return RUNNING
 
 
+@mypyc_attr(allow_interpreted_subclasses=True)
 class GoToLikelyTarget(Action):
     """``go_to_likely_target``; with the side-scan (``sensor.model: side_scan``), which sees
     nothing ahead or below, it inspects by *passes*: each runs straight past the contact
@@ -348,6 +358,7 @@ class GoToLikelyTarget(Action):
         self._pass = None
 
 
+@mypyc_attr(allow_interpreted_subclasses=True)
 class GetFix(Action):
     """Surface, keep station there until the GPS fix, SUCCESS (the position is known: at once)."""
 

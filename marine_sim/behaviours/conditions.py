@@ -11,6 +11,8 @@ from __future__ import annotations
 from collections.abc import Callable
 from typing import ClassVar
 
+from mypy_extensions import mypyc_attr
+
 from bt_search.runtime.leaf import Status
 from marine_sim.sensors import Contact
 from marine_sim.world import World
@@ -22,6 +24,7 @@ __all__ = ["CONDITIONS", "AtSurface", "BeliefCondition", "CarryingObject", "Cond
 SUCCESS, FAILURE = Status.SUCCESS, Status.FAILURE
 
 
+@mypyc_attr(allow_interpreted_subclasses=True)
 class Condition:
     """A condition leaf on ``world``: :meth:`tick` tests it, :meth:`halt` does nothing."""
 
@@ -37,22 +40,26 @@ class Condition:
         return None
 
 
+@mypyc_attr(allow_interpreted_subclasses=True)
 class InComms(Condition):
     def tick(self) -> Status:
         return SUCCESS if self.world.in_comms() else FAILURE
 
 
+@mypyc_attr(allow_interpreted_subclasses=True)
 class AtSurface(Condition):
     def tick(self) -> Status:
         return SUCCESS if self.world.vehicle.at_surface else FAILURE
 
 
+@mypyc_attr(allow_interpreted_subclasses=True)
 class FixNeeded(Condition):
     def tick(self) -> Status:
         nav = self.world.nav
         return SUCCESS if nav is not None and nav.needs_fix else FAILURE
 
 
+@mypyc_attr(allow_interpreted_subclasses=True)
 class BeliefCondition(Condition):
     """Holds while the world believes in a contact of its kind (:meth:`contacts`, read once
     at binding as the world's bound method); tells the fire log which, under :attr:`name`."""
@@ -78,6 +85,7 @@ class BeliefCondition(Condition):
         return SUCCESS
 
 
+@mypyc_attr(allow_interpreted_subclasses=True)
 class TargetFound(BeliefCondition):
     name: ClassVar[str] = "target_found"
 
@@ -86,6 +94,7 @@ class TargetFound(BeliefCondition):
         return world.targets
 
 
+@mypyc_attr(allow_interpreted_subclasses=True)
 class MineFound(BeliefCondition):
     name: ClassVar[str] = "mine_found"
 
@@ -94,6 +103,7 @@ class MineFound(BeliefCondition):
         return world.mines
 
 
+@mypyc_attr(allow_interpreted_subclasses=True)
 class IsArmed(Condition):
     def tick(self) -> Status:
         w = self.world
@@ -109,6 +119,7 @@ class IsArmed(Condition):
         return SUCCESS
 
 
+@mypyc_attr(allow_interpreted_subclasses=True)
 class ObjectFound(BeliefCondition):
     name: ClassVar[str] = "object_found"
 
@@ -117,11 +128,13 @@ class ObjectFound(BeliefCondition):
         return world.objects
 
 
+@mypyc_attr(allow_interpreted_subclasses=True)
 class CarryingObject(Condition):
     def tick(self) -> Status:
         return SUCCESS if self.world.carrying >= 0 else FAILURE
 
 
+@mypyc_attr(allow_interpreted_subclasses=True)
 class LikelyTargetFound(BeliefCondition):
     name: ClassVar[str] = "likely_target_found"
 

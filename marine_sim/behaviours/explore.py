@@ -11,6 +11,8 @@ from __future__ import annotations
 
 from typing import ClassVar
 
+from mypy_extensions import mypyc_attr
+
 from bt_search.runtime.leaf import Status
 from marine_sim.behaviours.actions import Action
 from marine_sim.world import World
@@ -21,6 +23,7 @@ RUNNING = Status.RUNNING
 _ARRIVE = 2.0  # lane coverage: a point is reached within this many waypoint radii
 
 
+@mypyc_attr(allow_interpreted_subclasses=True)
 class Explore(Action):
     """A waypoint-to-waypoint planner over the roadmap (always RUNNING): it heads for
     :attr:`node` until it arrives there, then for the next one subclasses pick in
@@ -61,6 +64,7 @@ class Explore(Action):
             w.reset_visits()
 
 
+@mypyc_attr(allow_interpreted_subclasses=True)
 class Coverage(Explore):
     """The roadmap's sweep order, or (``coverage.pattern: lanes``) the world's
     :class:`~marine_sim.sweep.LaneSweep`: straight to its target point, with the point after
@@ -105,6 +109,7 @@ class Coverage(Explore):
         return order[i]
 
 
+@mypyc_attr(allow_interpreted_subclasses=True)
 class ShortestPath(Explore):
     name: ClassVar[str] = "shortest_path"
 
@@ -121,6 +126,7 @@ class ShortestPath(Explore):
         return best
 
 
+@mypyc_attr(allow_interpreted_subclasses=True)
 class RandomWalk(Explore):
     name: ClassVar[str] = "random_walk"
 

@@ -9,6 +9,10 @@ learned subtrees. Domain-agnostic: a task (simulator) plugs in through
 
 __version__ = "0.1.0"
 
+# isort: off
+# First, before any module it compiles is imported: the compiled build or the source.
+import bt_search.native  # noqa: F401
+# isort: on
 from bt_search.api import HeldOutResult, configure, evaluate, learn, resume
 from bt_search.errors import BtSearchError, ScenarioError, TreeSyntaxError, UserInputError
 from bt_search.evaluation.evaluator import Evaluator

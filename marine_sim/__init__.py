@@ -17,6 +17,7 @@ Pictures of episodes are drawn by the :mod:`marine_sim.render` subpackage (the
 ``bt_search.renderers`` entry point ``marine``); the core never imports it.
 """
 
+import bt_search.native  # noqa: F401 (first: the compiled build or the source)
 from marine_sim.params import MarineParams, parse_params
 from marine_sim.task import GROUPS, MANUAL_TREE_TEXT, MarineTask, make_task
 from marine_sim.trace import Frame, Recorder, TraceRecorder

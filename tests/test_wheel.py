@@ -1,10 +1,15 @@
 """The built wheel carries the scenario files: installed into a fresh venv, ``bt-search``
-finds ``marine`` by name from an empty folder (about 20 s: a build and an install)."""
+finds ``marine`` by name from an empty folder (about 20 s: a build and an install).
+
+The wheel is built from a clean copy of the sources (no extensions, no build record), as from
+a fresh clone, and pure (``BT_SEARCH_NATIVE=0``: compiling takes a minute and a half, and
+the compiled build is what the rest of the suite runs on)."""
 
 from __future__ import annotations
 
 import os
 import pathlib
+import shutil
 import subprocess
 import sys
 
@@ -13,10 +18,14 @@ ROOT = pathlib.Path(__file__).resolve().parents[1]
 
 def test_wheel_installs_and_finds_shipped_scenarios_by_name(tmp_path: pathlib.Path) -> None:
     wheels, venv, empty = tmp_path / "wheels", tmp_path / "venv", tmp_path / "empty"
+    source = tmp_path / "source"
     empty.mkdir()
+    shutil.copytree(ROOT, source, ignore=shutil.ignore_patterns(
+        ".*", "build", "docs", "runs", "*.egg-info", "__pycache__", "*.so", "_native.json"))
     env = {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH", "VIRTUAL_ENV")}
     subprocess.run([sys.executable, "-m", "pip", "wheel", "-q", "--no-deps", "-w",
-                    str(wheels), str(ROOT)], check=True, env=env, timeout=600)
+                    str(wheels), str(source)], check=True, env={**env, "BT_SEARCH_NATIVE": "0"},
+                   timeout=600)
     (wheel,) = wheels.glob("bt_search-*.whl")
     subprocess.run([sys.executable, "-m", "venv", str(venv)], check=True, timeout=300)
     subprocess.run([str(venv / "bin" / "pip"), "install", "-q", str(wheel)], check=True,

@@ -21,6 +21,8 @@ from collections.abc import Callable, Mapping, Sequence
 from importlib import metadata
 from typing import Any
 
+from bt_search import native
+
 __all__ = ["alternate", "machine", "ratios", "repeats", "spread"]
 
 _LIBRARIES = ("bt-search", "numpy", "pymunk", "py_trees")
@@ -85,6 +87,7 @@ def machine() -> dict[str, Any]:
         "python": f"{platform.python_implementation()} {platform.python_version()}"}
     for dist in _LIBRARIES:
         out[dist.replace("-", "_")] = _version(dist)
+    out["build"] = native.describe()
     try:  # the physics library's C core, when the installed simulators use pymunk
         out["chipmunk"] = getattr(importlib.import_module("pymunk"), "chipmunk_version", None)
     except ImportError:

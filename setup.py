@@ -29,6 +29,8 @@ COMPILED = [
     "marine_sim/swath.py", "marine_sim/firelog.py", "marine_sim/episode.py",
     "marine_sim/vehicle.py", "marine_sim/behaviours/actions.py",
     "marine_sim/behaviours/conditions.py", "marine_sim/behaviours/explore.py",
+    "marine_sim/belief.py", "marine_sim/streams.py", "marine_sim/current.py",
+    "marine_sim/chipmunk.py", "marine_sim/roadmap.py", "marine_sim/entities.py",
     "bt_search/runtime/fast.py",
 ]
 MANIFEST = ROOT / "bt_search" / "_native.json"

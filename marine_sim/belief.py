@@ -33,20 +33,23 @@ slowly. Forgetting composes exactly (two steps of ``dt1`` and ``dt2`` are one of
 from __future__ import annotations
 
 import math
-from typing import Any
+from typing import Any, Final
 
 import numpy as np
+from mypy_extensions import mypyc_attr
 
-from marine_sim.jit import COMPILED, kernel
+from marine_sim import pointsets
+from marine_sim.jit import COMPILED
 from marine_sim.params import BeliefParams, SensorParams
 from marine_sim.swath import Strip
 
 __all__ = ["Prior"]
 
-_TINY = 1e-300  # forgetting keeps every hypothesis above this
-_STEPS = 256  # forgetting remembers its factors for this many step lengths
+_TINY: Final = 1e-300  # forgetting keeps every hypothesis above this
+_STEPS: Final = 256  # forgetting remembers its factors for this many step lengths
 
 
+@mypyc_attr(allow_interpreted_subclasses=True)
 class Prior:
     """A new contact's prior (:meth:`at`), the search-effort map (:meth:`searched`) and
     forgetting (:meth:`forget`) for one episode's belief."""
@@ -117,8 +120,9 @@ class Prior:
             return 1.0
         r = self._range
         lx, ly, lgx, lgy = self._looks  # type: ignore[misc]
-        return _undetected(lx, ly, lgx, lgy, n, float(int(x // r)), float(int(y // r)), x, y,
-                           r * r, self._inv_r0 * self._inv_r0, self._p_max, 2.0)
+        return pointsets.undetected(lx, ly, lgx, lgy, n, float(int(x // r)),
+                                    float(int(y // r)), x, y, r * r,
+                                    self._inv_r0 * self._inv_r0, self._p_max, 2.0)
 
     def searched(self, x: float, y: float) -> None:
         """A look was taken from ``(x, y)``: later priors in its range account for it."""
@@ -189,22 +193,3 @@ def _room(looks: list[Any], size: int) -> list[Any]:
     if COMPILED:
         return [np.concatenate([a, np.zeros(size - len(a))]) for a in looks]
     return [a + [0.0] * (size - len(a)) for a in looks]
-
-
-@kernel
-def _undetected(lx: Any, ly: Any, lgx: Any, lgy: Any, n: int, cx: float, cy: float, x: float,
-                y: float, r2: float, k: float, pmax: float, two: float) -> float:
-    """:meth:`Prior.undetected` of the disc's first ``n`` looks from bucket ``(cx, cy)``:
-    the looks of the 3x3 buckets around it, bucket by bucket (column by column), each in
-    the order taken (the order of the product). ``two`` is 2.0: a power whose exponent is
-    an argument is the C library's ``pow``, as in CPython (a constant 2 compiles to a
-    product, which differs from ``pow`` in the last bit now and then)."""
-    keep = 1.0
-    for gx in (cx - 1.0, cx, cx + 1.0):
-        for gy in (cy - 1.0, cy, cy + 1.0):
-            for j in range(n):
-                if lgx[j] == gx and lgy[j] == gy:
-                    d2 = (lx[j] - x) ** two + (ly[j] - y) ** two
-                    if d2 <= r2:
-                        keep *= 1.0 - pmax * math.exp(-d2 * k)
-    return keep

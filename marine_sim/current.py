@@ -20,6 +20,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from mypy_extensions import mypyc_attr
 
 from marine_sim.jit import data
 from marine_sim.kernels import current_at
@@ -28,6 +29,7 @@ from marine_sim.params import CurrentParams
 _CUTOFF = 4.0  # eddies are ignored beyond this many radii (their speed is < 0.3% of peak)
 
 
+@mypyc_attr(allow_interpreted_subclasses=True)
 class CurrentField:
     """Water velocity as a function of position and time."""
 

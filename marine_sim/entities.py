@@ -24,6 +24,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 import pymunk
+from mypy_extensions import mypyc_attr
 
 from marine_sim.params import KINDS, EntityParams
 
@@ -89,6 +90,7 @@ class Placement:
                    tuple(ys[i] for i in order))
 
 
+@mypyc_attr(native_class=False)  # a plain class when compiled: _BUILT holds weak references
 class Seabed:
     """The entities of one placement as pymunk sensor circles on the static body of a space
     of their own, and the answers of the box queries made so far.
@@ -172,6 +174,7 @@ def _release_spaces() -> None:
         bed.release()
 
 
+@mypyc_attr(allow_interpreted_subclasses=True)
 class Entities:
     """The entities of one episode: their states, and which ones are lifted out of the water
     (on the placement's shared :class:`Seabed`)."""

@@ -50,7 +50,7 @@ credited (the reported contact's position, in the estimated frame, must lie with
 from __future__ import annotations
 
 import math
-from typing import Protocol
+from typing import Final, Protocol
 
 import numpy as np
 from mypy_extensions import mypyc_attr
@@ -73,7 +73,7 @@ class Hull(Protocol):
     depth: float
     surface_factor: float
 
-_EPS = 1e-9
+_EPS: Final = 1e-9
 
 
 @mypyc_attr(allow_interpreted_subclasses=True)

@@ -21,13 +21,13 @@ from __future__ import annotations
 import heapq
 import math
 from collections.abc import Mapping
-from typing import Any
 
 import networkx as nx
 import numpy as np
 
 from bt_search.errors import ScenarioError
-from marine_sim.jit import data, kernel
+from marine_sim import pointsets
+from marine_sim.jit import data
 from marine_sim.obstacles import Obstacles
 from marine_sim.params import RoadmapParams
 
@@ -139,7 +139,7 @@ class Roadmap:
 
     def nearest(self, x: float, y: float) -> int:
         """The waypoint closest to ``(x, y)`` (the lowest index on a tie)."""
-        return _nearest(self._pts, x, y)
+        return pointsets.nearest(self._pts, x, y)
 
     def cell(self, x: float, y: float) -> int:
         """The bucket-grid cell of ``(x, y)`` (cells are ``visit_radius`` wide)."""
@@ -393,17 +393,3 @@ def _component(n: int, edges: set[tuple[int, int]], root: int) -> set[int]:
                 seen.add(b)
                 stack.append(b)
     return seen
-
-
-@kernel
-def _nearest(pts: Any, x: float, y: float) -> int:
-    """The index of the point of ``pts`` (rows ``x, y``) closest to ``(x, y)``, the lowest
-    on a tie: ``argmin`` of the squared distances, each ``dx * dx + dy * dy`` as numpy's
-    ``dx ** 2 + dy ** 2`` is."""
-    best, best_d2 = 0, math.inf
-    for i in range(len(pts)):
-        dx, dy = pts[i][0] - x, pts[i][1] - y
-        d2 = dx * dx + dy * dy
-        if d2 < best_d2:
-            best, best_d2 = i, d2
-    return best

@@ -29,6 +29,7 @@ The prior a new contact starts from, the search-effort map and forgetting betwee
 from __future__ import annotations
 
 import math
+from typing import Final
 
 import numpy as np
 from mypy_extensions import mypyc_attr
@@ -38,9 +39,16 @@ from marine_sim.entities import Entities
 from marine_sim.params import BeliefParams, SensorParams
 from marine_sim.sonar import Sonar
 
-EMPTY, CLUTTER_H, TARGET_H, MINE_H, OBJECT_H = range(5)
+EMPTY: Final = 0
+CLUTTER_H: Final = 1
+TARGET_H: Final = 2
+MINE_H: Final = 3
+OBJECT_H: Final = 4
 """Hypothesis indices of a contact's posterior ``p``."""
-FOUND_TARGET, FOUND_MINE, FOUND_OBJECT, LIKELY = 1, 2, 4, 8
+FOUND_TARGET: Final = 1
+FOUND_MINE: Final = 2
+FOUND_OBJECT: Final = 4
+LIKELY: Final = 8
 """Bits of :attr:`Contact.flags`: which thresholds its posterior passes."""
 
 

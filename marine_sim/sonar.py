@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import itertools
 import math
+from typing import Final
 
 import numpy as np
 from mypy_extensions import mypyc_attr
@@ -34,8 +35,8 @@ from marine_sim.params import SensorParams
 
 __all__ = ["Sonar"]
 
-_BLOCK = 4096
-_TWO_PI = 2 * math.pi
+_BLOCK: Final = 4096
+_TWO_PI: Final = 2 * math.pi
 
 
 @mypyc_attr(allow_interpreted_subclasses=True)

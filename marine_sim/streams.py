@@ -8,6 +8,7 @@ at the end leaves the others' draws alone); there is no global random state.
 from __future__ import annotations
 
 import numpy as np
+from mypy_extensions import mypyc_attr
 
 __all__ = ["Normals", "Uniforms", "family_stream", "navigation_stream", "stream", "streams"]
 
@@ -40,6 +41,7 @@ def navigation_stream(seed: int) -> np.random.Generator:
     return stream(seed, NAVIGATION)
 
 
+@mypyc_attr(allow_interpreted_subclasses=True)
 class _Blocks:
     """Numbers from a generator, drawn ``_BLOCK`` at a time by ``draw(rng, n)``."""
 
@@ -70,6 +72,7 @@ class _Blocks:
         return self.next(), self.next()
 
 
+@mypyc_attr(allow_interpreted_subclasses=True)
 class Uniforms(_Blocks):
     """Uniform [0, 1) numbers from a generator, drawn in blocks."""
 
@@ -78,6 +81,7 @@ class Uniforms(_Blocks):
         return rng.random(n)
 
 
+@mypyc_attr(allow_interpreted_subclasses=True)
 class Normals(_Blocks):
     """Standard normal numbers from a generator, drawn in blocks."""
 

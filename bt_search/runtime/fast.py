@@ -23,13 +23,14 @@ from __future__ import annotations
 
 import functools
 from collections.abc import Callable
+from typing import Final
 
 from bt_search.runtime.leaf import Leaf, LeafFactory, Status
 from bt_search.tree.model import Kind, Path, Tree
 
-_SUCCESS = Status.SUCCESS
-_FAILURE = Status.FAILURE
-_RUNNING = Status.RUNNING
+_SUCCESS: Final = Status.SUCCESS
+_FAILURE: Final = Status.FAILURE
+_RUNNING: Final = Status.RUNNING
 
 TickFn = Callable[[], Status]
 HaltFn = Callable[[], None]

@@ -8,7 +8,7 @@ the roadmap; what each action does is listed in :mod:`marine_sim.behaviours`.
 from __future__ import annotations
 
 import math
-from typing import ClassVar
+from typing import ClassVar, Final
 
 from mypy_extensions import mypyc_attr
 
@@ -19,18 +19,21 @@ from marine_sim.world import World
 __all__ = ["Action", "Disarm", "GetFix", "GoToComms", "GoToLikelyTarget", "PickUp", "Report",
            "TakeToDropOff"]
 
-SUCCESS, FAILURE, RUNNING = Status.SUCCESS, Status.FAILURE, Status.RUNNING
-_EPS = 1e-9
-_COMMS_INNER = 0.7  # go_to_comms aims this deep into the comms circle (fraction of radius)
-_REGOAL = 1.0  # m: re-route when the goal moved more than this (a refined contact estimate)
-PASS_OFFSET = 0.25
+SUCCESS: Final = Status.SUCCESS
+FAILURE: Final = Status.FAILURE
+RUNNING: Final = Status.RUNNING
+_EPS: Final = 1e-9
+_COMMS_INNER: Final = 0.7  # go_to_comms aims this deep into the comms circle (fraction of radius)
+_REGOAL: Final = 1.0  # m: re-route when the goal moved more than this (a refined contact estimate)
+PASS_OFFSET: Final = 0.25
 """Side-scan inspection: the pass's ground range to the contact, as a share of the way from
 the nadir gap out to ``max_range`` (where ``p_d`` is high and the contact's estimate may be
 a few metres off without falling in the gap)."""
-PASS_LEAD, PASS_RUN = 30.0, 20.0
+PASS_LEAD: Final = 30.0
+PASS_RUN: Final = 20.0
 """m: a side-scan pass runs straight from this far before abeam the contact to this far past
 it (done half way past: the ping over the contact has been taken)."""
-PASSES = 2
+PASSES: Final = 2
 """Side-scan passes per inspection (from two aspects: each the most different from the
 contact's last)."""
 

@@ -9,7 +9,7 @@ one, which contacts they fired on.
 from __future__ import annotations
 
 from collections.abc import Callable
-from typing import ClassVar
+from typing import ClassVar, Final
 
 from mypy_extensions import mypyc_attr
 
@@ -21,7 +21,8 @@ __all__ = ["CONDITIONS", "AtSurface", "BeliefCondition", "CarryingObject", "Cond
            "FixNeeded", "InComms", "IsArmed",
            "LikelyTargetFound", "MineFound", "ObjectFound", "TargetFound"]
 
-SUCCESS, FAILURE = Status.SUCCESS, Status.FAILURE
+SUCCESS: Final = Status.SUCCESS
+FAILURE: Final = Status.FAILURE
 
 
 @mypyc_attr(allow_interpreted_subclasses=True)

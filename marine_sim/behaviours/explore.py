@@ -9,7 +9,7 @@ afresh once every waypoint is visited.
 
 from __future__ import annotations
 
-from typing import ClassVar
+from typing import ClassVar, Final
 
 from mypy_extensions import mypyc_attr
 
@@ -19,8 +19,8 @@ from marine_sim.world import World
 
 __all__ = ["Coverage", "Explore", "RandomWalk", "ShortestPath"]
 
-RUNNING = Status.RUNNING
-_ARRIVE = 2.0  # lane coverage: a point is reached within this many waypoint radii
+RUNNING: Final = Status.RUNNING
+_ARRIVE: Final = 2.0  # lane coverage: a point is reached within this many waypoint radii
 
 
 @mypyc_attr(allow_interpreted_subclasses=True)

@@ -8,7 +8,8 @@ compiled from (the modules and the project modules they import). :mod:`bt_search
 reads it at import and runs the pure-Python source instead, with a warning, when a source
 changed since (an editable install's ``.py`` edited without ``pip install -e .`` again).
 
-``BT_SEARCH_NATIVE=0 pip install .`` installs without compiling (no C compiler needed);
+``BT_SEARCH_NATIVE=0 pip install .`` installs without compiling; without a working C compiler
+the install goes on pure too, and says so at each run (:class:`BuildExt`);
 ``BT_SEARCH_NATIVE=0`` at run time loads the source even where the extensions are built.
 """
 
@@ -21,6 +22,8 @@ import os
 from pathlib import Path
 
 from setuptools import setup
+from setuptools.command.build_ext import build_ext
+from setuptools.errors import CCompilerError, ExecError, PlatformError
 
 ROOT = Path(__file__).resolve().parent
 COMPILED = [
@@ -73,6 +76,20 @@ def sources(compiled: list[str]) -> dict[str, str]:
     return dict(sorted(seen.items()))
 
 
+class BuildExt(build_ext):
+    """Builds the extensions; when the C compiler fails (none installed, say) the install
+    goes on with the pure-Python source, and the build record says why instead, so that
+    :mod:`bt_search.native` warns of it at each run (``BT_SEARCH_NATIVE=0`` silences it)."""
+
+    def run(self) -> None:
+        try:
+            super().run()
+        except (CCompilerError, ExecError, PlatformError, OSError) as e:
+            why = f"{type(e).__name__}: {str(e).splitlines()[0] if str(e) else 'no message'}"
+            MANIFEST.write_text(json.dumps({"failed": why}) + "\n")
+            self.warn(f"compiling with mypyc failed ({why}): installing the pure-Python source")
+
+
 ext_modules = []
 if os.environ.get("BT_SEARCH_NATIVE", "1") != "0":
     from mypy.version import __version__ as mypyc_version
@@ -89,4 +106,4 @@ if os.environ.get("BT_SEARCH_NATIVE", "1") != "0":
 elif MANIFEST.exists():
     MANIFEST.unlink()  # a pure install: extensions left in the tree are not loaded
 
-setup(ext_modules=ext_modules)
+setup(ext_modules=ext_modules, cmdclass={"build_ext": BuildExt})

@@ -70,6 +70,8 @@ def stale(root: Path, manifest: dict[str, object]) -> list[str]:
     """What keeps the build recorded in ``manifest`` from running under ``root``, one line
     each: a source file (path relative to ``root``) changed or gone since the build, or a
     compiled module's extension missing. Empty when the build is current."""
+    if "failed" in manifest:
+        return [f"the install could not compile ({manifest['failed']})"]
     recorded, compiled = manifest.get("sources"), manifest.get("compiled")
     if not isinstance(recorded, dict) or not isinstance(compiled, list):
         return [f"{MANIFEST.name} is not a build record"]

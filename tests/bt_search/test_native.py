@@ -67,6 +67,14 @@ def test_a_missing_extension_or_source_or_record_is_not_a_build(tmp_path: Path) 
     assert native.stale(tmp_path, {"sources": []}) == ["_native.json is not a build record"]
 
 
+def test_an_install_that_could_not_compile_says_why(tmp_path: Path) -> None:
+    manifest = tmp_path / "_native.json"
+    manifest.write_text(json.dumps({"failed": "CompileError: command 'gcc' failed"}))
+    mode, why = native.choose(tmp_path, manifest, {})
+    assert mode == "pure" and why is not None
+    assert why.startswith("the install could not compile (CompileError: command 'gcc' failed)")
+
+
 def test_asked_for_or_nothing_built_the_source_runs_without_a_warning(tmp_path: Path) -> None:
     manifest = _tree(tmp_path)
     assert native.choose(tmp_path, manifest, {"BT_SEARCH_NATIVE": "0"}) == ("pure", None)
@@ -119,3 +127,16 @@ def test_the_compiled_build_plays_the_sources_episodes_bit_for_bit(scenario: str
     assert compiled[0] == "compiled" and str(compiled[1]).endswith(SUFFIX)
     assert pure[0] == "pure" and str(pure[1]).endswith("world.py")
     assert compiled[2] == pure[2]
+
+
+@pytest.mark.skipif(native.MODE != "compiled", reason="the suite runs on the source already")
+def test_the_source_also_reproduces_the_golden_episodes() -> None:
+    """The rest of the suite runs on the compiled build; the recorded episodes hold the
+    source to the same record, so the two cannot drift apart unnoticed."""
+    root = Path(__file__).resolve().parents[2]
+    done = subprocess.run(
+        [sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider",
+         "tests/marine_sim/test_episode_fingerprint.py", "tests/marine_sim/test_kernels.py"],
+        cwd=root, env={**os.environ, "BT_SEARCH_NATIVE": "0"}, capture_output=True, text=True)
+    assert done.returncode == 0, done.stdout[-2000:]
+    assert " passed" in done.stdout and "failed" not in done.stdout

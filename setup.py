@@ -86,7 +86,10 @@ class BuildExt(build_ext):
             super().run()
         except (CCompilerError, ExecError, PlatformError, OSError) as e:
             why = f"{type(e).__name__}: {str(e).splitlines()[0] if str(e) else 'no message'}"
-            MANIFEST.write_text(json.dumps({"failed": why}) + "\n")
+            why = why if len(why) <= 120 else why[:119] + "…"  # a compile error holds the command
+            copy = Path(self.build_lib) / MANIFEST.relative_to(ROOT)  # build_py ran first
+            for record in {MANIFEST, *([copy] if copy.exists() else [])}:
+                record.write_text(json.dumps({"failed": why}) + "\n")
             self.warn(f"compiling with mypyc failed ({why}): installing the pure-Python source")
 
 

@@ -105,8 +105,10 @@ def choose(root: Path, manifest: Path, environ: Mapping[str, str]) -> tuple[str,
     if not changed:
         return "compiled", None
     more = f" (and {len(changed) - 1} more)" if len(changed) > 1 else ""
-    return "pure", (f"{changed[0]}{more}: running the pure-Python source (slower); "
-                    "`pip install -e .` in the checkout recompiles")
+    fix = ("with a C compiler, installing again compiles it; BT_SEARCH_NATIVE=0 runs the "
+           "source without this warning") if isinstance(record, dict) and "failed" in record \
+        else "`pip install -e .` in the checkout recompiles"
+    return "pure", f"{changed[0]}{more}: running the pure-Python source (slower); {fix}"
 
 
 _chosen = False

@@ -12,6 +12,7 @@ import importlib
 import importlib.machinery
 import json
 import os
+import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -73,6 +74,7 @@ def test_an_install_that_could_not_compile_says_why(tmp_path: Path) -> None:
     mode, why = native.choose(tmp_path, manifest, {})
     assert mode == "pure" and why is not None
     assert why.startswith("the install could not compile (CompileError: command 'gcc' failed)")
+    assert "with a C compiler, installing again compiles it" in why
 
 
 def test_asked_for_or_nothing_built_the_source_runs_without_a_warning(tmp_path: Path) -> None:
@@ -140,3 +142,23 @@ def test_the_source_also_reproduces_the_golden_episodes() -> None:
         cwd=root, env={**os.environ, "BT_SEARCH_NATIVE": "0"}, capture_output=True, text=True)
     assert done.returncode == 0, done.stdout[-2000:]
     assert " passed" in done.stdout and "failed" not in done.stdout
+
+
+def test_an_install_whose_compiler_fails_goes_on_with_the_source(tmp_path: Path) -> None:
+    """setup.py's build with a C compiler that always fails: no extension, a build record
+    that says why, and the source runs (about 40 s: mypyc still generates the C)."""
+    root = Path(__file__).resolve().parents[2]
+    source = tmp_path / "source"
+    shutil.copytree(root, source, ignore=shutil.ignore_patterns(
+        ".*", "build", "docs", "runs", "tests", "*.egg-info", "__pycache__", "*.so",
+        "_native.json"))
+    env = {**os.environ, "CC": "false"}
+    env.pop("BT_SEARCH_NATIVE", None)
+    done = subprocess.run([sys.executable, "setup.py", "build_ext", "--inplace"], cwd=source,
+                          env=env, capture_output=True, text=True, timeout=600)
+    assert done.returncode == 0, done.stderr[-2000:]
+    assert not list(source.rglob(f"*{SUFFIX}"))
+    record = json.loads((source / "bt_search" / "_native.json").read_text())
+    assert record["failed"].startswith("CompileError") and len(record["failed"]) <= 120
+    mode, why = native.choose(source, source / "bt_search" / "_native.json", {})
+    assert mode == "pure" and why is not None and "could not compile" in why

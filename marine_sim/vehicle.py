@@ -77,14 +77,16 @@ class Vehicle:
         self._v_end = (0.0, 0.0)
         self.current = current
         self.dt = dt
-        self.body = pymunk.Body(params.mass,
-                                pymunk.moment_for_circle(params.mass, 0, VEHICLE_RADIUS))
-        self.body.position = (x, y)
-        self.body.angle = heading
-        self.shape = pymunk.Circle(self.body, VEHICLE_RADIUS)
+        self._body = body = pymunk.Body(params.mass,
+                                        pymunk.moment_for_circle(params.mass, 0, VEHICLE_RADIUS))
+        body.position = (x, y)
+        body.angle = heading
+        # (x, y, vx, vy, angle, omega) as advance left it, not yet in the body (sync)
+        self._held: tuple[float, float, float, float, float, float] | None = None
+        self.shape = pymunk.Circle(body, VEHICLE_RADIUS)
         self.shape.sensor = True
         self.shape.filter = pymunk.ShapeFilter(categories=CAT_VEHICLE, mask=0)
-        space.add(self.body, self.shape)
+        space.add(body, self.shape)
         self.surface_factor = surface_factor
         self._max_turn = math.radians(params.turn_rate_deg_s) * dt
         self._drag_cap = params.mass / dt  # drag coefficient that would stop u in one step
@@ -128,7 +130,7 @@ class Vehicle:
         Chooses how the body is read and written (see :data:`FAST_PYMUNK`); call it again
         after copying the body into another space (:meth:`marine_sim.world.World.copy`).
         """
-        acc = BodyAccess(self.body, space, FAST_PYMUNK)
+        acc = BodyAccess(self._body, space, FAST_PYMUNK)
         self.fast, self._cbody = acc.fast, acc.cbody
         self._state, self._angle, self._put = acc.state, acc.angle, acc.put
         self._set_force, self._set_omega = acc.set_force, acc.set_omega
@@ -144,7 +146,7 @@ class Vehicle:
         for k in names:
             if k not in skip and hasattr(self, k):
                 setattr(new, k, copy.deepcopy(getattr(self, k), memo))
-        new.bind(new.body.space)  # None when the body was copied without its space
+        new.bind(new._body.space)  # None when the body was copied without its space
         return new
 
     # --- pilot ----------------------------------------------------------------------------
@@ -193,13 +195,31 @@ class Vehicle:
     def at_surface(self) -> bool:
         return self.depth <= 0.0
 
+    @property
+    def body(self) -> pymunk.Body:
+        """The vehicle's pymunk body, up to date (:meth:`sync`)."""
+        self.sync()
+        return self._body
+
+    def sync(self) -> None:
+        """Write the state :meth:`advance` holds into the body (nothing when it holds none)."""
+        held = self._held
+        if held is not None:
+            self._held = None
+            px, py, vx, vy, theta, omega = held
+            self._put((px, py), theta, (vx, vy), omega)
+
     def state(self) -> tuple[float, float, float, float]:
         """The body's position and velocity now: ``(x, y, vx, vy)``."""
+        held = self._held
+        if held is not None:
+            return held[0], held[1], held[2], held[3]
         return self._state()
 
     def heading_vector(self) -> tuple[float, float]:
         """The unit vector ``(cos, sin)`` of the body's heading now (the body's rotation):
         where the hull, hence a hull-mounted sonar, points (not the track while crabbing)."""
+        self.sync()
         cbody = self._cbody
         if cbody is not None:
             r = _lib.cpBodyGetRotation(cbody)
@@ -209,6 +229,9 @@ class Vehicle:
 
     def position(self) -> tuple[float, float]:
         """Where the body is now."""
+        held = self._held
+        if held is not None:
+            return held[0], held[1]
         cbody = self._cbody
         if cbody is not None:
             p = _lib.cpBodyGetPosition(cbody)
@@ -243,6 +266,7 @@ class Vehicle:
 
         Written out in local floats: it runs every physics step.
         """
+        self.sync()
         cbody = self._cbody
         if cbody is not None:
             pos = _lib.cpBodyGetPosition(cbody)
@@ -306,6 +330,7 @@ class Vehicle:
         coming ``space.step(dt)`` moves it there; :meth:`end_period` then sets the end
         velocity. Under ``exact`` one compiled call does it all
         (:func:`marine_sim.kernels.control_period`)."""
+        self.sync()
         px, py, vx, vy, theta = self._pose()
         d0 = self.depth
         moving, varying, self._rate = _k.depth_period(d0, self.depth_target, self._steady,
@@ -352,8 +377,13 @@ class Vehicle:
         """``n`` ``exact`` control periods from physics step ``step`` in one compiled call
         (:func:`marine_sim.kernels.control_periods`), for a body nothing can collide with:
         what ``n`` rounds of :meth:`begin_period`, ``space.step`` and :meth:`end_period` make
-        of it, bit for bit, the body written back once."""
-        px, py, vx, vy, theta = self._pose()
+        of it, bit for bit. The end state is held, not written: the next call starts from it,
+        :meth:`position` and :meth:`state` read it, :attr:`body` writes it first (exact)."""
+        held = self._held
+        if held is None:
+            px, py, vx, vy, theta = self._pose()
+        else:
+            px, py, vx, vy, theta, _ = held
         off = self.nav_offset
         ox, oy = (0.0, 0.0) if off is None else off
         (self.index, px, py, vx, vy, theta, omega, self.depth,
@@ -361,7 +391,7 @@ class Vehicle:
             self.current.kernel, self._kernel, self._wps, self.index, off is not None, ox, oy,
             px, py, vx, vy, theta, step, n, self.depth, self.depth_target, self._rates,
             self._steady, self.distance)
-        self._put((px, py), theta, (vx, vy), omega)
+        self._held = (px, py, vx, vy, theta, omega)
 
     def end_period(self) -> None:
         """After the period's ``space.step``: the body's velocity is the period's end

@@ -137,3 +137,27 @@ def test_results_do_not_depend_on_the_process_hash_seed() -> None:
                               text=True, check=True, timeout=120)
         outs.append(json.loads(done.stdout))
     assert outs[0] == outs[1]
+
+
+def test_reading_the_body_mid_episode_sees_the_vehicle_and_changes_nothing() -> None:
+    """Without obstacles the vehicle holds its state between ticks and writes it into the
+    pymunk body only when the body is read (Vehicle.body): a read sees where the vehicle is,
+    and reading every tick or never gives the same episode."""
+    task = make_task(FAMILY)
+    read, unread = task.world(4), task.world(4)
+    assert read.alone
+    runners = [build_runner(task.manual_tree, leaf_factory(w), "fast") for w in (read, unread)]
+    spt = read.params.steps_per_tick
+    for i in range(200):
+        for w, runner in zip((read, unread), runners, strict=True):
+            w.sense()
+            runner.tick()
+            w.step_physics(spt)
+        v = read.vehicle
+        held = v.position(), v.state()
+        body = v.body
+        assert (tuple(body.position), (*body.position, *body.velocity)) == held, i
+        assert v.position() == held[0] and v.state() == held[1]
+    assert _state(read) == _state(unread)
+    assert tuple(unread.vehicle.body.position) == tuple(read.vehicle.body.position)
+    assert read.info() == unread.info()

@@ -112,18 +112,20 @@ def choose(root: Path, manifest: Path, environ: Mapping[str, str]) -> tuple[str,
 
 
 _chosen = False
-_compiler: str | None = None
 
 
 def describe() -> str:
-    """What runs, for reports: ``"compiled (mypyc 2.4.1)"`` or ``"pure"``."""
-    return f"compiled (mypyc {_compiler})" if MODE == "compiled" else "pure"
+    """What runs, for reports: ``"compiled (mypyc 2.4.1)"`` (the compiler from the build
+    record, read here: only reports ask) or ``"pure"``."""
+    if MODE != "compiled":
+        return "pure"
+    return f"compiled (mypyc {json.loads(MANIFEST.read_text()).get('mypyc')})"
 
 
 def activate() -> str:
     """Choose the compiled build or the source for this process (:func:`choose`); returns
     and records the choice in :data:`MODE`. Only the first call chooses."""
-    global MODE, _chosen, _compiler
+    global MODE, _chosen
     if not _chosen:
         _chosen = True
         MODE, why = choose(ROOT, MANIFEST, os.environ)
@@ -131,9 +133,6 @@ def activate() -> str:
             warnings.warn(why, RuntimeWarning, stacklevel=1)
         if MODE == "pure":
             sys.meta_path.insert(0, SourceFinder(PACKAGES))
-        else:
-            _compiler = str(json.loads(MANIFEST.read_text()).get("mypyc"))
     return MODE
-
 
 activate()

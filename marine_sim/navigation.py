@@ -73,6 +73,7 @@ class Hull(Protocol):
     depth: float
     surface_factor: float
 
+
 _EPS: Final = 1e-9
 
 

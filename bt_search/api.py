@@ -15,7 +15,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from bt_search.checks import check_str
-from bt_search.errors import UserInputError
+from bt_search.errors import RunFolderError, UserInputError
 from bt_search.evaluation.calibration import ConditionCalibration, calibrate
 from bt_search.evaluation.evaluator import held_out
 from bt_search.evaluation.executors import make_executor
@@ -135,16 +135,16 @@ def _extended(sc: Scenario, path: str, changes: Mapping[str, Any]) -> Scenario:
     """``sc`` with the budget ``changes`` of a resume, checked against the run's log."""
     for key in changes:
         if key not in RESUME_SETTINGS:
-            raise UserInputError(
-                f"--resume {path}: learning.{key} cannot change when resuming (the run's "
-                f"log replays its search); a resume can change: {', '.join(RESUME_SETTINGS)}; "
-                "for other settings start a new run")
+            raise RunFolderError(
+                path, f"learning.{key} cannot change when resuming (the run's log replays "
+                f"its search); a resume can change: {', '.join(RESUME_SETTINGS)}; for other "
+                "settings start a new run")
     learning = learning_from_mapping({**sc.learning.to_dict(), **changes}, "learning")
     made = len(read_jsonl(os.path.join(path, PROGRESS))[0])
     if learning.max_evaluations is not None and learning.max_evaluations < made:
-        raise UserInputError(f"--resume {path}: learning.max_evaluations: {made} evaluations "
-                             f"are made already; expected at least {made}, got "
-                             f"{learning.max_evaluations}")
+        raise RunFolderError(path, f"learning.max_evaluations: {made} evaluations are made "
+                                   f"already; expected at least {made}, got "
+                                   f"{learning.max_evaluations}")
     return sc.with_learning(learning)
 
 

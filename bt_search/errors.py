@@ -38,6 +38,17 @@ class UnknownTaskError(ScenarioError):
     """A task id that is not registered."""
 
 
+class RunFolderError(UserInputError):
+    """A run folder that cannot be used (``learn``'s ``out``, ``resume``'s ``folder``).
+
+    ``path`` and ``problem`` are kept apart so the command line can name its own flag
+    (``--out PATH: ...``, ``--resume PATH: ...``)."""
+
+    def __init__(self, path: str, problem: str):
+        super().__init__(f"run folder {path}: {problem}")
+        self.path, self.problem = path, problem
+
+
 class GrammarError(UserInputError):
     """Groups or a tree that do not fit the grammar."""
 

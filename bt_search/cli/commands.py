@@ -13,10 +13,11 @@ import time
 from typing import Any
 
 from bt_search import api
-from bt_search.errors import UserInputError
+from bt_search.errors import RunFolderError, UserInputError
 from bt_search.evaluation.executors import default_workers
 from bt_search.io.files import atomic_write_bytes
 from bt_search.io.progress import ProgressBar
+from bt_search.io.run_folder import RUN
 from bt_search.io.run_text import summary_lines
 from bt_search.io.scenario_files import scenario_path, shipped_scenarios
 from bt_search.io.tree_files import format_tree, load_tree
@@ -148,6 +149,14 @@ def _learning_flags(args: argparse.Namespace) -> dict[str, Any]:
     return {k: v for k, v in flags.items() if v is not None}
 
 
+def _in_flags(e: RunFolderError, flag: str) -> str:
+    """The API's run-folder error in the command line's words: its flag, and how to go on."""
+    where = f"{flag} {e.path}: {e.problem}"
+    if flag == "--out" and os.path.exists(os.path.join(e.path, RUN)):
+        where += f" (continue it: bt-search learn --resume {e.path})"
+    return where
+
+
 def cmd_learn(args: argparse.Namespace) -> int:
     if args.resume and args.scenario:
         raise UserInputError("learn: give either SCENARIO or --resume DIR, not both")
@@ -171,6 +180,8 @@ def cmd_learn(args: argparse.Namespace) -> int:
             out = args.out or os.path.join(
                 "runs", f"{sc.name}-{sc.learning.method}-seed{sc.seed}")
             result = api.learn(sc, out=out, runtime=args.runtime, **common)
+    except RunFolderError as e:
+        raise UserInputError(_in_flags(e, "--resume" if args.resume else "--out")) from None
     finally:
         bar.close()
     seconds = time.monotonic() - started

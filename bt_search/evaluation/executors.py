@@ -129,7 +129,7 @@ def _import_extra(module: str, extra: str) -> Any:
     try:
         return __import__(module)
     except ImportError:
-        raise UserInputError(f"--executor {extra} needs the optional dependency: "
+        raise UserInputError(f"executor {extra!r} needs the optional dependency: "
                              f"pip install 'bt-search[{extra}]'") from None
 
 
@@ -137,13 +137,13 @@ def check_executor(kind: str, timeout: float | None = None) -> None:
     """Refuse an unknown executor, or a timeout the executor cannot enforce (``serial``);
     call it before writing anything, :func:`make_executor` calls it too."""
     if kind not in EXECUTORS:
-        raise UserInputError(f"--executor: unknown executor {kind!r}; allowed: "
+        raise UserInputError(f"unknown executor {kind!r}; allowed: "
                              f"{', '.join(EXECUTORS)}")
     if kind == "serial" and timeout is not None:
         raise UserInputError(
-            f"--executor serial cannot stop an evaluation, so it cannot enforce the timeout of "
-            f"{timeout:g} s (--timeout or learning.evaluation_timeout_s): use --executor "
-            "process (also with --workers 1), or drop the timeout")
+            f"executor 'serial' cannot stop an evaluation, so it cannot enforce the timeout of "
+            f"{timeout:g} s (learning.evaluation_timeout_s): use executor 'process' (also with "
+            "one worker), or drop the timeout")
 
 
 @contextlib.contextmanager

@@ -191,15 +191,16 @@ def run_to_target(scenario_json: str, source: str, method: str, seed: int,
     seconds = time.perf_counter() - t0
     answer = summarise_run(learner, result)
     heldout = None
-    if heldout_episodes > 0 and answer.tree:
-        heldout = checked.get(answer.tree)
+    chosen = None if answer.tree is None else str(answer.tree)
+    if heldout_episodes > 0 and chosen:
+        heldout = checked.get(chosen)
         if heldout is None:
-            heldout = heldout_mean(scenario, answer.tree, heldout_episodes)
+            heldout = heldout_mean(scenario, chosen, heldout_episodes)
     log.info("%s seed %d: best %.4f after %d evaluations (%.1f s), held out %s", method,
              seed, result.best_reward, result.evaluations, seconds,
              "-" if heldout is None else f"{heldout:.4f}")
     return Trial(method, seed, bool(first), first[0] if first else None, result.best_reward,
-                 result.evaluations, seconds, result.best_tree, answer.tree,
+                 result.evaluations, seconds, result.best_tree, chosen,
                  answer.normalized_reward, heldout, ratio(heldout, manual), len(checked))
 
 

@@ -115,8 +115,8 @@ def run_experiment_trial(job: TrialJob) -> dict[str, Any]:
                 heldout_mean=None, heldout_sem=None, manual_tree=None,
                 manual_heldout_mean=None, manual_heldout_sem=None, normalized=None,
                 **round_counts(learner.round_phases, phase_evaluations))
-    if answer.tree:
-        ho = held_out(sc.task_id, sc.task_params, answer.tree, job.heldout_episodes,
+    if answer.tree is not None:
+        ho = held_out(sc.task_id, sc.task_params, str(answer.tree), job.heldout_episodes,
                       job.heldout_seed)
         best["heldout_mean"], best["heldout_sem"] = ho["mean"], ho["sem"]
     manual = sc.task.manual_tree

@@ -22,7 +22,7 @@ import os
 from collections.abc import Callable, Mapping
 from typing import Any
 
-from bt_search.errors import UserInputError
+from bt_search.errors import RunFolderError, UserInputError
 from bt_search.evaluation.evaluator import Evaluation
 from bt_search.io.files import (
     FolderLock,
@@ -49,21 +49,21 @@ def check_new_folder(path: str) -> None:
     """Refuse an output folder that exists and is not empty (nothing is written)."""
     if os.path.exists(path):
         if not os.path.isdir(path):
-            raise UserInputError(f"--out {path}: exists and is not a folder")
+            raise RunFolderError(path, "exists and is not a folder")
         if [name for name in os.listdir(path) if name != LOCK]:
             if os.path.exists(os.path.join(path, RUN)):
-                raise UserInputError(f"--out {path}: a run is already there; continue it with "
-                                     f"'bt-search learn --resume {path}' or choose another --out")
-            raise UserInputError(f"--out {path}: folder exists, is not empty and is not a run")
+                raise RunFolderError(path, "a run is already there; resume it, or choose "
+                                           "another folder")
+            raise RunFolderError(path, "exists, is not empty and is not a run")
 
 
 def read_run(path: str) -> dict[str, Any]:
-    """The ``run.json`` of a run folder (for --resume)."""
+    """The ``run.json`` of a run folder (to resume it)."""
     run_file = os.path.join(path, RUN)
     if not os.path.isdir(path):
-        raise UserInputError(f"--resume {path}: no such folder")
+        raise RunFolderError(path, "no such folder")
     if not os.path.exists(run_file):
-        raise UserInputError(f"--resume {path}: not a run folder (no {RUN})")
+        raise RunFolderError(path, f"not a run folder (no {RUN})")
     return read_versioned_json(run_file, FORMAT_VERSION, "a run file")
 
 

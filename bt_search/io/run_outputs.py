@@ -19,7 +19,7 @@ def write_run_outputs(folder: RunFolder, sc: Scenario, result: RunResult) -> Non
     folder.write_file("convergence.png", convergence_png(
         folder.records(), f"{sc.name}: {sc.learning.method}, seed {sc.seed}",
         result.manual_reward))
-    tree = result.parsed()
+    tree = result.tree
     if tree is not None:
         folder.write_file("best.xml", to_btcpp_xml(tree).encode("utf-8"))
         folder.write_file("best-tree.png", tree_png(

@@ -39,7 +39,7 @@ def summary_lines(result: RunResult, seconds: float) -> list[str]:
              f"{result.evaluations} distinct evaluations in {result.rounds} "
              f"round{'s' * (result.rounds != 1)}, "
              f"{seconds:.0f} s"]
-    tree = result.parsed()
+    tree = result.tree
     if tree is None:
         return [*lines, "nothing was evaluated: no tree"]
     lines += format_tree(tree, "text").decode("utf-8").rstrip("\n").splitlines()

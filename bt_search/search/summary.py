@@ -25,19 +25,21 @@ from bt_search.tree.model import Tree, parse
 class RunResult:
     """The answer of a learn run.
 
-    ``tree``/``reward``: the run's answer and its f(b) on the training worlds (None/-inf when
+    ``tree``/``reward``: the run's answer, a :class:`~bt_search.tree.model.Tree` (its
+    ``str()`` is the canonical text), and its f(b) on the training worlds (None/-inf when
     nothing was evaluated). ``normalized_reward``: with validation, the answer's validation
     reward over the manual design's on the same worlds; otherwise (or when that reference is
     0) its training reward over the manual design's; None without a manual design.
-    ``search_best_tree``/``search_best_reward``: the search's raw best (the answer itself
-    when no validation choice was made). ``validated`` says whether one was made; only then
-    are the ``validation_*`` fields set. ``final_choice_skipped``: the final choice was due
+    ``search_best_tree``/``search_best_reward``: the search's raw best, a Tree too (the
+    answer itself when no validation choice was made). ``validated`` says whether one was
+    made; only then are the ``validation_*`` fields set (``validation_candidates``: rows of
+    tree text, training and validation reward). ``final_choice_skipped``: the final choice was due
     but skipped on request (a second Ctrl-C), so the answer is the search's best.
     ``folder``: the run folder, when one was written; ``source``: the scenario's file;
     ``task_id``: its task.
     """
 
-    tree: str | None
+    tree: Tree | None
     reward: float
     method: str
     seed: int
@@ -49,7 +51,7 @@ class RunResult:
     reconstructed: str | None
     manual_reward: float | None
     normalized_reward: float | None
-    search_best_tree: str | None
+    search_best_tree: Tree | None
     search_best_reward: float
     validated: bool = False
     validation_reward: float | None = None
@@ -61,23 +63,21 @@ class RunResult:
     source: str = ""
     task_id: str = ""
 
-    def parsed(self) -> Tree | None:
-        """The answer as a :class:`~bt_search.tree.model.Tree` (None when there is none)."""
-        return None if self.tree is None else parse(self.tree)
-
     def to_dict(self) -> dict[str, Any]:
         """The run's ``best.json``: the fields above but ``validated``, ``folder``,
         ``source`` and ``task_id``; the ``search_best_*`` and ``validation_*`` keys only
-        when a validation choice was made, ``final_choice: "skipped"`` only when it was."""
+        when a validation choice was made, ``final_choice: "skipped"`` only when it was.
+        Trees are written as their text."""
         out: dict[str, Any] = {
-            "tree": self.tree, "reward": self.reward, "method": self.method, "seed": self.seed,
-            "scenario": self.scenario, "evaluations": self.evaluations, "rounds": self.rounds,
+            "tree": _text(self.tree), "reward": self.reward, "method": self.method,
+            "seed": self.seed, "scenario": self.scenario, "evaluations": self.evaluations,
+            "rounds": self.rounds,
             "stopped": self.stopped, "training_seeds": list(self.training_seeds),
             "reconstructed": self.reconstructed, "manual_reward": self.manual_reward,
             "normalized_reward": self.normalized_reward,
         }
         if self.validated:
-            out.update(search_best_tree=self.search_best_tree,
+            out.update(search_best_tree=_text(self.search_best_tree),
                        search_best_reward=self.search_best_reward,
                        validation_reward=self.validation_reward,
                        validation_episodes=self.validation_episodes,
@@ -87,6 +87,14 @@ class RunResult:
         if self.final_choice_skipped:
             out["final_choice"] = "skipped"
         return out
+
+
+def _text(tree: Tree | None) -> str | None:
+    return None if tree is None else str(tree)
+
+
+def _tree(text: str | None) -> Tree | None:
+    return None if text is None else parse(text)
 
 
 def summarise_run(learner: Learner, result: LearnResult,
@@ -135,11 +143,11 @@ def summarise_run(learner: Learner, result: LearnResult,
             "manual_validation_reward"]) if validation.get("manual_validation_reward")
             else ratio(reward, manual_ref.reward))
     return RunResult(
-        tree=tree, reward=reward, method=cfg.method, seed=sc.seed, scenario=sc.name,
+        tree=_tree(tree), reward=reward, method=cfg.method, seed=sc.seed, scenario=sc.name,
         evaluations=result.evaluations, rounds=result.rounds, stopped=result.stopped,
         training_seeds=learner.worlds.seeds, reconstructed=ev.reconstructed if ev else None,
         manual_reward=None if manual_ref is None else manual_ref.reward,
-        normalized_reward=normalized, search_best_tree=result.best_tree,
+        normalized_reward=normalized, search_best_tree=_tree(result.best_tree),
         search_best_reward=result.best_reward, final_choice_skipped=skipped,
         source=getattr(sc, "source", ""), task_id=sc.task_id, **validation)
 

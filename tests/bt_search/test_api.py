@@ -45,7 +45,7 @@ def test_learn_gives_the_command_line_answer_without_writing(tmp_path: pathlib.P
     recorded = json.loads((GOLDEN / "multiplication-scenario" / "best.json").read_text())
     assert result.to_dict() == recorded  # what `bt-search learn` wrote for these settings
     assert list(tmp_path.iterdir()) == []
-    assert result.parsed() == parse(recorded["tree"])
+    assert result.tree == parse(recorded["tree"])
     assert not result.validated and result.search_best_tree == result.tree
 
 

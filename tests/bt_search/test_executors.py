@@ -66,7 +66,7 @@ def test_batch_size_one_is_the_serial_algorithm() -> None:
 def test_serial_refuses_a_timeout_it_cannot_enforce() -> None:
     with make_executor("serial") as ex:
         assert ex is None
-    with pytest.raises(UserInputError, match="--executor serial cannot stop an evaluation"):
+    with pytest.raises(UserInputError, match="executor 'serial' cannot stop an evaluation"):
         with make_executor("serial", timeout=5.0):
             pass  # pragma: no cover
 

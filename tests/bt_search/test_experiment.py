@@ -590,7 +590,7 @@ def test_variants_run_every_method_with_and_without_the_non_paper_settings(
         # a paper-settings trial is what learn gives with those settings on the same seed
         b = best(out, f"{method}@paper", 0)
         answer = learn("multiplication", seed=0, method=method, max_evaluations=150, **paper)
-        assert (b["tree"], b["reward"], b["variant"]) == (answer.tree, answer.reward, "paper")
+        assert (b["tree"], b["reward"], b["variant"]) == (str(answer.tree), answer.reward, "paper")
         assert best(out, method, 0)["variant"] == "ours"
     md = (out / "results.md").read_text()
     assert "| MCDAGS (paper settings) (`mcdags@paper`) | 1 |" in md

@@ -30,7 +30,7 @@ from bt_search.tasks.pickplace.world import (
     Probabilities,
     World,
 )
-from bt_search.tree.model import Kind, parse
+from bt_search.tree.model import Kind
 
 SCENARIOS = [scenario_path(f"pickplace-{i}") for i in (1, 2, 3)]
 S1_BEST = ("f( task_done? s( localise up f( have_block? s( tuck move_pick0 ) ) down pick "
@@ -356,7 +356,7 @@ def test_a_short_learn_improves_on_a_random_tree() -> None:
 
     result = bt_search.learn(SCENARIOS[0], max_evaluations=300, executor="serial",
                              progress=progress)
-    tree = parse(str(result.tree))
-    assert result.reward > first[0]
+    tree = result.tree
+    assert tree is not None and result.reward > first[0]
     assert result.reward == pytest.approx(load_scenario(SCENARIOS[0]).task.episode(
         tree, 0).reward, abs=50)

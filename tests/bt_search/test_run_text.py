@@ -6,11 +6,12 @@ import dataclasses
 
 from bt_search.io.run_text import summary_lines
 from bt_search.search.summary import RunResult
+from bt_search.tree.model import parse
 
-BASE = RunResult(tree="? ( -> ( [a] ) )", reward=9.0, method="mcdags-sa", seed=0,
+BASE = RunResult(tree=parse("? ( -> ( [a] ) )"), reward=9.0, method="mcdags-sa", seed=0,
                  scenario="s", evaluations=40, rounds=1, stopped="budget",
                  training_seeds=(1, 2), reconstructed=None, manual_reward=10.0,
-                 normalized_reward=0.9, search_best_tree="? ( -> ( [a] ) )",
+                 normalized_reward=0.9, search_best_tree=parse("? ( -> ( [a] ) )"),
                  search_best_reward=9.0, validated=True, validation_reward=9.0,
                  validation_episodes=8, validation_candidates=(("? ( -> ( [a] ) )", 9.0, 0.5),),
                  manual_validation_reward=10.0)

@@ -3,6 +3,15 @@
 The ``bt-search`` command line is a thin layer over these functions. Every bad input raises
 a :class:`~bt_search.errors.UserInputError` whose message names the file or key and what
 is allowed (the command line prints it and exits with status 2); nothing is written then.
+
+Every function that runs episodes takes ``runtime`` (``"fast"``, ``"py_trees"`` or
+``"btcpp"``, :data:`~bt_search.runtime.runner.RUNTIMES`) and defaults to ``"fast"``: the
+compiled runtime is held to the py_trees reference tick for tick (the same root status
+every tick, the same leaf ticks and halts, the same activated nodes) by the differential
+tests, on random grammar trees with scripted leaves and on whole marine episodes (the same
+rewards to the bit), so it gives the reference's numbers at a fraction of the cost (the
+benchmark's ``runtime_speedup``). ``"py_trees"`` remains for cross-checking and for
+py_trees visitors.
 """
 
 from __future__ import annotations
@@ -239,11 +248,12 @@ class HeldOutResult:
 
 
 def evaluate(scenario: ScenarioLike, tree: Tree | str, *, episodes: int | None = None,
-             seed: int | None = None, runtime: str = "py_trees", executor: str = "serial",
+             seed: int | None = None, runtime: str = "fast", executor: str = "serial",
              workers: int | None = None) -> HeldOutResult:
     """Evaluate ``tree`` (a Tree, tree text, or a file: text, a run's ``best.json``,
     BehaviorTree.CPP XML) on the scenario's held-out worlds, and its manual design on the
-    same worlds. ``episodes`` and ``seed`` default to the scenario's ``evaluation`` block."""
+    same worlds. ``episodes`` and ``seed`` default to the scenario's ``evaluation`` block.
+    ``runtime`` defaults to ``"fast"``, as everywhere in the API (see the module docstring)."""
     sc = as_scenario(scenario)
     parsed = _tree_for(sc, tree)
     n, first = _worlds(sc, episodes, seed)

@@ -85,7 +85,7 @@ def build_parser() -> argparse.ArgumentParser:
     e.add_argument("tree", metavar="TREE")
     e.add_argument("--episodes", type=_positive_int)
     e.add_argument("--seed", type=_non_negative_int, help="first held-out world seed")
-    e.add_argument("--runtime", choices=RUNTIMES, default="py_trees")
+    e.add_argument("--runtime", choices=RUNTIMES, default="fast")
     e.add_argument("--executor", choices=EXECUTORS, default="process")
     e.add_argument("--workers", type=_positive_int)
     e.add_argument("--rewards", action="store_true", help="also list every episode's return")

@@ -55,3 +55,8 @@ class GrammarError(UserInputError):
 
 class EvaluationError(BtSearchError):
     """An episode failed (raised, hung or killed its worker)."""
+
+
+class TaskCheckError(BtSearchError):
+    """A task that breaks the Task contract (:func:`bt_search.tasks.checker.check_task`);
+    the message names the tree, the seed, the runtime and what differs."""

@@ -9,6 +9,9 @@ that pre-empted it returns. Conditions return SUCCESS or FAILURE only.
 
 from __future__ import annotations
 
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
+from contextvars import ContextVar
 from typing import Protocol
 
 from bt_search.runtime.leaf import LeafFactory, Status
@@ -33,8 +36,34 @@ class TreeRunner(Protocol):
         ...
 
 
+BuildHook = Callable[[Tree, LeafFactory, str], TreeRunner]
+"""What :func:`build_runner` hands its arguments to inside :func:`building_through`."""
+
+_hook: ContextVar[BuildHook | None] = ContextVar("bt_search_build_hook", default=None)
+
+
+@contextmanager
+def building_through(hook: BuildHook) -> Iterator[None]:
+    """Inside the block (in this thread or task), :func:`build_runner` returns what ``hook``
+    returns for its arguments; ``hook`` itself may call :func:`build_runner` for the real
+    runner. Internal: how :class:`~bt_search.runtime.differential.Recorder` records a task's
+    episodes without the task's help."""
+    token = _hook.set(hook)
+    try:
+        yield
+    finally:
+        _hook.reset(token)
+
+
 def build_runner(tree: Tree, factory: LeafFactory, runtime: str = "fast") -> TreeRunner:
     """Bind ``tree`` to leaves made by ``factory`` in the chosen runtime."""
+    hook = _hook.get()
+    if hook is not None:
+        token = _hook.set(None)
+        try:
+            return hook(tree, factory, runtime)
+        finally:
+            _hook.reset(token)
     if runtime == "fast":
         from bt_search.runtime.fast import FastRunner
 

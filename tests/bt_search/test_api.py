@@ -32,8 +32,13 @@ GOOD_TREE = "? ( -> ( (0) [0] ) -> ( [1] ) )"
 def test_public_names_are_exported() -> None:
     for name in ("learn", "resume", "evaluate", "configure", "load_scenario", "parse",
                  "Learner", "LearningConfig", "Evaluator", "RunResult", "HeldOutResult",
-                 "StopSwitch"):
+                 "StopSwitch", "calibration", "transfer", "ablation", "register",
+                 "check_task", "TaskCheckError", "RunFolderError"):
         assert name in bt_search.__all__ and hasattr(bt_search, name), name
+    assert bt_search.transfer is bt_search.api.transfer
+    assert bt_search.register is bt_search.tasks.registry.register
+    for package in (bt_search, bt_search.tasks, bt_search.runtime):
+        assert all(hasattr(package, name) for name in package.__all__), package.__name__
 
 
 def test_learn_gives_the_command_line_answer_without_writing(tmp_path: pathlib.Path,

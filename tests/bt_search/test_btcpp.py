@@ -18,7 +18,8 @@ from hypothesis import strategies as st
 from bt_search.errors import UserInputError
 from bt_search.grammar.groups import Group
 from bt_search.runtime.btcpp import BtCppRunner, BtCppUnavailableError
-from bt_search.runtime.leaf import Status
+from bt_search.runtime.differential import Event, first_difference, logging_factory, record_run
+from bt_search.runtime.leaf import LeafFactory, Status
 from bt_search.runtime.runner import RUNTIMES, TreeRunner, build_runner
 from bt_search.tree.btcpp_xml import BtCppXmlError, from_btcpp_xml, leaf_ids, to_btcpp_xml
 from bt_search.tree.model import Kind, Path, Tree, action, condition, fallback, not_, parse
@@ -32,54 +33,34 @@ needs_engine = pytest.mark.skipif(
     bt is None, reason="needs behaviortreepy: pip install 'bt-search[test]'")
 
 S, F, R = Status.SUCCESS, Status.FAILURE, Status.RUNNING
-Event = tuple[str, Path]
-Run = tuple[list[Status], list[list[Event]], frozenset[Path]]
 
 
-# --- scripted leaves -----------------------------------------------------------------------
+# --- scripted leaves (logged by bt_search.runtime.differential) ---------------------------
 class ScriptedLeaf:
-    """Pops its next status from its script on every tick; logs ticks and halts."""
+    """Pops its next status from its script on every tick."""
 
-    def __init__(self, path: Path, script: list[Status], log: list[Event]):
-        self.path, self.script, self.log = path, script, log
+    def __init__(self, script: list[Status]):
+        self.script = script
 
     def tick(self) -> Status:
-        self.log.append(("tick", self.path))
         return self.script.pop(0)
 
     def halt(self) -> None:
-        self.log.append(("halt", self.path))
+        return None
 
 
-def scripted_factory(tree: Tree, scripts: dict[Path, list[Status]],
-                     log: list[Event]) -> Callable[[Kind, str], ScriptedLeaf]:
-    """A leaf factory handing out one scripted leaf per leaf node, by path.
-
-    Every runtime makes the leaves in pre-order; the factory checks that it does.
-    """
-    leaves = [(p, n) for p, n in tree.nodes() if n.kind.is_leaf]
-    made = iter(leaves)
-
-    def factory(kind: Kind, name: str) -> ScriptedLeaf:
-        path, node = next(made)
-        assert (node.kind, node.name) == (kind, name), "leaves are not made in pre-order"
-        return ScriptedLeaf(path, list(scripts[path]), log)
-
-    return factory
+def scripted_factory(tree: Tree, scripts: dict[Path, list[Status]]) -> LeafFactory:
+    """A leaf factory handing out one scripted leaf per leaf node, by path (every runtime
+    makes the leaves in pre-order; :func:`logging_factory` checks that it does)."""
+    made = iter([p for p, n in tree.nodes() if n.kind.is_leaf])
+    return lambda kind, name: ScriptedLeaf(list(scripts[next(made)]))
 
 
 def run_scripted(tree: Tree, scripts: dict[Path, list[Status]], ticks: int,
-                 runtime: str) -> Run:
-    log: list[Event] = []
-    runner = build_runner(tree, scripted_factory(tree, scripts, log), runtime)
-    statuses, events = [], []
-    for _ in range(ticks):
-        statuses.append(runner.tick())
-        events.append(log[:])
-        log.clear()
-    runner.halt()
-    events.append(log[:])
-    return statuses, events, runner.activated()
+                 runtime: str) -> tuple[list[Status | None], list[list[Event]], frozenset[Path]]:
+    """Root statuses per tick, leaf events per tick and at the final halt, activated."""
+    run = record_run(tree, scripted_factory(tree, scripts), runtime, ticks)
+    return run.statuses, [list(events) for _, _, events in run.calls], run.activated
 
 
 # --- random trees and scripts --------------------------------------------------------------
@@ -130,20 +111,16 @@ def grammar_trees(rng: np.random.Generator, count: int) -> Iterator[Tree]:
 
 # --- the differential test -----------------------------------------------------------------
 def assert_same_runs(tree: Tree, scripts: dict[Path, list[Status]], ticks: int,
-                     where: str) -> Run:
-    """Run all three runtimes; return the py_trees run after checking the others equal it."""
-    reference = run_scripted(tree, scripts, ticks, "py_trees")
+                     where: str) -> tuple[list[Status | None], list[list[Event]], frozenset[Path]]:
+    """Run all three runtimes; return the py_trees run after checking the others equal it
+    (:func:`bt_search.runtime.differential.first_difference`, as ``check_task`` does)."""
+    reference = record_run(tree, scripted_factory(tree, scripts), "py_trees", ticks)
     for runtime in ("btcpp", "fast"):
-        statuses, events, activated = run_scripted(tree, scripts, ticks, runtime)
-        for k in range(ticks + 1):
-            what = f"tick {k + 1}" if k < ticks else "the final halt"
-            assert events[k] == reference[1][k], (
-                f"{where}: {runtime} vs py_trees, leaf events at {what}, tree {tree}")
-            if k < ticks:
-                assert statuses[k] == reference[0][k], (
-                    f"{where}: {runtime} vs py_trees, root status at {what}, tree {tree}")
-        assert activated == reference[2], f"{where}: {runtime} activated, tree {tree}"
-    return reference
+        other = record_run(tree, scripted_factory(tree, scripts), runtime, ticks)
+        found = first_difference(reference, other)
+        assert found is None, f"{where}: {runtime} vs py_trees, {found}, tree {tree}"
+    return (reference.statuses, [list(events) for _, _, events in reference.calls],
+            reference.activated)
 
 
 @needs_engine
@@ -296,7 +273,8 @@ def test_leaf_exceptions_are_reraised() -> None:
 def test_dropping_a_runner_sends_no_halts() -> None:
     log: list[Event] = []
     tree = parse("? ( [a] )")
-    runner = build_runner(tree, scripted_factory(tree, {(0,): [R]}, log), "btcpp")
+    runner = build_runner(tree, logging_factory(tree, scripted_factory(tree, {(0,): [R]}), log),
+                          "btcpp")
     runner.tick()
     del runner  # BehaviorTree.CPP's ~Tree halts the tree; the other runtimes do not
     assert log == [("tick", (0,))]

@@ -8,9 +8,10 @@ import pytest
 
 from bt_search.grammar.core import VARIANTS, make_grammar
 from bt_search.grammar.rollout import random_tree
-from bt_search.runtime.leaf import Status
+from bt_search.runtime.differential import Recorder, Run, first_difference
+from bt_search.runtime.leaf import LeafFactory, Status
 from bt_search.runtime.runner import RUNTIMES, build_runner
-from bt_search.tree.model import Kind, Path, Tree, parse
+from bt_search.tree.model import Kind, Tree, parse
 from tests.conftest import MARINE_GROUPS
 
 S, F, R = Status.SUCCESS, Status.FAILURE, Status.RUNNING
@@ -95,16 +96,12 @@ class Random:
     """Leaves whose statuses come from a seeded script: one status per (tick, node)."""
 
     def __init__(self, tree: Tree, ticks: int, rng: np.random.Generator):
-        self.log: list[tuple[str, Path]] = []
         self.tick_no = 0
-        self.paths = {id(n): p for p, n in tree.nodes()}
-        self.next = 0
         self.scripts: list[Status] = list(
             rng.choice(np.array([S, F, R], dtype=object), size=ticks * tree.size()))
 
-    def factory(self, tree: Tree) -> object:
-        order = [p for p, n in tree.nodes() if n.kind.is_leaf]
-        counter = iter(order)
+    def factory(self, tree: Tree) -> LeafFactory:
+        counter = iter([p for p, n in tree.nodes() if n.kind.is_leaf])
         outer = self
 
         class Leaf:
@@ -113,31 +110,30 @@ class Random:
                 self.kind = kind
 
             def tick(self) -> Status:
-                outer.log.append(("tick", self.path))
                 s = outer.scripts[(outer.tick_no * 997 + hash(self.path)) % len(outer.scripts)]
                 if self.kind is Kind.CONDITION and s is R:
                     return S
                 return s
 
             def halt(self) -> None:
-                outer.log.append(("halt", self.path))
+                return None
 
         return lambda kind, name: Leaf(kind)
 
+    def run(self, tree: Tree, runtime: str, ticks: int) -> Run:
+        """The record of ``ticks`` ticks and a halt, the tick number kept in step."""
+        recorder = Recorder()
+        with recorder.recording():
+            runner = build_runner(tree, self.factory(tree), runtime)
+            for k in range(ticks):
+                self.tick_no = k
+                runner.tick()
+            runner.halt()
+        return recorder.runs[0]
 
-Events = list[tuple[str, Path]]
 
-
-def run_random(tree: Tree, runtime: str, seed: int,
-               ticks: int) -> tuple[list[Status], Events, frozenset[Path]]:
-    driver = Random(tree, ticks, np.random.default_rng(seed))
-    runner = build_runner(tree, driver.factory(tree), runtime)  # type: ignore[arg-type]
-    statuses = []
-    for k in range(ticks):
-        driver.tick_no = k
-        statuses.append(runner.tick())
-    runner.halt()
-    return statuses, driver.log, runner.activated()
+def run_random(tree: Tree, runtime: str, seed: int, ticks: int) -> Run:
+    return Random(tree, ticks, np.random.default_rng(seed)).run(tree, runtime, ticks)
 
 
 def test_fast_runtime_matches_py_trees_on_random_grammar_trees() -> None:
@@ -147,11 +143,9 @@ def test_fast_runtime_matches_py_trees_on_random_grammar_trees() -> None:
         g = grammars[k % len(grammars)]
         tree = random_tree(g, rng)
         seed = int(rng.integers(2**31))
-        fast = run_random(tree, "fast", seed, 12)
-        ref = run_random(tree, "py_trees", seed, 12)
-        assert fast[0] == ref[0], f"tree {k}: {tree}: root statuses differ"
-        assert fast[1] == ref[1], f"tree {k}: {tree}: leaf tick/halt sequences differ"
-        assert fast[2] == ref[2], f"tree {k}: {tree}: activated nodes differ"
+        found = first_difference(run_random(tree, "py_trees", seed, 12),
+                                 run_random(tree, "fast", seed, 12))
+        assert found is None, f"tree {k}: {tree}: fast vs py_trees, {found}"
 
 
 @pytest.mark.parametrize("text", ["[a]", "(c)", "! ( (c) )", "-> ( [a] [b] )",
@@ -160,4 +154,6 @@ def test_fast_runtime_matches_py_trees_on_random_grammar_trees() -> None:
 def test_fast_runtime_matches_py_trees_on_lone_leaves_and_small_shapes(text: str) -> None:
     tree = parse(text)
     for seed in range(100):
-        assert run_random(tree, "fast", seed, 15) == run_random(tree, "py_trees", seed, 15)
+        found = first_difference(run_random(tree, "py_trees", seed, 15),
+                                 run_random(tree, "fast", seed, 15))
+        assert found is None, f"seed {seed}: fast vs py_trees, {found}"

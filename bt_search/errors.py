@@ -53,8 +53,10 @@ class GrammarError(UserInputError):
     """Groups or a tree that do not fit the grammar."""
 
 
-class EvaluationError(BtSearchError):
-    """An episode failed (raised, hung or killed its worker)."""
+class EvaluationError(BtSearchError, RuntimeError):
+    """An episode failed where no failure may be scored (held-out evaluation: ``evaluate``,
+    ``calibration``, ``transfer``, ``ablation``). A RuntimeError too, as it was before it
+    had its own class. (During learning a failed evaluation is scored, not raised.)"""
 
 
 class TaskCheckError(BtSearchError):

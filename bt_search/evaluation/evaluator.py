@@ -24,6 +24,7 @@ from typing import Any
 
 import numpy as np
 
+from bt_search.errors import EvaluationError
 from bt_search.evaluation.executors import cancel
 from bt_search.evaluation.stats import standard_error
 from bt_search.tasks import registry
@@ -260,7 +261,8 @@ def held_out(task_id: str, task_params: Mapping[str, Any], tree_text: str, episo
     info: dict[str, float] = {}
     for raw, chunk in zip(raws, chunks, strict=True):
         if raw.get("failed"):
-            raise RuntimeError(f"episode failed: {raw.get('error')}")
+            raise EvaluationError(f"{task_id}: tree '{tree_text}': an episode of worlds "
+                                  f"{chunk[0]}-{chunk[-1]} failed: {raw.get('error')}")
         rewards += raw["rewards"]
         for k, v in raw.get("info", {}).items():
             info[k] = info.get(k, 0.0) + v * len(chunk) / len(seeds)

@@ -14,7 +14,6 @@ import json
 import logging
 import os
 import tempfile
-from collections.abc import Iterable, Iterator
 from typing import IO, Any
 
 from bt_search.errors import UserInputError
@@ -120,10 +119,6 @@ class JsonlWriter:
         if self._n % self._sync_every == 0:
             os.fsync(self._f.fileno())
 
-    def write_all(self, records: Iterable[Any]) -> None:
-        for r in records:
-            self.write(r)
-
     def sync(self) -> None:
         if not self._f.closed:
             self._f.flush()
@@ -147,10 +142,6 @@ def read_versioned_json(path: str, version: int, what: str) -> dict[str, Any]:
     if not isinstance(data, dict) or data.get("version") != version:
         raise UserInputError(f"{path}: not {what} of this version")
     return data
-
-
-def iter_jsonl(path: str) -> Iterator[dict[str, Any]]:
-    yield from read_jsonl(path)[0]
 
 
 class FolderBusyError(UserInputError):

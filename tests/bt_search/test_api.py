@@ -11,9 +11,13 @@ import pytest
 
 import bt_search
 from bt_search import (
+    BtSearchError,
+    EpisodeResult,
+    Group,
     RunResult,
     ScenarioError,
     StopSwitch,
+    Tree,
     UserInputError,
     evaluate,
     learn,
@@ -21,6 +25,9 @@ from bt_search import (
     parse,
     resume,
 )
+from bt_search.errors import EvaluationError
+from bt_search.evaluation.evaluator import held_out
+from bt_search.tasks import registry
 from marine_sim.task import MANUAL_TREE_TEXT
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
@@ -137,3 +144,25 @@ def test_evaluate_refuses_bad_arguments(kwargs: dict[str, Any], message: str) ->
 def test_evaluate_checks_the_tree_against_the_scenario() -> None:
     with pytest.raises(UserInputError, match="unknown action '9'"):
         evaluate(MULT, "? ( [9] )")
+
+
+class _Broken:
+    groups = (Group("g", ("a",), ()),)
+    default_action = None
+    manual_tree = None
+
+    def episode(self, tree: Tree, seed: int, runtime: str = "fast") -> EpisodeResult:
+        raise ZeroDivisionError(f"world {seed} exploded")
+
+
+def broken_task(params: Any) -> _Broken:
+    return _Broken()
+
+
+def test_a_failed_held_out_episode_raises_evaluation_error(
+        monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setitem(registry._registered, "broken", "tests.bt_search.test_api:broken_task")
+    with pytest.raises(EvaluationError, match=r"broken: tree '\? \( \[a\] \)': an episode of "
+                       r"worlds 5-7 failed: .*world 5 exploded") as info:
+        held_out("broken", {}, "? ( [a] )", 3, 5)
+    assert isinstance(info.value, RuntimeError) and isinstance(info.value, BtSearchError)

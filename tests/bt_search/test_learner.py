@@ -204,8 +204,9 @@ def test_search_benchmark_is_deterministic_across_workers() -> None:
 
 
 def test_the_method_table_is_the_one_the_settings_and_the_paper_list_use() -> None:
-    extras = ("random-climb", "gp", "gp-structured")
-    assert PAPER_METHODS == tuple(m for m in METHODS if m not in extras)
+    # the paper's methods (Sec. V: MCDAGS-SA, its parts and ablations, random), written out
+    assert PAPER_METHODS == ("mcdags-sa", "mcdags", "mcts-sa", "no-groups", "no-default",
+                             "no-structure", "no-restarts", "random")
     for m in METHODS:
         assert learning_from_mapping({"method": m}).method == m
     with pytest.raises(ScenarioError, match=r"learning\.method"):

@@ -9,13 +9,15 @@ from bt_search.tree.picture_key import KEY_HEIGHT, KEY_WIDTH, SHAPE_KEY
 TREE = parse("? ( -> ( (0) [0] ) -> ( [1] ) )")
 
 
+KEY_TEXTS = ["fallback: the first child that does not fail",
+             "sequence: until a child does not succeed", "not", "condition", "action"]
+"""The key as it must read, written out (not read back from SHAPE_KEY)."""
+
+
 def test_the_picture_explains_each_shape_and_glyph() -> None:
     fig = tree_figure(TREE)
     texts = [t.get_text() for t in fig.axes[0].texts]
-    for kind, meaning in SHAPE_KEY:
-        assert meaning in texts, kind
-    assert {m.split(":")[0] for k, m in SHAPE_KEY} >= {"fallback", "sequence", "not",
-                                                        "condition", "action"}
+    assert [t for t in texts if t in KEY_TEXTS] == KEY_TEXTS  # each once, in this order
     assert [k for k, _ in SHAPE_KEY] == [Kind.FALLBACK, Kind.SEQUENCE, Kind.NOT,
                                          Kind.CONDITION, Kind.ACTION]
 

@@ -143,19 +143,23 @@ def test_backward_edges_carry_the_statistics_of_what_they_connect() -> None:
             assert n.rollouts <= p.rollouts
 
 
-def test_same_seed_same_search() -> None:
-    texts_a: list[str] = []
-    texts_b: list[str] = []
-    for out in (texts_a, texts_b):
+def test_same_seed_same_search_another_seed_another() -> None:
+    def texts(seed: int) -> list[str]:
+        out: list[str] = []
         ev = evaluator()
 
-        def evaluate(texts: list[str], ev: Evaluator = ev, out: list[str] = out) -> list:
-            out.extend(texts)
-            return ev.evaluate_many(texts)
+        def evaluate(batch: list[str]) -> list:
+            out.extend(batch)
+            return ev.evaluate_many(batch)
 
-        s = DagSearch(grammar(("-> ( (0) [0] )",)), np.random.default_rng(7))
+        s = DagSearch(grammar(("-> ( (0) [0] )",)), np.random.default_rng(seed))
         s.run(200, evaluate)  # type: ignore[arg-type]
-    assert texts_a == texts_b
+        return out
+
+    first = texts(7)
+    assert len(first) > 50 and len(set(first)) > 50  # a search, not a constant
+    assert texts(7) == first
+    assert texts(8) != first  # the seed drives the search
 
 
 def test_an_exhausted_dag_stops_early() -> None:

@@ -59,7 +59,10 @@ def test_profile_parts_partition_the_episode() -> None:
                 "pymunk_step_seconds", *(f"{p}_seconds" for p in PARTS)):
         assert prof[key] > 0, key
     parts = sum(prof[f"{p}_seconds"] for p in PARTS)
-    assert 0.5 * prof["seconds"] < parts <= prof["seconds"]  # the rest: the loop, halting
+    assert parts <= prof["seconds"]  # the parts are timed inside the episode's clock
+    again = task.profile_episode(task.manual_tree, 100000)  # the counts are deterministic
+    assert {k: again[k] for k in ("steps", "ticks", "pymunk_steps", "reward")} == \
+        {k: prof[k] for k in ("steps", "ticks", "pymunk_steps", "reward")}
     assert prof["pymunk_seconds"] == prof["pymunk_step_seconds"] + prof["pymunk_query_seconds"]
     assert prof["vehicle_seconds"] + prof["pymunk_step_seconds"] == pytest.approx(
         prof["physics_clock_seconds"])

@@ -3,6 +3,15 @@
 The ``bt-search`` command line is a thin layer over these functions. Every bad input raises
 a :class:`~bt_search.errors.UserInputError` whose message names the file or key and what
 is allowed (the command line prints it and exits with status 2); nothing is written then.
+
+Every function that runs episodes takes ``runtime`` (``"fast"``, ``"py_trees"`` or
+``"btcpp"``, :data:`~bt_search.runtime.runner.RUNTIMES`) and defaults to ``"fast"``: the
+compiled runtime is held to the py_trees reference tick for tick (the same root status
+every tick, the same leaf ticks and halts, the same activated nodes) by the differential
+tests, on random grammar trees with scripted leaves and on whole marine episodes (the same
+rewards to the bit), so it gives the reference's numbers at a fraction of the cost (the
+benchmark's ``runtime_speedup``). ``"py_trees"`` remains for cross-checking and for
+py_trees visitors.
 """
 
 from __future__ import annotations
@@ -15,7 +24,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from bt_search.checks import check_str
-from bt_search.errors import UserInputError
+from bt_search.errors import RunFolderError, UserInputError
 from bt_search.evaluation.calibration import ConditionCalibration, calibrate
 from bt_search.evaluation.evaluator import held_out
 from bt_search.evaluation.executors import make_executor
@@ -135,16 +144,16 @@ def _extended(sc: Scenario, path: str, changes: Mapping[str, Any]) -> Scenario:
     """``sc`` with the budget ``changes`` of a resume, checked against the run's log."""
     for key in changes:
         if key not in RESUME_SETTINGS:
-            raise UserInputError(
-                f"--resume {path}: learning.{key} cannot change when resuming (the run's "
-                f"log replays its search); a resume can change: {', '.join(RESUME_SETTINGS)}; "
-                "for other settings start a new run")
+            raise RunFolderError(
+                path, f"learning.{key} cannot change when resuming (the run's log replays "
+                f"its search); a resume can change: {', '.join(RESUME_SETTINGS)}; for other "
+                "settings start a new run")
     learning = learning_from_mapping({**sc.learning.to_dict(), **changes}, "learning")
     made = len(read_jsonl(os.path.join(path, PROGRESS))[0])
     if learning.max_evaluations is not None and learning.max_evaluations < made:
-        raise UserInputError(f"--resume {path}: learning.max_evaluations: {made} evaluations "
-                             f"are made already; expected at least {made}, got "
-                             f"{learning.max_evaluations}")
+        raise RunFolderError(path, f"learning.max_evaluations: {made} evaluations are made "
+                                   f"already; expected at least {made}, got "
+                                   f"{learning.max_evaluations}")
     return sc.with_learning(learning)
 
 
@@ -239,11 +248,12 @@ class HeldOutResult:
 
 
 def evaluate(scenario: ScenarioLike, tree: Tree | str, *, episodes: int | None = None,
-             seed: int | None = None, runtime: str = "py_trees", executor: str = "serial",
+             seed: int | None = None, runtime: str = "fast", executor: str = "serial",
              workers: int | None = None) -> HeldOutResult:
     """Evaluate ``tree`` (a Tree, tree text, or a file: text, a run's ``best.json``,
     BehaviorTree.CPP XML) on the scenario's held-out worlds, and its manual design on the
-    same worlds. ``episodes`` and ``seed`` default to the scenario's ``evaluation`` block."""
+    same worlds. ``episodes`` and ``seed`` default to the scenario's ``evaluation`` block.
+    ``runtime`` defaults to ``"fast"``, as everywhere in the API (see the module docstring)."""
     sc = as_scenario(scenario)
     parsed = _tree_for(sc, tree)
     n, first = _worlds(sc, episodes, seed)

@@ -38,9 +38,27 @@ class UnknownTaskError(ScenarioError):
     """A task id that is not registered."""
 
 
+class RunFolderError(UserInputError):
+    """A run folder that cannot be used (``learn``'s ``out``, ``resume``'s ``folder``).
+
+    ``path`` and ``problem`` are kept apart so the command line can name its own flag
+    (``--out PATH: ...``, ``--resume PATH: ...``)."""
+
+    def __init__(self, path: str, problem: str):
+        super().__init__(f"run folder {path}: {problem}")
+        self.path, self.problem = path, problem
+
+
 class GrammarError(UserInputError):
     """Groups or a tree that do not fit the grammar."""
 
 
-class EvaluationError(BtSearchError):
-    """An episode failed (raised, hung or killed its worker)."""
+class EvaluationError(BtSearchError, RuntimeError):
+    """An episode failed where no failure may be scored (held-out evaluation: ``evaluate``,
+    ``calibration``, ``transfer``, ``ablation``). A RuntimeError too, as it was before it
+    had its own class. (During learning a failed evaluation is scored, not raised.)"""
+
+
+class TaskCheckError(BtSearchError):
+    """A task that breaks the Task contract (:func:`bt_search.tasks.checker.check_task`);
+    the message names the tree, the seed, the runtime and what differs."""

@@ -15,6 +15,7 @@ from typing import Any
 from bt_search import api
 from bt_search.errors import RunFolderError, UserInputError
 from bt_search.evaluation.executors import default_workers
+from bt_search.grammar.core import make_grammar
 from bt_search.io.files import atomic_write_bytes
 from bt_search.io.progress import ProgressBar
 from bt_search.io.run_folder import RUN
@@ -37,6 +38,10 @@ def cmd_validate(args: argparse.Namespace) -> int:
         groups = ", ".join(f"{g.name}({len(g.actions)}a/{len(g.conditions)}c)" for g in sc.groups)
         print(f"ok: {sc.source}: {sc.name!r}, task {sc.task_id}, groups {groups}, default "
               f"{sc.default_action}, method {sc.learning.method}")
+        if sc.grammar is not None:
+            built = make_grammar("structured", sc.groups, sc.default_action,
+                                 declared=sc.grammar)
+            print(sc.grammar.summary(len(built.productions)))
     return 0
 
 

@@ -26,7 +26,9 @@ from __future__ import annotations
 from collections.abc import Container, Iterable, Iterator, Sequence
 
 from bt_search.errors import GrammarError
+from bt_search.grammar.declared import GrammarSpec, declared_rules
 from bt_search.grammar.groups import Group
+from bt_search.grammar.parsing import Parser
 from bt_search.grammar.resources import ZERO, Counts, add, feasible, symbol_counts
 from bt_search.grammar.tables import Rule, simplified_rules, table_i_rules
 from bt_search.grammar.words import (
@@ -62,6 +64,7 @@ class Grammar:
         max_length: int,
         single_action_subtrees: bool,
         shortcuts: tuple[Tree, ...] = (),
+        declared: GrammarSpec | None = None,
     ):
         self.groups = groups
         self.default_action = default_action
@@ -69,7 +72,12 @@ class Grammar:
         self.max_length = max_length
         self.single_action_subtrees = single_action_subtrees
         self.shortcuts = shortcuts
-        self.structured_rules = variant != "no_structure"
+        self.declared = declared
+        """The scenario's declared grammar these productions include, if any."""
+        self.structured_rules = variant != "no_structure" and (
+            declared is None or declared.extends == "table-i")
+        """Table I's structure: a fallback root over at least two level-1 subtrees, and its
+        context rules inside them."""
         self.productions: tuple[Production, ...] = tuple(
             Production(i, lhs, rhs, g, leaf, sc)
             for i, (lhs, rhs, g, leaf, sc) in enumerate(productions)
@@ -82,6 +90,9 @@ class Grammar:
         self._by_lhs = {k: tuple(v) for k, v in by_lhs.items()}
         self._by_first = {k: tuple(v) for k, v in by_first.items()}
         self.nonterminals = frozenset(by_lhs)
+        self.shortcut_lhs = "<s>" if self.structured_rules or "<s>" in by_lhs else "<S>"
+        """Where learned subtrees enter (``s -> z``): a level-1 subtree ``<s>`` (Table I, or a
+        declared grammar that has one), else the start symbol."""
         self.terminals = frozenset(
             s for p in self.productions for s in p.rhs if not is_nonterminal(s))
         self._minlen = self._min_lengths()
@@ -91,6 +102,7 @@ class Grammar:
         self._length_deltas = tuple(sum(self._minlen.get(s, 1) for s in p.rhs)
                                     - self._minlen[p.lhs] for p in self.productions)
         self._capacity = tuple((len(g.actions), len(g.conditions)) for g in groups)
+        self._parser: Parser | None = None  # built on the first derivation
 
     # --- construction --------------------------------------------------------------------
     @classmethod
@@ -101,6 +113,22 @@ class Grammar:
         groups = tuple(groups)
         rules = table_i_rules(groups, default_action, single_action_subtrees)
         return cls(rules, groups, default_action, variant, max_length, single_action_subtrees)
+
+    @classmethod
+    def from_spec(cls, spec: GrammarSpec, groups: Sequence[Group], default_action: str | None,
+                  scenario_groups: Sequence[Group] | None = None, *, max_length: int = 160,
+                  single_action_subtrees: bool = True, variant: str = "structured") -> Grammar:
+        """A declared grammar: ``spec``'s productions over Table I's over ``groups`` (with
+        the default subtree if given), or alone (``extends: none``); its built-ins name
+        ``scenario_groups`` (default: ``groups``)."""
+        groups = tuple(groups)
+        base = (table_i_rules(groups, default_action, single_action_subtrees)
+                if spec.extends == "table-i" else [])
+        rules = declared_rules(spec, tuple(scenario_groups or groups), base)
+        if spec.extends == "none":
+            default_action = None
+        return cls(rules, groups, default_action, variant, max_length, single_action_subtrees,
+                   declared=spec)
 
     @classmethod
     def no_structure(cls, actions: Sequence[str], conditions: Sequence[str], *,
@@ -121,10 +149,9 @@ class Grammar:
                 merged.append(t)
         base: list[Rule] = [(p.lhs, p.rhs, p.group, p.leaf, p.shortcut)
                             for p in self.productions if not p.shortcut]
-        lhs = "<s>" if self.structured_rules else "<S>"
-        base += [(lhs, (shortcut_symbol(t),), -1, None, True) for t in merged]
+        base += [(self.shortcut_lhs, (shortcut_symbol(t),), -1, None, True) for t in merged]
         return Grammar(base, self.groups, self.default_action, self.variant, self.max_length,
-                       self.single_action_subtrees, tuple(merged))
+                       self.single_action_subtrees, tuple(merged), self.declared)
 
     # --- words ---------------------------------------------------------------------------
     @property
@@ -246,41 +273,13 @@ class Grammar:
     # --- parsing trees back into derivations ---------------------------------------------
     def derivation(self, tree: Tree) -> list[Application] | None:
         """A left-most derivation of ``tree`` from the start symbol that respects every
-        context rule (found by a memoized top-down parse, then replayed forward), or None if
-        the grammar cannot derive it."""
+        context rule (found by a memoized top-down parse,
+        :class:`~bt_search.grammar.parsing.Parser`, then replayed forward), or None if the
+        grammar cannot derive it."""
+        if self._parser is None:
+            self._parser = Parser(self.start[0], self._by_lhs, self._minlen)
         target = word_tokens(str(tree))
-        memo: dict[tuple[tuple[str, ...], int, int], list[Production] | None] = {}
-
-        def seq(symbols: tuple[str, ...], i: int, j: int) -> list[Production] | None:
-            """A derivation (pre-order production list) of target[i:j] from ``symbols``."""
-            key = (symbols, i, j)
-            if key in memo:
-                return memo[key]
-            memo[key] = None  # guards left recursion
-            result: list[Production] | None = None
-            if not symbols:
-                result = [] if i == j else None
-            elif j - i >= len(symbols):
-                head, rest = symbols[0], symbols[1:]
-                if not is_nonterminal(head):
-                    if target[i] == head:
-                        result = seq(rest, i + 1, j)
-                else:
-                    for k in range(i + 1, j - len(rest) + 1):
-                        tail = seq(rest, k, j)
-                        if tail is None:
-                            continue
-                        for p in self._by_lhs.get(head, ()):
-                            sub = seq(p.rhs, i, k)
-                            if sub is not None:
-                                result = [p, *sub, *tail]
-                                break
-                        if result is not None:
-                            break
-            memo[key] = result
-            return result
-
-        found = seq(self.start, 0, len(target))
+        found = self._parser.parse(target)
         if found is None:
             return None
         word = self.start
@@ -324,13 +323,20 @@ class Grammar:
 
 
 def make_grammar(variant: str, groups: Sequence[Group], default_action: str | None, *,
-                 max_length: int = 160, single_action_subtrees: bool = True) -> Grammar:
+                 max_length: int = 160, single_action_subtrees: bool = True,
+                 declared: GrammarSpec | None = None) -> Grammar:
     """The grammar for one of the paper's comparison variants:
 
     - ``structured``: Table I over the groups, with the default subtree if there is one;
     - ``no_groups``: Table I with a single group holding every action and condition;
     - ``no_default``: Table I without the default subtree;
     - ``no_structure``: the simplified grammar of Sec. V-A (no groups, no default).
+
+    With ``declared`` (the scenario's own productions, :mod:`bt_search.grammar.declared`)
+    the first three add them to their Table I (or, for ``extends: none``, use them alone);
+    the built-ins ``<A:G>``, ``<seq:G>``, ... name the scenario's ``groups`` in every
+    variant. ``no_structure`` is the simplified grammar whatever the scenario declares: it
+    is the comparison method without structure.
     """
     groups = tuple(groups)
     if variant not in VARIANTS:
@@ -340,9 +346,14 @@ def make_grammar(variant: str, groups: Sequence[Group], default_action: str | No
     all_conditions = tuple(dict.fromkeys(c for g in groups for c in g.conditions))
     if variant == "no_structure":
         return Grammar.no_structure(all_actions, all_conditions, max_length=max_length)
+    scenario_groups = groups
     if variant == "no_groups":
         groups = (Group("all", all_actions, all_conditions),)
     if variant == "no_default":
         default_action = None
+    if declared is not None:
+        return Grammar.from_spec(declared, groups, default_action, scenario_groups,
+                                 max_length=max_length,
+                                 single_action_subtrees=single_action_subtrees, variant=variant)
     return Grammar.structured(groups, default_action, max_length=max_length,
                               single_action_subtrees=single_action_subtrees, variant=variant)

@@ -53,8 +53,9 @@ def is_nonterminal(symbol: str) -> bool:
 
 def in_subtree_context(symbol: str) -> bool:
     """Is ``symbol`` a non-terminal inside a level-1 subtree, where the context rules of the
-    structured grammar (distinct leaves, enough resources) apply?"""
-    return symbol[0] == "<" and symbol not in LEVEL1 and symbol != DEFAULT_SYMBOL
+    structured grammar (distinct leaves, enough resources) apply? Only Table I's own
+    group symbols (``<name|g>``) are: a declared grammar's non-terminals carry no ``|``."""
+    return symbol[0] == "<" and "|" in symbol
 
 
 def item_end(word: Sequence[str], pos: int) -> int:

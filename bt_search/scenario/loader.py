@@ -29,11 +29,22 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
+import numpy as np
 import yaml
 
 from bt_search.checks import check_str, did_you_mean, show, type_name
-from bt_search.errors import GrammarError, ScenarioError, UnknownTaskError, UserInputError
+from bt_search.errors import (
+    GrammarError,
+    ScenarioError,
+    TreeSyntaxError,
+    UnknownTaskError,
+    UserInputError,
+)
+from bt_search.grammar.core import make_grammar
+from bt_search.grammar.declared import GrammarSpec
 from bt_search.grammar.groups import Group
+from bt_search.grammar.rollout import complete
+from bt_search.grammar.words import word_text
 from bt_search.scenario.top_level import (
     GROUP_KEYS,
     SCENARIO_KEYS,
@@ -45,12 +56,14 @@ from bt_search.search.settings import EvaluationConfig, LearningConfig, learning
 from bt_search.sections import Section
 from bt_search.tasks import registry
 from bt_search.tasks.base import Task, learning_defaults, runnable_leaves
-from bt_search.tree.model import Kind, Tree
+from bt_search.tree.model import Kind, Tree, parse
 
 _EMPTY_IF_FALSE = ("task_params", "learning", "evaluation")
 MAX_SCENARIO_BYTES = 1_000_000
 MAX_YAML_NESTING = 64
 MAX_YAML_NODES = 1_000_000
+CHECKED_ROLLOUTS = 20
+"""Random trees a declared grammar derives at load, each checked to be a tree."""
 """The most values a scenario may hold with every alias expanded."""
 
 
@@ -71,6 +84,8 @@ class Scenario:
     source: str = "<scenario>"
     task: Task = field(repr=False, compare=False, kw_only=True)
     """The task, built once from ``task_params`` when the scenario is loaded."""
+    grammar: GrammarSpec | None = field(default=None, kw_only=True)
+    """The grammar the scenario declares (``grammar``), None for the paper's Table I."""
 
     def to_json(self) -> str:
         """Canonical JSON of the scenario as given (what workers rebuild it from)."""
@@ -81,14 +96,14 @@ class Scenario:
         raw["learning"] = learning.to_dict()
         return Scenario(self.name, self.task_id, self.seed, self.task_params, self.groups,
                         self.default_action, learning, self.evaluation, raw, self.source,
-                        task=self.task)
+                        task=self.task, grammar=self.grammar)
 
     def with_seed(self, seed: int) -> Scenario:
         raw = dict(self.raw)
         raw["seed"] = seed
         return Scenario(self.name, self.task_id, seed, self.task_params, self.groups,
                         self.default_action, self.learning, self.evaluation, raw, self.source,
-                        task=self.task)
+                        task=self.task, grammar=self.grammar)
 
     def check_tree(self, tree: Tree, source: str = "tree", run: bool = False) -> None:
         """Every action and condition of ``tree`` is one the scenario's groups offer (with
@@ -290,8 +305,30 @@ def _validate(data: object, source: str) -> Scenario:
             raise ScenarioError(f"default_action: {default!r} is in no group"
                                 f"{did_you_mean(default, in_groups)}; the groups' actions: "
                                 f"{', '.join(in_groups)}")
+    if top.grammar is not None:
+        check_declared(top.grammar, groups, default)
     return Scenario(top.name, top.task_id, top.seed, top.task_params, groups, default,
-                    learning, top.evaluation, data, source, task=task)
+                    learning, top.evaluation, data, source, task=task, grammar=top.grammar)
+
+
+def check_declared(spec: GrammarSpec, groups: tuple[Group, ...], default: str | None) -> None:
+    """Build the declared grammar once, and derive a few random trees from it, so that a
+    grammar that cannot be built, or derives words that are not trees, is refused at load
+    (a :class:`ScenarioError` naming ``grammar``)."""
+    try:
+        grammar = make_grammar("structured", groups, default, declared=spec)
+        rng = np.random.default_rng(0)
+        for _ in range(CHECKED_ROLLOUTS):
+            word = complete(grammar, grammar.start, rng)
+            try:
+                parse(word_text(word))
+            except TreeSyntaxError as e:
+                raise GrammarError(f"grammar.productions: derives {word_text(word)!r}, which "
+                                   f"is not a tree: {e}") from None
+    except GrammarError as e:
+        msg = str(e)
+        raise ScenarioError(msg if msg.startswith("grammar") else
+                            f"grammar.productions: {msg}") from None
 
 
 def _no_json(value: object) -> str:

@@ -11,7 +11,9 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
 
-from bt_search.errors import ScenarioError
+from bt_search.checks import type_name
+from bt_search.errors import GrammarError, ScenarioError
+from bt_search.grammar.declared import EXTENDS, GrammarSpec, parse_lines
 from bt_search.search.settings import (
     EVALUATION_KEYS,
     LEARNING_KEYS,
@@ -22,12 +24,14 @@ from bt_search.search.settings import (
 )
 from bt_search.sections import Section, describe
 
-__all__ = ["GROUPS_SCHEMA", "GROUP_KEYS", "SCENARIO_KEYS", "UNSET", "TopLevel",
-           "describe_top_level", "read_group", "read_top_level"]
+__all__ = ["GRAMMAR_KEYS", "GROUPS_SCHEMA", "GROUP_KEYS", "SCENARIO_KEYS", "UNSET",
+           "TopLevel", "describe_top_level", "read_grammar", "read_group", "read_top_level"]
 
 SCENARIO_KEYS = ("name", "description", "task", "seed", "task_params", "groups",
-                 "default_action", "learning", "evaluation")
+                 "default_action", "grammar", "learning", "evaluation")
 """The top-level keys of a scenario file."""
+GRAMMAR_KEYS = ("extends", "ordered", "depth", "productions")
+"""The keys of ``grammar`` (:mod:`bt_search.grammar.declared`)."""
 GROUP_KEYS = ("name", "actions", "conditions")
 """The keys of one item of ``groups``."""
 UNSET: Any = object()
@@ -47,6 +51,7 @@ class TopLevel:
     evaluation: EvaluationConfig
     groups: Any
     default_action: Any
+    grammar: GrammarSpec | None = None
 
 
 def read_top_level(s: Section) -> TopLevel:
@@ -67,8 +72,46 @@ def read_top_level(s: Section) -> TopLevel:
                                                  "minLength": 1},
                       doc="an action of the groups, the tree's last resort (default: the "
                       "task's; null for none)")
+    grammar = read_grammar(s.section("grammar", GRAMMAR_KEYS, doc="productions the scenario "
+                                     "declares, beyond or instead of the paper's Table I"))
     return TopLevel(name or "", task_id or "", seed, task_params, learning, evaluation, groups,
-                    default)
+                    default, grammar)
+
+
+def read_grammar(g: Section) -> GrammarSpec | None:
+    """The ``grammar`` section (None when absent; the productions are checked against the
+    groups when the grammar is built)."""
+    extends = g.choice("extends", "table-i", EXTENDS,
+                       doc="table-i: add to the paper's Table I over the groups; none: the "
+                       "productions are the whole grammar (they define <S>)")
+    ordered = g.value("ordered", [], {**_NAMES, "type": ["array", "null"]},
+                      doc="groups whose actions are listed in the order they can follow one "
+                      "another (<seq:G> keeps that order)")
+    depth = g.count("depth", 1, 0, 8, doc="how deep <seq:G>'s guarded blocks "
+                    "? ( <Cv:G> -> ( ... ) ) may nest")
+    productions = g.value("productions", None, {"type": "string", "minLength": 1,
+                                                "examples": ["<s+> ::= <s> <s> <s+>"]},
+                          doc="lines '<name> ::= symbols | symbols', one string (a YAML "
+                          "block: 'productions: |')")
+    if g.described is None and not g.data:
+        return None
+    g.require("productions", message="a grammar needs its productions: lines "
+              "'<name> ::= symbols | symbols'")
+    if g.described is not None:
+        return None
+    where = g.path("productions")
+    if not isinstance(productions, str) or not productions.strip():
+        raise ScenarioError(f"{where}: expected a string of lines '<name> ::= symbols', got "
+                            f"{type_name(productions)}")
+    if ordered is None:
+        ordered = []
+    if not isinstance(ordered, list) or not all(isinstance(x, str) for x in ordered):
+        raise ScenarioError(f"{g.path('ordered')}: expected a list of group names")
+    try:
+        lines = parse_lines(productions, where)
+    except GrammarError as e:
+        raise ScenarioError(str(e)) from None
+    return GrammarSpec(lines, extends, tuple(dict.fromkeys(ordered)), depth)
 
 
 def describe_top_level() -> dict[str, Any]:

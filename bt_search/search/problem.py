@@ -5,6 +5,7 @@ from __future__ import annotations
 from collections.abc import Mapping
 from typing import Any, Protocol
 
+from bt_search.grammar.declared import GrammarSpec
 from bt_search.grammar.groups import Group
 from bt_search.search.settings import LearningConfig
 from bt_search.tasks.base import Task
@@ -38,3 +39,7 @@ class LearningProblem(Protocol):
 
     @property
     def learning(self) -> LearningConfig: ...
+
+    @property
+    def grammar(self) -> GrammarSpec | None:
+        """The grammar the problem declares (None: the paper's Table I)."""

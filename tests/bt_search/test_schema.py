@@ -85,6 +85,8 @@ def sample(schema: dict[str, Any]) -> Any:
     schema = flat(schema)
     if "default" in schema:
         return copy.deepcopy(schema["default"])
+    if "examples" in schema:
+        return copy.deepcopy(schema["examples"][0])
     t = types(schema)
     if "properties" in schema:
         return {k: sample(schema["properties"][k]) for k in schema.get("required", ())}
@@ -234,7 +236,8 @@ def test_the_schema_lists_every_key_the_validator_reads() -> None:
             assert not blank, f"{task}:{dotted(path)}: not described: {blank}"
             assert s["additionalProperties"] is False
     assert set(SCHEMA["properties"]) == {"name", "description", "task", "seed", "task_params",
-                                         "groups", "default_action", "learning", "evaluation"}
+                                         "groups", "default_action", "grammar", "learning",
+                                         "evaluation"}
 
 
 @pytest.mark.parametrize(("task", "path", "schema"), CASES, ids=IDS)

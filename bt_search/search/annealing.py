@@ -5,7 +5,8 @@ stays fixed at the right end). It starts from the given state; each iteration pr
 neighbour by one of the moves (swap two, remove one, insert a retained shortcut; a move that
 does not apply is redrawn; no neighbour has fewer than ``min_subtrees`` subtrees), accepts
 it if at least as good, else with probability ``exp((f' - f) / (T * scale))`` (``scale``:
-the magnitude of the best reward so far), cools ``T`` by the schedule, and returns to the
+by :data:`SCALES`, the magnitude of the best reward so far, or the spread of the rewards
+the run has seen), cools ``T`` by the schedule, and returns to the
 best state after ``patience`` iterations without a new best. It never returns a tree worse
 than its start. Moves and the schedule are plain callables. The choices where the paper
 leaves room, and why: the README's design notes.
@@ -78,6 +79,21 @@ def insert_one(state: list[Tree], pool: Sequence[Tree],
 
 MOVES: tuple[Move, ...] = (swap_two, remove_one, insert_one)
 
+SCALES = ("magnitude", "spread")
+"""What the temperature is relative to: ``magnitude``, |f*| (the best reward so far: the
+paper's rewards are counts > 0); ``spread``, the interquartile range of the rewards of the
+neighbours evaluated so far (|f*| until there are :data:`SPREAD_MIN` of them), which does not
+vanish near an optimum of 0 or blow up with a large cost."""
+SPREAD_MIN = 4
+
+
+def temperature_scale(rule: str, best: float, seen: Sequence[float]) -> float:
+    """The reward scale the temperature is relative to, by rule (:data:`SCALES`)."""
+    if rule == "spread" and len(seen) >= SPREAD_MIN:
+        q1, q3 = np.percentile(seen, [25.0, 75.0])
+        return max(float(q3 - q1), 1e-9)
+    return max(abs(best), 1e-9)
+
 
 @dataclass(frozen=True)
 class AnnealingResult:
@@ -101,6 +117,7 @@ def anneal(
     moves: Sequence[Move] = MOVES,
     batch: int = 1,
     min_subtrees: int = 1,
+    scale: str = "magnitude",
 ) -> AnnealingResult:
     """Anneal from ``initial`` (level-1 subtrees without the default one). Neighbours with
     fewer than ``min_subtrees`` subtrees are not proposed (the structured grammar derives
@@ -116,6 +133,7 @@ def anneal(
 
     current = list(initial)
     current_f = initial_reward
+    seen: list[float] = []
     best, best_f = list(current), current_f
     stale = 0
     k = 0
@@ -137,13 +155,15 @@ def anneal(
             temperature = schedule(k, iterations, initial_temperature)
             k += 1
             f = ev.reward
+            if scale == "spread":
+                seen.append(f)
             if f >= current_f:
                 accept = True
             elif temperature <= 0:
                 accept = False
             else:
-                scale = max(abs(best_f), 1e-9)
-                accept = bool(rng.random() < math.exp((f - current_f) / (temperature * scale)))
+                size = temperature_scale(scale, best_f, seen)
+                accept = bool(rng.random() < math.exp((f - current_f) / (temperature * size)))
             if accept:
                 current, current_f = cand, f
             if f > best_f:

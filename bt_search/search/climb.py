@@ -7,7 +7,11 @@ subtree, when there is one, stays fixed at the right end). The neighbours of a s
   at most ``max_literals`` guard literals (a condition or, where the grammar has negation,
   its negation; distinct conditions, in the group's order) and one action, all from one
   group, kept only if the grammar derives it (:func:`small_rules`);
-- every **removal** of one subtree.
+- every **removal** of one subtree;
+- with ``regrow`` > 0, that many **regrowths** drawn by the move ``regrowth`` (one
+  non-terminal inside a level-1 subtree derived afresh, :mod:`bt_search.search.regrow`),
+  and with ``prune``, every tree it gives (one node less: :func:`~bt_search.search.regrow.
+  prunings`).
 
 The climb takes the first strictly better neighbour in a seeded random order, restarts
 from it (its reconstructed tree b'), and stops at a local optimum (every neighbour
@@ -25,9 +29,17 @@ import numpy as np
 
 from bt_search.evaluation.evaluator import Evaluation
 from bt_search.grammar.core import Grammar
-from bt_search.search.annealing import state_of, state_text
+from bt_search.search.annealing import Move, state_of, state_text
 from bt_search.search.types import EvaluateBatch
-from bt_search.tree.model import Tree, action, condition, join_subtrees, not_, sequence
+from bt_search.tree.model import (
+    Tree,
+    action,
+    condition,
+    join_subtrees,
+    not_,
+    parse,
+    sequence,
+)
 
 
 def small_rules(grammar: Grammar, max_literals: int) -> list[Tree]:
@@ -73,6 +85,9 @@ def climb(
     default_subtree: Tree | None = None,
     min_subtrees: int = 1,
     batch: int = 1,
+    regrowth: Move | None = None,
+    regrow: int = 0,
+    prune: Callable[[Tree], list[Tree]] | None = None,
 ) -> ClimbResult:
     """First-improvement hill climbing from ``start`` (see the module docstring).
 
@@ -85,6 +100,12 @@ def climb(
     while True:
         state = state_of(best.reconstructed, default_subtree)
         neighbours = _neighbours(state, rules, min_subtrees)
+        if regrowth is not None and regrow > 0:
+            drawn = (regrowth(state, (), rng) for _ in range(regrow))
+            neighbours += list({tuple(m): m for m in drawn if m is not None}.values())
+        if prune is not None:
+            neighbours += [state_of(str(t), default_subtree)
+                           for t in prune(parse(state_text(state, default_subtree)))]
         order = rng.permutation(len(neighbours))
         better: Evaluation | None = None
         k = 0

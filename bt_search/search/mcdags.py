@@ -14,8 +14,10 @@ applications (the structure and its statistics: :mod:`bt_search.search.dag`). On
    reconstructed tree b'. With ``rollout.incumbent_weight`` > 0, the root's remaining list
    may instead be completed with the incumbent's subtrees (the best tree of the learner's
    current epoch, then of this search; see :class:`bt_search.grammar.rollout.Completer`).
-3. *Backward edges* (if f > 0, Alg. 2 line 8): search backwards from the new node by inverse
-   production application, up to ``backward_depth`` steps and ``backward_max`` words;
+3. *Backward edges* (if f > ``reference``: Alg. 2 line 8's f > 0 where doing nothing
+   scores 0; a task with costs declares its own, ``improvement_reference``): search
+   backwards from the new node by inverse production application, up to
+   ``backward_depth`` steps and ``backward_max`` words;
    wherever a word found is in the DAG, connect it to the new node along that chain of
    productions (so that every edge stays one production application). Words off the DAG
    are checked against the context rules only when the search goes on through them.
@@ -34,7 +36,10 @@ Invariants and rules (the reasons: the README's design notes):
   mean normalised to [0, 1] by the smallest and largest rewards seen in this search;
   ``"authors"`` is ``mean + c * sqrt(2 ln N(parent) / (N(child) + u))`` on raw means, u
   drawn uniformly from (0, 1] at every evaluation of the formula (from the search's
-  generator).
+  generator); ``"quantile"`` is the normalized rule on rank-transformed rewards: each
+  rollout enters the DAG as its mid-rank among the rewards this search has seen so far (in
+  [0, 1]), so a heavy-tailed cost neither squeezes the useful differences into a sliver
+  of [0, 1] nor lets one outlier swamp a node's mean.
 - Expansion: untried productions in a random order, at any non-terminal position.
 - Exhaustion: an evaluated terminal word is exhausted, and so is a node whose productions
   are all tried and whose children are all exhausted; selection skips exhausted children,
@@ -58,6 +63,7 @@ backpropagated in selection order. With a batch of 1 this is exactly the serial 
 
 from __future__ import annotations
 
+import bisect
 import math
 
 import numpy as np
@@ -74,7 +80,7 @@ from bt_search.tree.model import Tree, parse, split_subtrees
 Proposal = tuple[list[Node], Node, str]
 """A sample in flight: its selection path, the node it ends at, the tree text to evaluate."""
 
-UCT_FORMS: dict[str, float] = {"normalized": 0.5, "authors": 1.0}
+UCT_FORMS: dict[str, float] = {"normalized": 0.5, "authors": 1.0, "quantile": 0.5}
 """The selection rules (see the module docstring), each with its default constant c."""
 
 ResolvedPrefix = tuple[str, tuple[str, ...]]
@@ -88,7 +94,8 @@ class DagSearch:
                  uct_c: float | None = None, selection: str = "normalized",
                  transpositions: bool = True, backward_depth: int = 3,
                  backward_max: int = 1000, backprop: str = "selection-path",
-                 rollout: RolloutPolicy = DEFAULT_ROLLOUT, default_subtree: str | None = None):
+                 rollout: RolloutPolicy = DEFAULT_ROLLOUT, default_subtree: str | None = None,
+                 reference: float = 0.0):
         if selection not in UCT_FORMS:
             raise ValueError(f"unknown selection rule {selection!r}: expected one of "
                              f"{', '.join(UCT_FORMS)}")
@@ -103,8 +110,10 @@ class DagSearch:
         self.backward_max = backward_max
         self.rollout = rollout
         self.default_subtree = default_subtree
+        self.reference = reference
         self.low = math.inf
         self.high = -math.inf
+        self._sorted: list[float] = []  # every reward seen, sorted (the quantile rule)
         self.best_tree: str | None = None
         self.best_reward = -math.inf
         self.samples = 0
@@ -152,8 +161,8 @@ class DagSearch:
         f = ev.reward
         self.low = min(self.low, f)
         self.high = max(self.high, f)
-        rid = self.dag.record(leaf, f, ev.reconstructed)
-        if f > 0 and self.backward_depth > 0:
+        rid = self.dag.record(leaf, self.value_of(f), ev.reconstructed)
+        if f > self.reference and self.backward_depth > 0:
             self.add_backward_edges(leaf)
         self.dag.backpropagate(path, leaf, rid)
         if f > leaf.own_reward:
@@ -164,6 +173,19 @@ class DagSearch:
             self.set_incumbent(ev.reconstructed, f)
         if leaf.terminal or self.resolve_from(leaf.word, ev.reconstructed, f):
             self.dag.exhaust(leaf)
+
+    def value_of(self, f: float) -> float:
+        """What reward ``f`` enters the DAG's means as: itself, or (the quantile rule) its
+        mid-rank among the rewards seen so far, this one included, in [0, 1]."""
+        if self.selection != "quantile":
+            return f
+        seen = self._sorted
+        bisect.insort(seen, f)
+        if len(seen) == 1:
+            return 0.5
+        below = bisect.bisect_left(seen, f)
+        ties = bisect.bisect_right(seen, f) - below
+        return (below + (ties - 1) / 2) / (len(seen) - 1)
 
     def resolve_from(self, word: Word, reconstructed: str, reward: float) -> bool:
         """Record a resolved prefix if a rollout of ``word`` (b' ``reconstructed``, scoring
@@ -272,6 +294,7 @@ class DagSearch:
         span = self.high - self.low
         low = self.low if math.isfinite(self.low) else 0.0
         authors = self.selection == "authors"
+        quantile = self.selection == "quantile"
         log_n = math.log(max(node.visits + node.virtual, 1))
         best, best_value = None, -math.inf
         for child in node.children:
@@ -286,7 +309,10 @@ class DagSearch:
             elif n == 0:
                 return child
             else:
-                q = (child.mean - self.low) / span if span > 0 else 0.0
+                if quantile:
+                    q = child.mean
+                else:
+                    q = (child.mean - self.low) / span if span > 0 else 0.0
                 value = q * child.visits / n + self.uct_c * math.sqrt(log_n / n)
             if value > best_value:
                 best, best_value = child, value

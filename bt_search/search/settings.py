@@ -16,10 +16,12 @@ Method, backprop and selection names are checked against their one table
 
 from __future__ import annotations
 
+import math
 from dataclasses import asdict, dataclass, fields
 from typing import Any
 
 from bt_search.errors import ScenarioError
+from bt_search.search.annealing import SCALES
 from bt_search.search.dag import BACKPROP_RULES
 from bt_search.search.mcdags import UCT_FORMS
 from bt_search.search.methods import METHODS
@@ -44,6 +46,9 @@ class LearningConfig:
     sa_iterations: int = 1000
     sa_initial_temperature: float = 0.1
     sa_patience: int = 100
+    sa_scale: str = "magnitude"
+    regrow_weight: float = 0.0
+    improvement_reference: str | float = "zero"
     max_length: int = 160
     shortcut_weight: float = 0.5
     length_bias: float = 0.0
@@ -51,6 +56,7 @@ class LearningConfig:
     incumbent_weight: float = 0.0
     climb_literals: int = 0
     climb_evaluations: int = 1000
+    climb_regrow: int = 0
     max_shortcuts: int = 8
     shortcut_reset: int = 3
     max_evaluations: int | None = None
@@ -171,8 +177,9 @@ def read_learning(s: Section) -> LearningConfig:
                               doc="draw fresh training worlds every this many rounds (0: the "
                               "same worlds throughout)"),
         selection=s.choice("selection", d.selection, tuple(UCT_FORMS),
-                           doc="the UCT rule: ours on min-max-normalised means, or the "
-                           "authors' on raw means with a random tie-break"),
+                           doc="the UCT rule: ours on min-max-normalised means, the "
+                           "authors' on raw means with a random tie-break, or quantile: "
+                           "ours on rank-transformed rewards (for heavy-tailed costs)"),
         uct_c=s.num_or_none("uct_c", minimum=0.0,
                             doc="UCT exploration constant (null: the selection rule's own)"),
         initial_mcdags_rounds=s.count("initial_mcdags_rounds", d.initial_mcdags_rounds, 0, None,
@@ -191,6 +198,13 @@ def read_learning(s: Section) -> LearningConfig:
                                      "cooling)"),
         sa_patience=s.count("sa_patience", d.sa_patience, 1, pos,
                             doc="SA iterations without progress before returning to the best"),
+        sa_scale=s.choice("sa_scale", d.sa_scale, SCALES,
+                          doc="what SA's temperature is relative to: |best reward| "
+                          "(magnitude) or the rewards' interquartile range (spread)"),
+        regrow_weight=s.num("regrow_weight", d.regrow_weight, minimum=0.0, maximum=1.0,
+                            doc="probability an SA move regrows one non-terminal inside a "
+                            "level-1 subtree (0: the paper's swap, remove, insert only)"),
+        improvement_reference=_reference(s, d.improvement_reference),
         max_length=s.count("max_length", d.max_length, 8, 10_000,
                            doc="longest word (symbols) a rollout may derive"),
         shortcut_weight=s.num("shortcut_weight", d.shortcut_weight, minimum=0.0, maximum=1.0,
@@ -207,6 +221,9 @@ def read_learning(s: Section) -> LearningConfig:
                                "inserted rule (0: off)"),
         climb_evaluations=s.count("climb_evaluations", d.climb_evaluations, 1, pos,
                                   doc="most evaluations of one hill climb"),
+        climb_regrow=s.count("climb_regrow", d.climb_regrow, 0, 10_000,
+                             doc="regrown neighbours a climb step tries besides its "
+                             "insertions and removals (0: none)"),
         max_shortcuts=s.count("max_shortcuts", d.max_shortcuts, 0, 100_000,
                               doc="most shortcuts retained"),
         shortcut_reset=s.count("shortcut_reset", d.shortcut_reset, 0, 100_000,
@@ -235,6 +252,28 @@ def read_learning(s: Section) -> LearningConfig:
                                       1000, doc="best trees scored on the validation worlds"),
         **gp_settings(s),
     )
+
+
+REFERENCES = ("zero", "idle")
+"""Named improvement references: 0 (Alg. 2's f > 0), or the task's do-nothing tree's reward."""
+
+
+def _reference(s: Section, default: str | float) -> str | float:
+    """``improvement_reference``: one of :data:`REFERENCES` or a number."""
+    value = s.value("improvement_reference", default,
+                    {"anyOf": [{"type": "string", "enum": list(REFERENCES)}, {"type": "number"}],
+                     "default": default},
+                    doc="the reward a rollout must beat to add backward edges (Alg. 2): "
+                    "zero, idle (the task's do-nothing tree's, on the training worlds) or a "
+                    "number")
+    if isinstance(value, bool) or not isinstance(value, (str, int, float)) or (
+            isinstance(value, str) and value not in REFERENCES):
+        raise ScenarioError(f"{s.path('improvement_reference')}: expected zero, idle or a "
+                            f"number, got {value!r}")
+    if isinstance(value, float) and not math.isfinite(value):
+        raise ScenarioError(f"{s.path('improvement_reference')}: expected a finite number, "
+                            f"got {value!r}")
+    return float(value) if isinstance(value, int) else value
 
 
 def read_evaluation(s: Section) -> EvaluationConfig:

@@ -88,3 +88,12 @@ def learning_defaults(task: object) -> Mapping[str, Any]:
     Empty for a task without one (multiplication)."""
     found = getattr(task, "learning_defaults", None)
     return dict(found) if isinstance(found, Mapping) else {}
+
+
+def idle_tree(task: object) -> Tree | None:
+    """A task's do-nothing tree: the optional ``idle_tree`` attribute of the task (a
+    :class:`~bt_search.tree.model.Tree` that acts on nothing), None without one. Its reward
+    is the reference a task with costs declares (``improvement_reference: idle``; the
+    normalised figures' floor): a tree that beats it did something useful."""
+    found = getattr(task, "idle_tree", None)
+    return found if isinstance(found, Tree) else None

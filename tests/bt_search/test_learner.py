@@ -155,7 +155,7 @@ def test_the_selection_rule_is_a_validated_setting_with_its_own_constant() -> No
     assert learning_from_mapping({"selection": "authors", "uct_c": 0.3}).uct_constant == 0.3
     assert learning_from_mapping({}).replace(selection="authors").uct_constant == 1.0
     with pytest.raises(ScenarioError, match=r"^learning\.selection: unknown value 'author'.*"
-                       r"allowed: normalized, authors$"):
+                       r"allowed: normalized, authors, quantile$"):
         learning_from_mapping({"selection": "author"})
     with pytest.raises(ScenarioError, match=r"learning\.uct_c"):
         learning_from_mapping({"uct_c": -1})

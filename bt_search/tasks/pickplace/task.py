@@ -114,6 +114,12 @@ class PickPlaceTask:
     def manual_tree(self) -> Tree | None:
         return self._manual
 
+    @property
+    def idle_tree(self) -> Tree:
+        """The do-nothing tree (:func:`bt_search.tasks.base.idle_tree`): a check that moves
+        nothing, ``(task_done)``; its cost is the plateau of trees that fetch no cube."""
+        return parse("(task_done)")
+
     def setups(self) -> tuple[tuple[tuple[float, ...], ...], ...]:
         """Where the cubes start, for each run an episode averages over."""
         if self.scenario == 1:

@@ -1,0 +1,201 @@
+"""Moves inside level-1 subtrees: regrow one non-terminal of a tree's derivation.
+
+Simulated annealing and the climb move whole level-1 subtrees (swap, remove, insert). A
+solution that is one deep subtree, as a declared grammar's guarded sequences are, can only be
+refined from within: :func:`regrow` parses the tree back into its derivation
+(:meth:`Grammar.derivation`), picks one non-terminal occurrence inside a level-1 subtree
+(not the start symbol, a level-1 symbol or the default subtree), and derives that
+occurrence afresh with a rollout (:func:`bt_search.grammar.rollout.complete`), the rest of
+the word kept. The result is derived by the grammar, context rules included. A tree the
+grammar does not derive (a reconstructed tree b' may not be) has no regrowth.
+
+A regrowth of a right-recursive list (a sequence's steps) derives the rest of the list
+afresh too, so the smallest edits, one node less, are a move of their own:
+:func:`prunings` lists every tree with one node removed, or one composite, negation or
+guarded block unwrapped into its parent, that the grammar derives (what polishes a tree
+whose extra guards only cost length), and so are moves of one node elsewhere,
+:func:`shifts` (a step taken out of a guarded block).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+
+import numpy as np
+
+from bt_search.grammar.core import Grammar
+from bt_search.grammar.rollout import DEFAULT_ROLLOUT, RolloutPolicy, complete
+from bt_search.grammar.words import (
+    DEFAULT_SYMBOL,
+    LEVEL1,
+    Production,
+    Word,
+    word_text,
+    word_tokens,
+)
+from bt_search.search.annealing import Move, state_of, state_text
+from bt_search.search.gp_operators import replace, splice
+from bt_search.tree.model import Kind, Tree, parse
+
+Span = tuple[int, int, str]
+"""A non-terminal occurrence of a derivation: the terminal word's [start, end) it derives,
+and the symbol."""
+
+CACHED = 256
+"""Trees whose derivations a move keeps (then it starts afresh)."""
+TRIES = 4
+"""Regrowths drawn before a move gives up on a tree (each may give the tree back)."""
+
+
+def derivation_spans(grammar: Grammar, word: Word, steps: Sequence[Production]) -> list[Span]:
+    """The non-terminal occurrences of a left-most derivation of ``word`` (its productions
+    in pre-order, as :meth:`Grammar.derivation` gives them), with the spans they derive."""
+    out: list[Span] = []
+    k = 0  # next production
+    pos = 0  # next terminal position
+
+    def walk(symbol: str) -> None:
+        nonlocal k, pos
+        if symbol[0] != "<":
+            pos += 1
+            return
+        p = steps[k]
+        k += 1
+        start = pos
+        for s in p.rhs:
+            walk(s)
+        out.append((start, pos, symbol))
+
+    walk(grammar.start[0])
+    if pos != len(word):
+        raise ValueError("the derivation does not derive the word")
+    return out
+
+
+def inner_spans(grammar: Grammar, tree: Tree) -> tuple[Word, list[Span]]:
+    """The terminal word of ``tree`` and its regrowable occurrences (none when the grammar
+    does not derive it)."""
+    word = word_tokens(str(tree))
+    found = grammar.derivation(tree)
+    if found is None:
+        return word, []
+    spans = derivation_spans(grammar, word, [p for _, p in found])
+    return word, [s for s in spans if s[2] not in LEVEL1 and s[2] != DEFAULT_SYMBOL]
+
+
+def regrow(grammar: Grammar, tree: Tree, rng: np.random.Generator,
+           policy: RolloutPolicy = DEFAULT_ROLLOUT,
+           parsed: tuple[Word, list[Span]] | None = None) -> Tree | None:
+    """``tree`` with one non-terminal occurrence inside a level-1 subtree derived afresh (a
+    different tree), or None when the grammar does not derive ``tree`` or :data:`TRIES`
+    regrowths all give it back. ``parsed``: ``inner_spans(grammar, tree)``, if known."""
+    word, spans = parsed if parsed is not None else inner_spans(grammar, tree)
+    if not spans:
+        return None
+    for _ in range(TRIES):
+        start, end, symbol = spans[int(rng.integers(len(spans)))]
+        new = complete(grammar, (*word[:start], symbol, *word[end:]), rng, policy)
+        if new != word:
+            return parse(word_text(new))
+    return None
+
+
+def prunings(grammar: Grammar, tree: Tree) -> list[Tree]:
+    """Every tree that ``grammar`` derives with one node of ``tree`` (not the root) removed,
+    or one composite or negation replaced by its children or by one child's children (a
+    guarded block ``? ( (c) -> ( steps ) )`` by its steps), in pre-order, each once."""
+    return [t for t in pruned(tree) if grammar.derivation(t) is not None]
+
+
+def pruned(tree: Tree) -> list[Tree]:
+    """The candidates of :func:`prunings`, before the grammar is asked."""
+    out: dict[Tree, None] = {}
+    for path, node in tree.nodes():
+        if not path:
+            continue
+        lifts = [node.children] if node.children else []
+        lifts += [c.children for c in node.children if c.children]
+        for items in ((), *lifts):
+            cand = splice(tree, path, items)
+            if cand is not None and cand != tree:
+                out[cand] = None
+    return list(out)
+
+
+def shifted(tree: Tree) -> list[Tree]:
+    """Every tree with one node of ``tree`` (not the root) moved to another place among the
+    children of any composite, before the grammar is asked (see :func:`shifts`)."""
+    out: dict[Tree, None] = {}
+    for path, node in tree.nodes():
+        if not path:
+            continue
+        rest = splice(tree, path, ())
+        if rest is None:
+            continue
+        for where, holder in rest.nodes():
+            if holder.kind not in (Kind.FALLBACK, Kind.SEQUENCE):
+                continue
+            for i in range(len(holder.children) + 1):
+                kids = (*holder.children[:i], node, *holder.children[i:])
+                cand = replace(rest, where, Tree(holder.kind, "", kids))
+                if cand != tree:
+                    out[cand] = None
+    return list(out)
+
+
+def shifts(grammar: Grammar, tree: Tree) -> list[Tree]:
+    """Every tree that ``grammar`` derives with one node of ``tree`` moved elsewhere (a step
+    taken out of a guarded block, a guard moved over a step): the same size, another order."""
+    return [t for t in shifted(tree) if grammar.derivation(t) is not None]
+
+
+def edit_move(grammar: Grammar, default_subtree: Tree | None,
+              candidates: Callable[[Tree], list[Tree]]) -> Move:
+    """An SA move: one of ``candidates(tree)`` (:func:`pruned` or :func:`shifted`) that the
+    grammar derives, drawn uniformly (the candidates are tried in a random order and the
+    first the grammar derives is taken, so only as many are parsed as it takes)."""
+
+    def move(state: list[Tree], pool: Sequence[Tree],
+             rng: np.random.Generator) -> list[Tree] | None:
+        options = candidates(parse(state_text(state, default_subtree)))
+        for k in rng.permutation(len(options)):
+            if grammar.derivation(options[int(k)]) is not None:
+                return state_of(str(options[int(k)]), default_subtree)
+        return None
+
+    return move
+
+
+def regrow_move(grammar: Grammar, default_subtree: Tree | None,
+                policy: RolloutPolicy = DEFAULT_ROLLOUT) -> Move:
+    """An SA move (:data:`bt_search.search.annealing.Move`): the state's tree regrown inside
+    one of its level-1 subtrees (``grammar`` without shortcuts, so that it parses the
+    subtrees rather than taking them whole)."""
+
+    parsed: dict[str, tuple[Word, list[Span]]] = {}  # a state is regrown from many times
+
+    def move(state: list[Tree], pool: Sequence[Tree],
+             rng: np.random.Generator) -> list[Tree] | None:
+        text = state_text(state, default_subtree)
+        tree = parse(text)
+        if text not in parsed:
+            if len(parsed) >= CACHED:
+                parsed.clear()
+            parsed[text] = inner_spans(grammar, tree)
+        out = regrow(grammar, tree, rng, policy, parsed[text])
+        return None if out is None else state_of(str(out), default_subtree)
+
+    return move
+
+
+def mixed_move(move: Move, weight: float, others: Sequence[Move]) -> Move:
+    """One move that is ``move`` with probability ``weight``, else one of ``others`` drawn
+    uniformly."""
+
+    def mixed(state: list[Tree], pool: Sequence[Tree],
+              rng: np.random.Generator) -> list[Tree] | None:
+        if rng.random() < weight:
+            return move(state, pool, rng)
+        return others[int(rng.integers(len(others)))](state, pool, rng)
+
+    return mixed

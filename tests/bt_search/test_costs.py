@@ -1,0 +1,171 @@
+"""A search that handles costs: the improvement gate against a declared reference, the
+quantile UCT rule, SA's temperature from the spread of rewards, and the moves inside
+subtrees (regrowth and pruning), on hand-computed cases."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from bt_search.errors import UserInputError
+from bt_search.evaluation.evaluator import Evaluation
+from bt_search.grammar.core import make_grammar
+from bt_search.grammar.declared import GrammarSpec, parse_lines
+from bt_search.grammar.groups import Group
+from bt_search.grammar.rollout import random_tree
+from bt_search.scenario.loader import load_scenario, scenario_from_text
+from bt_search.search.annealing import temperature_scale
+from bt_search.search.learner import Learner
+from bt_search.search.mcdags import DagSearch
+from bt_search.search.regrow import derivation_spans, prunings, regrow, shifts
+from bt_search.tasks.multiplication import MultiplicationTask
+from bt_search.tree.model import parse
+
+MULT = MultiplicationTask()
+FETCH = Group("fetch0", ("localise", "up", "tuck", "move_pick0", "down", "pick"),
+              ("have_block", "cube0_placed", "task_done"))
+DELIVER = Group("deliver", ("up", "move_place", "down", "place"), ("have_block", "task_done"))
+PLAN = make_grammar("structured", (FETCH, DELIVER), None, declared=GrammarSpec(
+    parse_lines("<s> ::= (task_done) | -> ( <seq:fetch0> <seq:deliver> )"), "table-i",
+    ("fetch0", "deliver"), 1))
+OPTIMUM = parse("? ( (task_done) -> ( [localise] [up] ? ( (have_block) -> ( [tuck] "
+                "[move_pick0] ) ) [down] [pick] [move_place] [place] ) )")
+
+
+def constant(reward: float):  # type: ignore[no-untyped-def]
+    def evaluate(texts: list[str]) -> list[Evaluation]:
+        return [Evaluation(t, reward, (reward,), t) for t in texts]
+    return evaluate
+
+
+@pytest.mark.parametrize(("reward", "reference", "edges"), [
+    (-5.0, 0.0, False),    # Alg. 2's f > 0: a cost never passes
+    (-5.0, -10.0, True),   # better than the declared reference: it does
+    (-10.0, -10.0, False),  # equal is no improvement
+    (2.0, 0.0, True),      # the paper's case, unchanged
+])
+def test_backward_edges_are_gated_by_the_reference(reward: float, reference: float,
+                                                   edges: bool) -> None:
+    s = DagSearch(make_grammar("structured", MULT.groups, None), np.random.default_rng(0),
+                  reference=reference)
+    calls: list[object] = []
+    s.add_backward_edges = calls.append  # type: ignore[method-assign]
+    s.run(5, constant(reward))
+    assert bool(calls) is edges
+
+
+def test_the_quantile_rule_enters_rewards_as_mid_ranks() -> None:
+    s = DagSearch(make_grammar("structured", MULT.groups, None), np.random.default_rng(0),
+                  selection="quantile")
+    # by hand: 5 alone -> 0.5; 1 below 5 -> 0; 3 between -> 1/2; 3 again: ranks 1,2 of
+    # {1,3,3,5} -> mid-rank 1.5 of 3; -9300 (an outlier) -> 0; 5 again, tied at the top of
+    # {-9300,1,3,3,5,5}: 4 below, mid-rank 4.5 of 5
+    assert [s.value_of(f) for f in (5.0, 1.0, 3.0, 3.0, -9300.0, 5.0)] == [
+        0.5, 0.0, 0.5, 0.5, 0.0, 4.5 / 5]
+    plain = DagSearch(make_grammar("structured", MULT.groups, None), np.random.default_rng(0))
+    assert plain.value_of(-9300.0) == -9300.0
+
+
+def test_quantile_values_stay_in_the_unit_interval_in_a_search() -> None:
+    rng = np.random.default_rng(1)
+    s = DagSearch(make_grammar("structured", MULT.groups, None), np.random.default_rng(0),
+                  selection="quantile")
+
+    def heavy(texts: list[str]) -> list[Evaluation]:  # a heavy-tailed cost
+        out = []
+        for t in texts:
+            f = -float(rng.pareto(0.8)) * 100
+            out.append(Evaluation(t, f, (f,), t))
+        return out
+
+    s.run(200, heavy)
+    assert all(0.0 <= n.mean <= 1.0 for n in s.dag.all_nodes if n.value_n)
+    assert s.best_reward == max(s.dag.rewards) or s.best_reward <= 0  # raw rewards kept apart
+
+
+def test_sa_temperature_scale() -> None:
+    assert temperature_scale("magnitude", -700.0, [1.0, 2.0]) == 700.0
+    assert temperature_scale("magnitude", 0.0, []) == 1e-9
+    # interquartile range of 0..4 is 3 - 1 = 2; before 4 neighbours, |f*|
+    assert temperature_scale("spread", -15.0, [0.0, 1.0, 2.0, 3.0, 4.0]) == 2.0
+    assert temperature_scale("spread", -15.0, [0.0, 4.0]) == 15.0
+    assert temperature_scale("spread", -15.0, [7.0] * 5) == 1e-9
+
+
+def test_derivation_spans_cover_the_word() -> None:
+    found = PLAN.derivation(OPTIMUM)
+    assert found is not None
+    word = tuple(str(OPTIMUM).split(" "))
+    spans = derivation_spans(PLAN, word, [p for _, p in found])
+    assert spans[-1] == (0, len(word), "<S>")  # the root last (post-order)
+    for start, end, symbol in spans:
+        assert 0 <= start < end <= len(word) and symbol[0] == "<"
+
+
+def test_regrowth_stays_in_the_grammar_and_changes_the_tree() -> None:
+    rng = np.random.default_rng(0)
+    for _ in range(30):
+        out = regrow(PLAN, OPTIMUM, rng)
+        assert out is not None and out != OPTIMUM
+        assert PLAN.derivation(out) is not None
+        assert str(out.children[0]) == "(task_done)" or out.children[0] != OPTIMUM.children[0]
+    # a tree the grammar does not derive has no regrowth
+    assert regrow(PLAN, parse("? ( [up] [down] )"), rng) is None
+
+
+def test_prunings_are_one_node_smaller_and_derived() -> None:
+    found = prunings(PLAN, OPTIMUM)
+    assert found and len(set(found)) == len(found)
+    for t in found:
+        assert PLAN.derivation(t) is not None
+        assert t.size() < OPTIMUM.size()
+    # unwrapping the guard leaves the plain ordered plan, one of them
+    plain = parse("? ( (task_done) -> ( [localise] [up] [tuck] [move_pick0] [down] [pick] "
+                  "[move_place] [place] ) )")
+    assert plain in found
+
+
+def test_the_idle_reference_is_the_do_nothing_trees_reward() -> None:
+    sc = load_scenario("bt_search/scenarios/pickplace-1.yaml")
+    sc = sc.with_learning(sc.learning.replace(max_evaluations=30, rounds=1,
+                                              samples_per_round=30,
+                                              improvement_reference="idle"))
+    learner = Learner(sc, runtime="fast")
+    learner.run()
+    idle = sc.task.episode(sc.task.idle_tree, 0).reward  # type: ignore[attr-defined]
+    assert learner.reference == pytest.approx(idle) and idle < -800  # doing nothing costs
+
+
+def test_the_idle_reference_needs_a_task_that_declares_one() -> None:
+    text = ("name: m\ntask: multiplication\nlearning: {improvement_reference: idle, "
+            "max_evaluations: 10, rounds: 1, samples_per_round: 10}\n")
+    learner = Learner(scenario_from_text(text, "m.yaml"))
+    with pytest.raises(UserInputError, match="declares its do-nothing tree"):
+        learner.run()
+
+
+def test_random_trees_of_table_i_are_parsed_back_unchanged() -> None:
+    """The derivation's bounds (first/last terminals, alphabets, longest words) skip only
+    what cannot match: every random Table I tree is still derived."""
+    g = make_grammar("structured", MULT.groups, None)
+    rng = np.random.default_rng(3)
+    for _ in range(50):
+        assert g.derivation(random_tree(g, rng)) is not None
+    assert g._parser is not None and math.isinf(g._parser.longest["<s+>"])
+
+
+def test_shifts_move_one_node_and_stay_in_the_grammar() -> None:
+    stuck = parse("? ( (task_done) -> ( ? ( (have_block) -> ( [localise] [up] [tuck] "
+                  "[move_pick0] ) ) [down] [pick] [up] [move_place] [place] ) )")
+    found = shifts(PLAN, stuck)
+    assert found and all(t.size() == stuck.size() and t != stuck for t in found)
+    assert all(PLAN.derivation(t) is not None for t in found)
+    # the step out of the guarded block, in front of it: towards the optimum
+    out = parse("? ( (task_done) -> ( [localise] ? ( (have_block) -> ( [up] [tuck] "
+                "[move_pick0] ) ) [down] [pick] [up] [move_place] [place] ) )")
+    assert out in found
+    # and never out of order: [up] before [localise] is not derived
+    assert parse(str(out).replace("[localise] ? ( (have_block) -> ( [up]",
+                                  "? ( (have_block) -> ( [up] [localise]")) not in found

@@ -217,7 +217,7 @@ def cmd_learn(args: argparse.Namespace) -> int:
 SEARCH_ONLY = {"methods": "--methods", "seeds": "--seeds", "max_evaluations":
                "--max-evaluations", "target": "--target", "heldout_episodes":
                "--heldout-episodes", "full_budget": "--full-budget", "settings": "--set",
-               "out": "--out"}
+               "out": "--out", "also_target": "--also-target"}
 """``bench`` flags that only ``--search`` reads (refused without it, never ignored)."""
 SEARCH_DEFAULTS = {"methods": ",".join(PAPER_METHODS), "seeds": 10,
                    "max_evaluations": 50_000, "target": "1.0"}
@@ -343,7 +343,7 @@ def _search_bench(args: argparse.Namespace) -> int:
     trials = run_to_target_trials(sc, methods, range(args.seeds), args.max_evaluations,
                                   args.workers or default_workers(), target,
                                   not args.full_budget, episodes, manual, args.out)
-    rows = summarise(trials, methods)
+    rows = summarise(trials, methods, args.also_target)
     if args.json:
         print(json.dumps({"scenario": sc.name, "target": target,
                           "max_evaluations": args.max_evaluations, "settings": args.settings,

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import math
 from collections.abc import Callable
 from typing import Any
 
@@ -48,6 +49,7 @@ def _checked(convert: Callable[[str], Any], ok: Callable[[Any], bool],
 _positive_int = _checked(int, lambda v: v >= 1, "a positive integer")
 _non_negative_int = _checked(int, lambda v: v >= 0, "an integer >= 0")
 _positive_float = _checked(float, lambda v: 0 < v < float("inf"), "a positive number")
+_finite_float = _checked(float, math.isfinite, "a finite number")
 
 
 class _Parser(argparse.ArgumentParser):
@@ -219,6 +221,10 @@ def build_parser() -> argparse.ArgumentParser:
                    help="with --search: the reward that counts as reached (default 1.0), or "
                    "'manual-heldout': the manual design's reward on the held-out worlds, "
                    "measured for each new incumbent outside the budget")
+    b.add_argument("--also-target", type=_finite_float, action="append", default=[],
+                   metavar="REWARD", help="with --search: also report how many trials reached "
+                   "this reward and after how many evaluations, read from their curves "
+                   "(repeatable; not a stopping rule)")
     b.add_argument("--heldout-episodes", type=_non_negative_int,
                    help="with --search: evaluate each trial's answer on this many of the "
                    "scenario's evaluation worlds (default: its evaluation.episodes; 0: none)")

@@ -52,7 +52,7 @@ import statistics
 import time
 from collections.abc import Iterable, Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any
 
 from bt_search.errors import UserInputError
@@ -122,6 +122,15 @@ class Trial:
     heldout_reward: float | None = None
     heldout_normalized: float | None = None
     heldout_checks: int = 0
+    improvements: list[list[float]] = field(default_factory=list)
+    """``[evaluation, best reward]`` at each new best training reward: the trial's curve,
+    which any other target is read from afterwards (:func:`evaluations_to`)."""
+
+
+def evaluations_to(trial: Trial, target: float) -> int | None:
+    """The distinct evaluation at which ``trial``'s best training reward first reached
+    ``target`` (None if it never did, or the trial kept no curve)."""
+    return next((int(e) for e, f in trial.improvements if f >= target), None)
 
 
 def heldout_mean(scenario: Scenario, tree: str, episodes: int) -> float:
@@ -179,7 +188,11 @@ def run_to_target(scenario_json: str, source: str, method: str, seed: int,
         assert manual is not None
         return checked[incumbent] >= manual
 
+    curve: list[list[float]] = []
+
     def on_evaluation(rec: dict[str, Any]) -> None:
+        if not curve or rec["best_reward"] > curve[-1][1]:
+            curve.append([int(rec["evaluation"]), float(rec["best_reward"])])
         if not first and reached(rec):
             first.append(int(rec["evaluation"]))
             if stop_at_target and on_heldout and learner is not None:
@@ -201,7 +214,8 @@ def run_to_target(scenario_json: str, source: str, method: str, seed: int,
              "-" if heldout is None else f"{heldout:.4f}")
     return Trial(method, seed, bool(first), first[0] if first else None, result.best_reward,
                  result.evaluations, seconds, result.best_tree, chosen,
-                 answer.normalized_reward, heldout, ratio(heldout, manual), len(checked))
+                 answer.normalized_reward, heldout, ratio(heldout, manual), len(checked),
+                 curve)
 
 
 BENCH_SPEC = "bench-search.json"
@@ -290,8 +304,11 @@ def run_to_target_trials(scenario: Scenario, methods: Sequence[str], seeds: Iter
     return [done[k] for k in keys]
 
 
-def summarise(trials: Sequence[Trial], methods: Sequence[str]) -> list[dict[str, Any]]:
-    """One row per method, in the order given."""
+def summarise(trials: Sequence[Trial], methods: Sequence[str],
+              also: Sequence[float] = ()) -> list[dict[str, Any]]:
+    """One row per method, in the order given; for each reward in ``also`` (other targets,
+    read from the trials' curves), ``also``: its ``target``, the trials that ``reached`` it
+    and their ``median_evaluations``."""
     rows = []
     for m in methods:
         mine = [t for t in trials if t.method == m]
@@ -306,8 +323,14 @@ def summarise(trials: Sequence[Trial], methods: Sequence[str]) -> list[dict[str,
             "median_final_reward": statistics.median(t.final_reward for t in mine),
             "median_heldout_reward": _median_or_none([t.heldout_reward for t in mine]),
             "mean_seconds": statistics.fmean(t.seconds for t in mine),
+            "also": [_also(mine, r) for r in also],
         })
     return rows
+
+
+def _also(trials: Sequence[Trial], target: float) -> dict[str, Any]:
+    hits = [n for t in trials if (n := evaluations_to(t, target)) is not None]
+    return {"target": target, "reached": len(hits), "median_evaluations": _median_int(hits)}
 
 
 def search_benchmark(scenario: Scenario, methods: Sequence[str], seeds: Iterable[int],
@@ -328,14 +351,21 @@ def search_benchmark(scenario: Scenario, methods: Sequence[str], seeds: Iterable
 
 def format_table(rows: Sequence[dict[str, Any]]) -> str:
     """The rows of :func:`search_benchmark` as a Markdown table."""
-    header = ("| method | reached | median evaluations to target | median final reward "
-              "| median held-out reward | mean seconds per trial |")
-    lines = [header, "| --- | ---: | ---: | ---: | ---: | ---: |"]
+    also = [a["target"] for a in rows[0].get("also", ())] if rows else []
+    header = ("| method | reached | median evaluations to target | "
+              + "".join(f"reached {_fmt(t)} | median evaluations to {_fmt(t)} | "
+                        for t in also)
+              + "median final reward | median held-out reward | mean seconds per trial |")
+    lines = [header, "| --- " + "| ---: " * (5 + 2 * len(also)) + "|"]
     for r in rows:
         med = r["median_evaluations_to_target"]
         ho = r.get("median_heldout_reward")
+        extra = "".join(f"{a['reached']}/{r['seeds']} | "
+                        f"{'-' if a['median_evaluations'] is None else a['median_evaluations']}"
+                        " | " for a in r.get("also", ()))
         lines.append(f"| {r['method']} | {r['reached']}/{r['seeds']} | "
-                     f"{'-' if med is None else med} | {_fmt(r['median_final_reward'])} | "
+                     f"{'-' if med is None else med} | {extra}"
+                     f"{_fmt(r['median_final_reward'])} | "
                      f"{'-' if ho is None else _fmt(ho)} | {r['mean_seconds']:.1f} |")
     return "\n".join(lines)
 

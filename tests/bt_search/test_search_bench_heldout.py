@@ -145,3 +145,32 @@ def test_manual_heldout_target_from_the_command_line() -> None:
     # 30 evaluations are far from the manual design (-15.5): not reached, but measured
     assert not trial["reached"] and trial["evaluations_to_target"] is None
     assert trial["heldout_checks"] >= 1 and trial["evaluations"] == 30
+
+
+def test_a_trial_keeps_its_curve_and_other_targets_are_read_from_it() -> None:
+    from bt_search.api import as_scenario
+    from bt_search.experiments.search_bench import (
+        Trial,
+        evaluations_to,
+        format_table,
+        run_to_target,
+        summarise,
+    )
+
+    sc = as_scenario("multiplication")  # by name: wherever the shipped files are
+    trial = run_to_target(sc.to_json(), sc.source, "mcdags-sa", 0, 300, 1.0, False)
+    curve = trial.improvements
+    assert curve and [e for e, _ in curve] == sorted({e for e, _ in curve})
+    assert [f for _, f in curve] == sorted(f for _, f in curve)  # only new bests
+    assert curve[-1][1] == trial.final_reward
+    halfway = curve[len(curve) // 2]
+    assert evaluations_to(trial, halfway[1]) == halfway[0]
+    assert evaluations_to(trial, 2.0) is None
+    # by hand: two trials reach 0.5 at 10 and 30, one never does
+    made = [Trial("m", s, False, None, f, 40, 1.0, None, None, None, improvements=c)
+            for s, (f, c) in enumerate([(0.6, [[3, 0.1], [10, 0.6]]),
+                                        (0.5, [[30, 0.5]]), (0.2, [[5, 0.2]])])]
+    (row,) = summarise(made, ["m"], [0.5])
+    assert row["also"] == [{"target": 0.5, "reached": 2, "median_evaluations": 20}]
+    assert "| reached 0.5 | median evaluations to 0.5 |" in format_table([row])
+    assert "| 2/3 | 20 |" in format_table([row])

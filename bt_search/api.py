@@ -26,7 +26,7 @@ from typing import Any
 from bt_search.checks import check_str
 from bt_search.errors import RunFolderError, UserInputError
 from bt_search.evaluation.calibration import ConditionCalibration, calibrate
-from bt_search.evaluation.evaluator import held_out
+from bt_search.evaluation.evaluator import held_out, held_out_floor
 from bt_search.evaluation.executors import make_executor
 from bt_search.evaluation.stats import ratio
 from bt_search.experiments.ablation import Ablation, ablate
@@ -219,7 +219,11 @@ class HeldOutResult:
     """A tree's return on held-out worlds ``seed, seed+1, ...`` (never training worlds):
     ``mean`` ± ``sem`` over ``episodes``, each episode's return, the tasks' mean ``info``;
     with a manual design, its ``manual_mean`` ± ``manual_sem`` on the same worlds and
-    ``normalized`` = mean / manual_mean (None when that is 0)."""
+    ``normalized``, the share of the way from the floor to the manual design,
+    (mean - floor) / (manual_mean - floor): the floor is 0 (mean / manual_mean) unless the
+    task declares a do-nothing tree, whose mean on the same worlds it then is
+    (:func:`~bt_search.evaluation.stats.ratio`); None when the manual design scores the
+    floor."""
 
     scenario: str
     tree: str
@@ -263,12 +267,14 @@ def evaluate(scenario: ScenarioLike, tree: Tree | str, *, episodes: int | None =
         res = held_out(sc.task_id, sc.task_params, str(parsed), n, first, runtime, ex)
         ref = None if manual is None else held_out(
             sc.task_id, sc.task_params, str(manual), n, first, runtime, ex)
+        floor = 0.0 if ref is None else held_out_floor(sc.task_id, sc.task_params, n, first,
+                                                       runtime, ex)
     return HeldOutResult(
         sc.name, str(parsed), res["mean"], res["sem"], res["episodes"], res["seed"],
         tuple(res["rewards"]), res["info"],
         manual_mean=None if ref is None else ref["mean"],
         manual_sem=None if ref is None else ref["sem"],
-        normalized=None if ref is None else ratio(res["mean"], ref["mean"]))
+        normalized=None if ref is None else ratio(res["mean"], ref["mean"], floor))
 
 
 def _tree_for(scenario: Scenario, tree: Tree | str) -> Tree:

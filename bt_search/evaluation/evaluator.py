@@ -28,7 +28,7 @@ from bt_search.errors import EvaluationError
 from bt_search.evaluation.executors import cancel
 from bt_search.evaluation.stats import standard_error
 from bt_search.tasks import registry
-from bt_search.tasks.base import Task
+from bt_search.tasks.base import Task, idle_tree
 from bt_search.tree.model import Path, parse
 
 log = logging.getLogger(__name__)
@@ -240,6 +240,19 @@ class Evaluator:
         reconstructed = str(raw["reconstructed"])
         return Evaluation(text, float(np.mean(rewards)), rewards, reconstructed, False, None,
                           dict(raw.get("info", {})), self.block)
+
+
+def held_out_floor(task_id: str, task_params: Mapping[str, Any], episodes: int, seed: int,
+                   runtime: str = "fast", executor: Executor | None = None) -> float:
+    """The floor normalised rewards start from (:func:`~bt_search.evaluation.stats.ratio`):
+    the mean reward of the task's do-nothing tree (its ``idle_tree``) on the same held-out
+    worlds as :func:`held_out`, or 0 for a task without one (rewards that count what was
+    done: doing nothing scores 0)."""
+    idle = idle_tree(_task_for(task_spec(task_id, task_params)))
+    if idle is None:
+        return 0.0
+    return float(held_out(task_id, task_params, str(idle), episodes, seed, runtime,
+                          executor)["mean"])
 
 
 def held_out(task_id: str, task_params: Mapping[str, Any], tree_text: str, episodes: int,

@@ -56,7 +56,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from bt_search.errors import UserInputError
-from bt_search.evaluation.evaluator import held_out
+from bt_search.evaluation.evaluator import held_out, held_out_floor
 from bt_search.evaluation.stats import ratio
 from bt_search.experiments.same_runs import folder_difference
 from bt_search.io.files import atomic_write_json
@@ -209,12 +209,14 @@ def run_to_target(scenario_json: str, source: str, method: str, seed: int,
         heldout = checked.get(chosen)
         if heldout is None:
             heldout = heldout_mean(scenario, chosen, heldout_episodes)
+    floor = 0.0 if heldout is None or manual is None else held_out_floor(
+        scenario.task_id, scenario.task_params, heldout_episodes, scenario.evaluation.seed)
     log.info("%s seed %d: best %.4f after %d evaluations (%.1f s), held out %s", method,
              seed, result.best_reward, result.evaluations, seconds,
              "-" if heldout is None else f"{heldout:.4f}")
     return Trial(method, seed, bool(first), first[0] if first else None, result.best_reward,
                  result.evaluations, seconds, result.best_tree, chosen,
-                 answer.normalized_reward, heldout, ratio(heldout, manual), len(checked),
+                 answer.normalized_reward, heldout, ratio(heldout, manual, floor), len(checked),
                  curve)
 
 

@@ -17,7 +17,7 @@ from typing import Any
 import numpy as np
 
 from bt_search.errors import UserInputError
-from bt_search.evaluation.evaluator import held_out
+from bt_search.evaluation.evaluator import held_out, held_out_floor
 from bt_search.evaluation.stats import ratio, standard_error
 from bt_search.scenario.loader import Scenario
 from bt_search.tree.model import Tree
@@ -57,10 +57,11 @@ def transfer_row(sc: Scenario, tree: Tree, episodes: int, seed: int, runtime: st
     sc.check_tree(tree, "tree", run=True)
     res = held_out(sc.task_id, sc.task_params, str(tree), episodes, seed, runtime, executor)
     ref = held_out(sc.task_id, sc.task_params, str(manual), episodes, seed, runtime, executor)
+    floor = held_out_floor(sc.task_id, sc.task_params, episodes, seed, runtime, executor)
     diff = np.asarray(res["rewards"]) - np.asarray(ref["rewards"])
     return TransferRow(sc.name, sc.source, res["episodes"], seed, res["mean"], res["sem"],
                        ref["mean"], ref["sem"], float(diff.mean()), standard_error(diff),
-                       ratio(res["mean"], ref["mean"]))
+                       ratio(res["mean"], ref["mean"], floor))
 
 
 def format_table(rows: Sequence[TransferRow]) -> str:

@@ -13,7 +13,7 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
-from bt_search.evaluation.evaluator import held_out
+from bt_search.evaluation.evaluator import held_out, held_out_floor
 from bt_search.evaluation.stats import ratio
 from bt_search.io.plots import row_key
 from bt_search.io.run_folder import FORMAT_VERSION, PROGRESS, RUN, ResumeMismatch, RunFolder
@@ -125,7 +125,9 @@ def run_experiment_trial(job: TrialJob) -> dict[str, Any]:
         if job.manual_heldout is not None:
             best["manual_heldout_mean"] = job.manual_heldout["mean"]
             best["manual_heldout_sem"] = job.manual_heldout["sem"]
-            best["normalized"] = ratio(best["heldout_mean"], job.manual_heldout["mean"])
+            floor = held_out_floor(sc.task_id, sc.task_params, job.heldout_episodes,
+                                   job.heldout_seed)
+            best["normalized"] = ratio(best["heldout_mean"], job.manual_heldout["mean"], floor)
     folder.checkpoint({"round": result.rounds, "best_reward": result.best_reward},
                       done=result.stopped != "interrupted")
     folder.write_best(best)

@@ -14,15 +14,25 @@ groups:
   - {name: fetch0, actions: [localise, up, tuck, move_pick0, down, pick], conditions: [have_block, cube0_placed, task_done]}
   - {name: deliver, actions: [up, move_place, down, place], conditions: [have_block, task_done]}
 default_action: null
+# The structure a user of this robot would write (docs/scenarios.md, "Declaring a grammar"):
+# a level-1 subtree is either the goal check (task_done) or the plan, fetch0's steps in their
+# order, then deliver's, each step an action or a guarded block ? ( cond -> ( steps ) ).
+# Table I's own subtrees over the two groups stay available beside it.
+grammar:
+  ordered: [fetch0, deliver]
+  depth: 1
+  productions: |
+    <s> ::= (task_done) | -> ( <seq:fetch0> <seq:deliver> )
 learning:
-  # Table I cannot derive the trees this task needs (a guard over several actions inside a
-  # sequence: the peer's 'f( have_block? s( tuck move_pick0 ) )'), so the learner searches
-  # the simplified grammar of Sec. V-A over the same leaves (see the README's notes).
-  method: no-structure
-  rounds: 50
+  method: mcdags-sa
+  selection: quantile           # rank-based UCT: the cost is heavy-tailed
+  improvement_reference: idle   # backward edges for trees better than doing nothing
+  sa_scale: spread              # SA's temperature from the spread of rewards, not |f*|
+  regrow_weight: 0.5            # half of SA's moves inside a subtree (regrow, prune, shift)
+  rounds: 200
   samples_per_round: 200
   episodes_per_evaluation: 1
-  max_evaluations: 5000
+  max_evaluations: 20000
 evaluation:
   episodes: 1
   seed: 100000

@@ -18,6 +18,7 @@ from bt_search.evaluation.stats import ratio
 from bt_search.search.learner import Learner, LearnResult
 from bt_search.search.selection import select
 from bt_search.search.stopping import SkipFinalChoice, StopSwitch
+from bt_search.tasks.base import idle_tree
 from bt_search.tree.model import Tree, parse
 
 
@@ -139,9 +140,11 @@ def summarise_run(learner: Learner, result: LearnResult,
     ev = learner.worlds.lookup(tree) if tree else None
     normalized = None
     if manual_ref is not None:
+        idle = idle_tree(sc.task)
+        floor = 0.0 if idle is None else learner.evaluator.evaluate(str(idle)).reward
         normalized = (ratio(validation["validation_reward"], validation[
-            "manual_validation_reward"]) if validation.get("manual_validation_reward")
-            else ratio(reward, manual_ref.reward))
+            "manual_validation_reward"], floor) if validation.get("manual_validation_reward")
+            else ratio(reward, manual_ref.reward, floor))
     return RunResult(
         tree=_tree(tree), reward=reward, method=cfg.method, seed=sc.seed, scenario=sc.name,
         evaluations=result.evaluations, rounds=result.rounds, stopped=result.stopped,

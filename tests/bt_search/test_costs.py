@@ -169,3 +169,27 @@ def test_shifts_move_one_node_and_stay_in_the_grammar() -> None:
     # and never out of order: [up] before [localise] is not derived
     assert parse(str(out).replace("[localise] ? ( (have_block) -> ( [up]",
                                   "? ( (have_block) -> ( [up] [localise]")) not in found
+
+
+def test_normalized_is_the_share_of_the_way_from_the_floor_to_the_manual_design() -> None:
+    from bt_search.evaluation.stats import ratio
+
+    assert ratio(6.0, 3.0) == 2.0 and ratio(6.0, 0.0) is None  # the paper's: f / manual
+    # a cost: floor -912 (doing nothing), manual -15.5; by hand
+    assert ratio(-15.5, -15.5, -912.0) == 1.0
+    assert ratio(-912.0, -15.5, -912.0) == 0.0
+    assert ratio(-742.0, -15.5, -912.0) == pytest.approx(170.0 / 896.5)
+    assert ratio(-15.0, -15.5, -912.0) == pytest.approx(897.0 / 896.5)  # better than manual
+    assert ratio(-5.0, -912.0, -912.0) is None
+
+
+def test_evaluate_normalizes_a_cost_from_the_do_nothing_floor() -> None:
+    from bt_search import api
+
+    optimum = api.evaluate("pickplace-1", OPTIMUM)
+    assert optimum.normalized is not None and 1.0 < optimum.normalized < 1.001
+    idle = api.evaluate("pickplace-1", parse("(task_done)"))
+    assert idle.normalized == 0.0
+    counts = api.evaluate("marine", parse("? ( -> ( [coverage] ) )"), episodes=2)
+    assert counts.manual_mean is not None  # no do-nothing tree: the paper's ratio, as before
+    assert counts.normalized == counts.mean / counts.manual_mean

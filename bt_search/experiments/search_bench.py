@@ -125,6 +125,9 @@ class Trial:
     improvements: list[list[float]] = field(default_factory=list)
     """``[evaluation, best reward]`` at each new best training reward: the trial's curve,
     which any other target is read from afterwards (:func:`evaluations_to`)."""
+    heldout_info: dict[str, float] = field(default_factory=dict)
+    """The task's mean ``info`` figures of the answer on the held-out worlds (e.g. the
+    share of them it ``completed``)."""
 
 
 def evaluations_to(trial: Trial, target: float) -> int | None:
@@ -204,11 +207,12 @@ def run_to_target(scenario_json: str, source: str, method: str, seed: int,
     seconds = time.perf_counter() - t0
     answer = summarise_run(learner, result)
     heldout = None
+    info: dict[str, float] = {}
     chosen = None if answer.tree is None else str(answer.tree)
     if heldout_episodes > 0 and chosen:
-        heldout = checked.get(chosen)
-        if heldout is None:
-            heldout = heldout_mean(scenario, chosen, heldout_episodes)
+        ho = held_out(scenario.task_id, scenario.task_params, chosen, heldout_episodes,
+                      scenario.evaluation.seed)
+        heldout, info = float(ho["mean"]), dict(ho["info"])
     floor = 0.0 if heldout is None or manual is None else held_out_floor(
         scenario.task_id, scenario.task_params, heldout_episodes, scenario.evaluation.seed)
     log.info("%s seed %d: best %.4f after %d evaluations (%.1f s), held out %s", method,
@@ -217,7 +221,7 @@ def run_to_target(scenario_json: str, source: str, method: str, seed: int,
     return Trial(method, seed, bool(first), first[0] if first else None, result.best_reward,
                  result.evaluations, seconds, result.best_tree, chosen,
                  answer.normalized_reward, heldout, ratio(heldout, manual, floor), len(checked),
-                 curve)
+                 curve, info)
 
 
 BENCH_SPEC = "bench-search.json"
@@ -325,6 +329,8 @@ def summarise(trials: Sequence[Trial], methods: Sequence[str],
             "median_final_reward": statistics.median(t.final_reward for t in mine),
             "median_heldout_reward": _median_or_none([t.heldout_reward for t in mine]),
             "mean_seconds": statistics.fmean(t.seconds for t in mine),
+            "completed": (sum(t.heldout_info.get("completed") == 1.0 for t in mine)
+                          if any("completed" in t.heldout_info for t in mine) else None),
             "also": [_also(mine, r) for r in also],
         })
     return rows
@@ -354,17 +360,21 @@ def search_benchmark(scenario: Scenario, methods: Sequence[str], seeds: Iterable
 def format_table(rows: Sequence[dict[str, Any]]) -> str:
     """The rows of :func:`search_benchmark` as a Markdown table."""
     also = [a["target"] for a in rows[0].get("also", ())] if rows else []
+    done = any(r.get("completed") is not None for r in rows)
     header = ("| method | reached | median evaluations to target | "
               + "".join(f"reached {_fmt(t)} | median evaluations to {_fmt(t)} | "
                         for t in also)
+              + ("completed held out | " if done else "")
               + "median final reward | median held-out reward | mean seconds per trial |")
-    lines = [header, "| --- " + "| ---: " * (5 + 2 * len(also)) + "|"]
+    lines = [header, "| --- " + "| ---: " * (5 + 2 * len(also) + done) + "|"]
     for r in rows:
         med = r["median_evaluations_to_target"]
         ho = r.get("median_heldout_reward")
         extra = "".join(f"{a['reached']}/{r['seeds']} | "
                         f"{'-' if a['median_evaluations'] is None else a['median_evaluations']}"
                         " | " for a in r.get("also", ()))
+        if done:
+            extra += f"{r.get('completed') or 0}/{r['seeds']} | "
         lines.append(f"| {r['method']} | {r['reached']}/{r['seeds']} | "
                      f"{'-' if med is None else med} | {extra}"
                      f"{_fmt(r['median_final_reward'])} | "

@@ -16,15 +16,29 @@ groups:
   - {name: fetch2, actions: [localise, up, tuck, move_pick2, down, pick], conditions: [have_block, table2_visited, task_done]}
   - {name: deliver, actions: [up, move_place, down, place], conditions: [have_block, task_done, cube0_placed]}
 default_action: null
+# The structure a user of this robot would write (docs/scenarios.md, "Declaring a grammar"):
+# a level-1 subtree is the goal check (task_done) or the plan: perhaps fetch0's first steps
+# (getting ready), then, perhaps guarded (unless a cube is held), each table's fetch steps in
+# turn and in their order, then the delivery's; steps are actions or guarded blocks
+# ? ( cond -> ( steps ) ) two deep (try a table unless visited; tuck and drive unless holding).
+# Table I's own subtrees stay available beside it.
+grammar:
+  ordered: [fetch0, fetch1, fetch2, deliver]
+  depth: 2
+  productions: |
+    <s>     ::= (task_done) | -> ( <get> <seq:deliver> ) | -> ( <seq:fetch0> <get> <seq:deliver> )
+    <get>   ::= <tries> | ? ( <Cv:deliver> -> ( <tries> ) )
+    <tries> ::= <seq:fetch0> <seq:fetch1> <seq:fetch2>
 learning:
-  # Table I cannot derive the trees this task needs (a guard over several actions inside a
-  # sequence: the peer's 'f( have_block? s( tuck move_pick0 ) )'), so the learner searches
-  # the simplified grammar of Sec. V-A over the same leaves (see the README's notes).
-  method: no-structure
-  rounds: 50
+  method: mcdags-sa
+  selection: quantile           # rank-based UCT: the cost is heavy-tailed
+  improvement_reference: idle   # backward edges for trees better than doing nothing
+  sa_scale: spread              # SA's temperature from the spread of rewards, not |f*|
+  regrow_weight: 0.5            # half of SA's moves inside a subtree (regrow, prune, shift)
+  rounds: 500
   samples_per_round: 200
   episodes_per_evaluation: 1
-  max_evaluations: 5000
+  max_evaluations: 50000
 evaluation:
   episodes: 1
   seed: 100000

@@ -51,7 +51,9 @@ def test_full_budget_trials_spend_the_budget_and_report_the_answer_held_out() ->
         expected = held_out(sc.task_id, sc.task_params, t["chosen_tree"], 3,
                             sc.evaluation.seed)["mean"]
         assert t["heldout_reward"] == pytest.approx(expected)
-        assert t["heldout_normalized"] == pytest.approx(expected / manual)
+        # normalized from the do-nothing floor (a cost): the share of the way to the manual
+        floor = held_out(sc.task_id, sc.task_params, "(task_done)", 3, sc.evaluation.seed)["mean"]
+        assert t["heldout_normalized"] == pytest.approx((expected - floor) / (manual - floor))
     for row in out["rows"]:
         mine = sorted(t["heldout_reward"] for t in out["trials"] if t["method"] == row["method"])
         assert row["median_heldout_reward"] == pytest.approx(sum(mine) / 2)
@@ -174,3 +176,16 @@ def test_a_trial_keeps_its_curve_and_other_targets_are_read_from_it() -> None:
     assert row["also"] == [{"target": 0.5, "reached": 2, "median_evaluations": 20}]
     assert "| reached 0.5 | median evaluations to 0.5 |" in format_table([row])
     assert "| 2/3 | 20 |" in format_table([row])
+
+
+def test_a_trial_records_its_answers_held_out_figures_and_the_table_counts_completion() -> None:
+    from bt_search.api import as_scenario
+    from bt_search.experiments.search_bench import format_table, run_to_target, summarise
+
+    sc = as_scenario("pickplace-1")
+    trial = run_to_target(sc.to_json(), sc.source, "random", 0, 40, -15.15, False, 1)
+    assert trial.heldout_info["completed"] in (0.0, 1.0)
+    assert trial.heldout_info["cost"] == pytest.approx(-trial.heldout_reward)  # type: ignore[operator]
+    (row,) = summarise([trial], ["random"])
+    assert row["completed"] == int(trial.heldout_info["completed"])
+    assert "completed held out" in format_table([row])

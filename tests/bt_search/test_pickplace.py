@@ -360,3 +360,14 @@ def test_a_short_learn_improves_on_a_random_tree() -> None:
     assert tree is not None and result.reward > first[0]
     assert result.reward == pytest.approx(load_scenario(SCENARIOS[0]).task.episode(
         tree, 0).reward, abs=50)
+
+
+def test_scenario_2_is_completed_only_when_all_three_setups_are() -> None:
+    """The peer's rule (its environment.py): a tree that fetches from table 0 only completes
+    one of the three setups, and so does not complete the scenario."""
+    task = make_task({"scenario": 2, "noise": False})
+    only0 = from_peer("f( task_done? s( localise up f( have_block? s( tuck move_pick0 ) ) "
+                      "down pick move_place place ) )")
+    result = task.episode(only0, 0)
+    assert result.info["completed"] == 0.0
+    assert task.episode(task.manual_tree, 0).info["completed"] == 1.0  # type: ignore[arg-type]

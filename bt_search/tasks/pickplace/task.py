@@ -1,7 +1,8 @@
 """The pick-and-place task: scenarios 1-3 of the peer, their groups and manual designs.
 
 Scenario 1: one cube at pick table 0. Scenario 2: one cube at one of the three pick tables;
-an episode runs the tree once per table and its reward is the mean (as the peer does).
+an episode runs the tree once per table and its reward is the mean (as the peer does); it
+is ``completed`` only if the tree completed it in all three (the peer's rule).
 Scenario 3: three cubes, one at each pick table. An episode ticks the tree until the root
 has returned SUCCESS ``successes`` times in a row, or FAILURE ``max_fails`` times in all, or
 ``max_ticks`` ticks have passed; its reward is -cost (:mod:`~bt_search.tasks.pickplace.cost`)
@@ -152,6 +153,7 @@ class PickPlaceTask:
         streams = np.random.SeedSequence(seed).spawn(len(setups))
         totals: dict[str, float] = {}
         activated: frozenset[Path] = frozenset()
+        every = True  # completed in every setup: the peer's rule for scenario 2
         for spawns, stream in zip(setups, streams, strict=True):
             world = World(spawns, np.random.default_rng(stream),
                           deterministic=self.deterministic, noise=self.noise,
@@ -163,6 +165,8 @@ class PickPlaceTask:
                        "completed": float(world.done()), "elapsed_s": world.elapsed}
             for key, value in figures.items():
                 totals[key] = totals.get(key, 0.0) + value / len(setups)
+            every = every and world.done()
+        totals["completed"] = float(every)
         return EpisodeResult(-totals["cost"], activated, totals)
 
 

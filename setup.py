@@ -21,7 +21,7 @@ import json
 import os
 from pathlib import Path
 
-from setuptools import setup
+from setuptools import find_packages, setup
 from setuptools.command.build_ext import build_ext
 from setuptools.errors import CCompilerError, ExecError, PlatformError
 
@@ -109,4 +109,8 @@ if os.environ.get("BT_SEARCH_NATIVE", "1") != "0":
 elif MANIFEST.exists():
     MANIFEST.unlink()  # a pure install: extensions left in the tree are not loaded
 
-setup(ext_modules=ext_modules, cmdclass={"build_ext": BuildExt})
+# The packages, and the shipped scenario files: the top-level folder scenarios/ is the package
+# bt_search.scenarios (bt_search.io.scenario_files finds them by name, from any folder).
+PACKAGES_FOUND = [*find_packages(include=["bt_search*", "marine_sim*"]), "bt_search.scenarios"]
+setup(packages=PACKAGES_FOUND, package_dir={"bt_search.scenarios": "scenarios"},
+      ext_modules=ext_modules, cmdclass={"build_ext": BuildExt})

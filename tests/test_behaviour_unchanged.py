@@ -35,13 +35,13 @@ ROTATING_MARINE = SMALL_MARINE.replace("rotate_worlds: 0, climb_literals: 0",
                                        "rotate_worlds: 1, climb_literals: 2, "
                                        "climb_evaluations: 6")
 
-NO_CLIMB = (ROOT / "bt_search" / "scenarios" / "multiplication.yaml").read_text().replace(
+NO_CLIMB = (ROOT / "scenarios" / "multiplication.yaml").read_text().replace(
     "climb_literals: 2", "climb_literals: 0")
 
 CASES = [
-    ("multiplication-scenario", (ROOT / "bt_search" / "scenarios" / "multiplication.yaml").read_text(),
+    ("multiplication-scenario", (ROOT / "scenarios" / "multiplication.yaml").read_text(),
      ["--samples-per-round", "100", "--max-evaluations", "700"]),
-    ("multiplication-random-climb", (ROOT / "bt_search" / "scenarios" / "multiplication.yaml").read_text(),
+    ("multiplication-random-climb", (ROOT / "scenarios" / "multiplication.yaml").read_text(),
      ["--method", "random-climb", "--samples-per-round", "100", "--max-evaluations", "500"]),
     *[(f"multiplication-{m}", NO_CLIMB,
        ["--method", m, "--rounds", "14", "--samples-per-round", "20",

@@ -1,5 +1,6 @@
-"""The built wheel carries the scenario files: installed into a fresh venv, ``bt-search``
-finds ``marine`` by name from an empty folder (about 20 s: a build and an install).
+"""The built wheel carries the scenario files (the top-level ``scenarios/``, installed as
+``bt_search.scenarios``): installed into a fresh venv, ``bt-search validate marine`` finds
+``marine`` by name from an empty folder (about 20 s: a build and an install).
 
 The wheel is built from a clean copy of the sources (no extensions, no build record), as from
 a fresh clone, and pure (``BT_SEARCH_NATIVE=0``: compiling takes a minute and a half, and
@@ -34,7 +35,8 @@ def test_wheel_installs_and_finds_shipped_scenarios_by_name(tmp_path: pathlib.Pa
                          cwd=empty, env=env, capture_output=True, text=True, timeout=300)
     assert res.returncode == 0, res.stderr
     installed = str(venv.resolve())
-    assert res.stdout.startswith(f"ok: {installed}") and "marine_sim/scenarios/marine.yaml" \
+    # the top-level scenarios/ folder, installed as the package bt_search.scenarios
+    assert res.stdout.startswith(f"ok: {installed}") and "bt_search/scenarios/marine.yaml" \
         in res.stdout, res.stdout
     res = subprocess.run([str(venv / "bin" / "bt-search"), "validate"], cwd=empty, env=env,
                          capture_output=True, text=True, timeout=300)

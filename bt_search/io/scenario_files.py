@@ -2,11 +2,11 @@
 
 A scenario argument is a path or a name. A path to an existing file is read as it is;
 otherwise a bare name (no folder part, ``.yaml`` optional) is looked up as ``NAME.yaml`` in
-the scenario folders: the package ``bt_search.scenarios`` and every package named by an
-entry point of the group ``bt_search.scenarios`` (marine_sim registers
-``marine_sim.scenarios``). Every ``.yaml`` file in those folders is found, so a file added
-to one needs no registration. The folders are package data, so this works from any folder
-and from an installed wheel.
+the scenario folders: the shipped one, the checkout's top-level ``scenarios/`` (installed as
+the package ``bt_search.scenarios``), then every package named by an entry point of the
+group ``bt_search.scenarios`` (another distribution's folder of its own). Every ``.yaml``
+file in those folders is found, so a file added to one needs no registration. The folders
+are package data, so this works from any folder and from an installed wheel.
 """
 
 from __future__ import annotations
@@ -28,7 +28,7 @@ log = logging.getLogger(__name__)
 
 
 def scenario_packages() -> list[str]:
-    """The packages holding scenario files: bt_search's own, then the registered ones."""
+    """The packages holding scenario files: the shipped folder, then the registered ones."""
     found = [BUILT_IN]
     for ep in sorted(entry_points(group=ENTRY_POINT_GROUP), key=lambda e: e.name):
         if ep.value not in found:

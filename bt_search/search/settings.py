@@ -7,7 +7,7 @@ rule is ``selection: authors``, c = 1.0; ``uct_c`` unset means the rule's own co
 the bounded, resettable set of retained shortcuts (``max_shortcuts``, ``shortcut_reset``);
 why: the README's design notes. The rollout settings ``length_bias``, ``guarded_weight`` and
 ``incumbent_weight`` default to the paper's uniform random rollouts, and ``climb_literals``
-to 0 (no hill climbing between rounds); ``bt_search/scenarios/multiplication.yaml`` sets all four.
+to 0 (no hill climbing between rounds); ``scenarios/multiplication.yaml`` sets all four.
 Every field can be set in the scenario's ``learning`` block and most on the command line.
 Method, backprop and selection names are checked against their one table
 (:data:`~bt_search.search.methods.METHODS`, :data:`~bt_search.search.dag.BACKPROP_RULES`,

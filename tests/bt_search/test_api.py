@@ -31,7 +31,7 @@ from bt_search.tasks import registry
 from marine_sim.task import MANUAL_TREE_TEXT
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
-MULT = str(ROOT / "bt_search" / "scenarios" / "multiplication.yaml")
+MULT = str(ROOT / "scenarios" / "multiplication.yaml")
 GOLDEN = ROOT / "tests" / "golden"
 GOOD_TREE = "? ( -> ( (0) [0] ) -> ( [1] ) )"
 

@@ -18,7 +18,7 @@ ROOT = pathlib.Path(__file__).resolve().parents[2]
 
 def test_bench_quick_json_on_multiplication() -> None:
     res = subprocess.run([sys.executable, "-m", "bt_search", "bench",
-                          str(ROOT / "bt_search" / "scenarios" / "multiplication.yaml"), "--quick", "--json"],
+                          str(ROOT / "scenarios" / "multiplication.yaml"), "--quick", "--json"],
                          capture_output=True, text=True, timeout=600, check=False,
                          env=dict(os.environ, PYTHONPATH=str(ROOT)))
     assert res.returncode == 0, res.stderr
@@ -36,7 +36,7 @@ def test_bench_quick_json_on_multiplication() -> None:
 
 def _bench(*args: str) -> subprocess.CompletedProcess[str]:
     return subprocess.run([sys.executable, "-m", "bt_search", "bench",
-                           str(ROOT / "bt_search" / "scenarios" / "multiplication.yaml"), *args],
+                           str(ROOT / "scenarios" / "multiplication.yaml"), *args],
                           capture_output=True, text=True, timeout=600, check=False,
                           env=dict(os.environ, PYTHONPATH=str(ROOT)))
 
@@ -73,7 +73,7 @@ def test_bench_search_runs_every_trial_with_a_setting_changed() -> None:
     from bt_search.experiments.search_bench import with_settings
     from bt_search.scenario.loader import load_scenario, scenario_from_mapping
 
-    sc = load_scenario(ROOT / "bt_search" / "scenarios" / "multiplication.yaml")
+    sc = load_scenario(ROOT / "scenarios" / "multiplication.yaml")
     changed = with_settings(sc, ["selection=authors", "uct_c=0.8"])
     travelled = scenario_from_mapping(json.loads(changed.to_json())).learning  # to a worker
     assert (travelled.selection, travelled.uct_constant) == ("authors", 0.8)
@@ -261,10 +261,10 @@ def test_bench_rejects_bad_side_by_side_flags_in_one_line(tmp_path: pathlib.Path
               str(tmp_path / "nowhere.yaml")), "nowhere.yaml: no such file"),
             ((fixed, "--compare-scenario", "marine-nowhere"), "--compare-scenario: marine-nowhere: "),
             ((fixed, "--compare-scenario", str(not_python)), "--compare-scenario: "),
-            ((str(ROOT / "bt_search" / "scenarios" / "multiplication.yaml"),
+            ((str(ROOT / "scenarios" / "multiplication.yaml"),
               "--compare-scenario", fixed), "--compare-scenario: scenario 'multiplication'"),
             ((fixed, "--baseline-python", sys.executable, "--compare-scenario",
-              str(ROOT / "bt_search" / "scenarios" / "multiplication.yaml")),
+              str(ROOT / "scenarios" / "multiplication.yaml")),
              "has no manual tree")):
         res = subprocess.run([sys.executable, "-m", "bt_search", "bench", *args, "--quick"],
                              capture_output=True, text=True, timeout=120, check=False,

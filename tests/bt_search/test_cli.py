@@ -17,7 +17,7 @@ import pytest
 from bt_search.io.scenario_files import shipped_scenarios
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
-MULT = str(ROOT / "bt_search" / "scenarios" / "multiplication.yaml")
+MULT = str(ROOT / "scenarios" / "multiplication.yaml")
 GOOD_TREE = "? ( -> ( (0) [0] ) -> ( [1] ) )"
 
 

@@ -101,7 +101,7 @@ def test_the_budget_and_the_seed_decide_the_climb(batch: int) -> None:
 
 
 def scenario(**learning: Any) -> Any:
-    sc = load_scenario(ROOT / "bt_search" / "scenarios" / "multiplication.yaml").with_seed(3)
+    sc = load_scenario(ROOT / "scenarios" / "multiplication.yaml").with_seed(3)
     return sc.with_learning(sc.learning.replace(**learning))
 
 

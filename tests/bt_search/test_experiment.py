@@ -27,7 +27,7 @@ from bt_search.tasks.multiplication import MultiplicationTask
 from bt_search.tree.model import Tree, parse
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
-MULT = str(ROOT / "bt_search" / "scenarios" / "multiplication.yaml")
+MULT = str(ROOT / "scenarios" / "multiplication.yaml")
 METHODS = ["mcdags-sa", "random"]
 BUDGET = 200
 

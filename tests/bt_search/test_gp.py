@@ -45,7 +45,7 @@ from bt_search.search.gp_structured import StructuredOperators
 from bt_search.tree.model import MAX_DEPTH, Kind, Tree, parse
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
-MULT = str(ROOT / "bt_search" / "scenarios" / "multiplication.yaml")
+MULT = str(ROOT / "scenarios" / "multiplication.yaml")
 ALPHABETS = [Alphabet(("0", "1", "2"), ("a", "b"), True, 160),
              Alphabet(("x",), ("c",), False, 20),
              Alphabet(("0", "1", "2", "3"), (), True, 12),

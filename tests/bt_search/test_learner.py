@@ -20,7 +20,7 @@ from bt_search.search.methods import METHODS, PAPER_METHODS
 from bt_search.search.settings import learning_from_mapping
 from bt_search.tree.model import parse
 
-SCENARIO = (Path(__file__).resolve().parents[2] / "bt_search" / "scenarios"
+SCENARIO = (Path(__file__).resolve().parents[2] / "scenarios"
             / "multiplication.yaml")
 
 

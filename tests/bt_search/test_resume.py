@@ -14,7 +14,7 @@ import time
 import numpy as np
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
-MULT = str(ROOT / "bt_search" / "scenarios" / "multiplication.yaml")
+MULT = str(ROOT / "scenarios" / "multiplication.yaml")
 ARGS = ["--max-evaluations", "2500", "--executor", "serial", "--quiet", "--seed", "3"]
 
 

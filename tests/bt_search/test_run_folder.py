@@ -20,7 +20,7 @@ from bt_search.io import files
 from bt_search.io.run_folder import LOCK, RunFolder
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
-MULT = str(ROOT / "bt_search" / "scenarios" / "multiplication.yaml")
+MULT = str(ROOT / "scenarios" / "multiplication.yaml")
 QUICK = ["--executor", "serial", "--quiet"]
 
 

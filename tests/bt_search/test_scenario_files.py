@@ -18,7 +18,7 @@ ROOT = pathlib.Path(__file__).resolve().parents[2]
 def test_shipped_scenarios_are_found_by_name() -> None:
     shipped = shipped_scenarios()
     assert {"marine", "marine-crosscurrent", "marine-harbour", "multiplication"} <= set(shipped)
-    assert shipped["marine"] == str(ROOT / "marine_sim" / "scenarios" / "marine.yaml")
+    assert shipped["marine"] == str(ROOT / "scenarios" / "marine.yaml")
     assert scenario_path("marine") == scenario_path("marine.yaml") == shipped["marine"]
     assert load_scenario_arg("multiplication").task_id == "multiplication"
 
@@ -35,10 +35,10 @@ def test_unknown_names_and_old_paths_get_one_line_errors() -> None:
     with pytest.raises(ScenarioError, match=r"^marin: no such file, and no shipped scenario "
                        r"of that name \(did you mean 'marine'\?\); the shipped scenarios: "):
         scenario_path("marin")
-    with pytest.raises(ScenarioError, match=r"^scenarios/marine.yaml: no such file; the "
-                       r"shipped scenario 'marine' is .*marine_sim/scenarios/marine.yaml "
+    with pytest.raises(ScenarioError, match=r"^elsewhere/scenarios/marine.yaml: no such file; the "
+                       r"shipped scenario 'marine' is .*/scenarios/marine.yaml "
                        r"\(give its name: marine\)$"):
-        load_scenario_arg("scenarios/marine.yaml")
+        load_scenario_arg("elsewhere/scenarios/marine.yaml")
 
 
 def test_a_registered_folder_is_searched_and_any_yaml_in_it_found(
@@ -58,9 +58,11 @@ def test_a_registered_folder_is_searched_and_any_yaml_in_it_found(
     assert "later" in shipped_scenarios()  # a file added to the folder needs no registration
 
 
-def test_scenario_files_live_in_the_package_folders_only() -> None:
-    """One copy of each file: none in a top-level scenarios/ folder (a file merged there
-    would not ship with the package; move it to marine_sim/scenarios/ or
-    bt_search/scenarios/)."""
-    stray = sorted(p.name for p in (ROOT / "scenarios").glob("*.yaml"))
-    assert not stray, f"scenario files outside the package folders: {stray}"
+def test_scenario_files_live_in_the_top_level_folder_only() -> None:
+    """One copy of each file, in scenarios/ (installed as bt_search.scenarios): none left in
+    a package folder, where it would be a second copy or a file no name finds."""
+    stray = sorted(p.relative_to(ROOT).as_posix()
+                   for package in ("bt_search", "marine_sim") for p in (ROOT / package).rglob("*.yaml"))
+    assert not stray, f"scenario files outside scenarios/: {stray}"
+    files = {p.stem: str(p) for p in (ROOT / "scenarios").glob("*.yaml")}
+    assert {name: shipped_scenarios()[name] for name in files} == files

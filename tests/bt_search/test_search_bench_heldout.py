@@ -24,7 +24,7 @@ from bt_search.experiments.search_bench import (
 from bt_search.scenario.loader import load_scenario
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
-PICKPLACE = ROOT / "bt_search" / "scenarios" / "pickplace-1.yaml"
+PICKPLACE = ROOT / "scenarios" / "pickplace-1.yaml"
 
 
 def _bench(scenario: pathlib.Path, *args: str) -> subprocess.CompletedProcess[str]:
@@ -129,7 +129,7 @@ def test_target_text_is_a_number_or_manual_heldout() -> None:
         assert "\n" not in str(e.value) and "--target" in str(e.value)
     res = _bench(PICKPLACE, "--methods", "gp", "--seeds", "1", "--target", "optimum")
     assert res.returncode != 0 and "manual-heldout" in res.stderr
-    res = _bench(ROOT / "bt_search" / "scenarios" / "multiplication.yaml", "--methods", "gp",
+    res = _bench(ROOT / "scenarios" / "multiplication.yaml", "--methods", "gp",
                  "--seeds", "1", "--max-evaluations", "20", "--target", "manual-heldout")
     assert res.returncode != 0 and "manual design" in res.stderr
     assert len(res.stderr.strip().splitlines()) == 1   # before any trial runs

@@ -22,7 +22,7 @@ def task(request):  # type: ignore[no-untyped-def]
     vehicle can hit (and drift), the default family navigating by a drifting estimate
     (marine_sim.navigation), and each with the side-scan sonar (marine_sim.sidescan)."""
     name, *models = request.param.split("+")
-    with open(ROOT / "marine_sim" / "scenarios" / f"{name}.yaml", encoding="utf-8") as f:
+    with open(ROOT / "scenarios" / f"{name}.yaml", encoding="utf-8") as f:
         params = yaml.safe_load(f)["task_params"]
     if "drift" in models:
         params["navigation"] = {"model": "dead_reckoning"}

@@ -16,7 +16,7 @@ ROOT = pathlib.Path(__file__).resolve().parents[2]
 
 
 def test_fast_and_py_trees_give_identical_marine_episodes() -> None:
-    with open(ROOT / "marine_sim" / "scenarios" / "marine.yaml", encoding="utf-8") as f:
+    with open(ROOT / "scenarios" / "marine.yaml", encoding="utf-8") as f:
         task = make_task(yaml.safe_load(f)["task_params"])
     grammar = make_grammar("structured", GROUPS, "coverage")
     rng = np.random.default_rng(20)

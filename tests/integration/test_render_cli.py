@@ -10,7 +10,7 @@ import sys
 from PIL import Image
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
-MARINE = str(ROOT / "marine_sim" / "scenarios" / "marine.yaml")
+MARINE = str(ROOT / "scenarios" / "marine.yaml")
 
 
 def run(*args: str) -> subprocess.CompletedProcess[str]:

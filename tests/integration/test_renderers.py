@@ -40,7 +40,7 @@ def test_a_task_without_a_renderer_is_a_user_error(task_id: str) -> None:
 
 
 def test_render_command_names_a_task_that_cannot_render(tmp_path: pathlib.Path) -> None:
-    scenario = ROOT / "bt_search" / "scenarios" / "multiplication.yaml"
+    scenario = ROOT / "scenarios" / "multiplication.yaml"
     env = dict(os.environ, PYTHONPATH=str(ROOT), MPLBACKEND="Agg")
     res = subprocess.run([sys.executable, "-m", "bt_search", "render", str(scenario),
                           "? ( -> ( (0) [0] ) [1] )", "--out", str(tmp_path / "e.png")],

@@ -12,9 +12,9 @@ from bt_search.cli import main
 from marine_sim.task import MANUAL_TREE_TEXT
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
-FAMILY = str(ROOT / "marine_sim" / "scenarios" / "marine.yaml")
-FIXED = str(ROOT / "marine_sim" / "scenarios" / "marine-fixed.yaml")
-MULT = str(ROOT / "bt_search" / "scenarios" / "multiplication.yaml")
+FAMILY = str(ROOT / "scenarios" / "marine.yaml")
+FIXED = str(ROOT / "scenarios" / "marine-fixed.yaml")
+MULT = str(ROOT / "scenarios" / "multiplication.yaml")
 RANDOM_WALK = MANUAL_TREE_TEXT.replace("[coverage]", "[random_walk]")
 
 
@@ -72,7 +72,7 @@ def test_evaluate_reports_calibration_per_condition(capsys: pytest.CaptureFixtur
 
 
 def test_real_and_located_are_one_where_navigation_is_exact() -> None:
-    classic = str(ROOT / "marine_sim" / "scenarios" / "marine-classic.yaml")
+    classic = str(ROOT / "scenarios" / "marine-classic.yaml")
     rows = api.calibration(classic, MANUAL_TREE_TEXT, episodes=3, executor="serial")
     assert any(r.fired for r in rows)
     for r in rows:

@@ -19,7 +19,7 @@ from marine_sim.drag import exact_period, reference_period
 from marine_sim.task import make_task
 
 MASS, C1, C2 = 150.0, 15.0, 20.0
-FAMILY = Path(__file__).resolve().parents[2] / "marine_sim" / "scenarios" / "marine.yaml"
+FAMILY = Path(__file__).resolve().parents[2] / "scenarios" / "marine.yaml"
 
 
 def _eddy(ex: float, ey: float):

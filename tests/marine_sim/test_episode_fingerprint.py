@@ -34,7 +34,7 @@ RANDOM_TREES = 5
 
 
 def _fingerprint(scenario: str) -> dict[str, object]:
-    sc = load_scenario(ROOT / "marine_sim" / "scenarios" / f"{scenario}.yaml")
+    sc = load_scenario(ROOT / "scenarios" / f"{scenario}.yaml")
     task = sc.task
     rng = np.random.default_rng(7)
     grammar = make_grammar("structured", sc.groups, sc.default_action)

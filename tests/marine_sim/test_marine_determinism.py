@@ -20,13 +20,13 @@ from marine_sim.world import World
 PARAMS = {"current": {"speed": 0.6, "direction_deg": 20, "shear": 0.0005,
                       "vortices": [{"x": 300, "y": 300, "radius": 70, "speed": 0.3}],
                       "tidal_period_s": 800, "tidal_amplitude": 0.4}}
-with open(pathlib.Path(__file__).resolve().parents[2] / "marine_sim" / "scenarios"
+with open(pathlib.Path(__file__).resolve().parents[2] / "scenarios"
           / "marine-classic.yaml",
           encoding="utf-8") as _f:
     FAMILY = yaml.safe_load(_f)["task_params"]
 """The default family before drift (marine-classic): ranged layouts, calibrated belief, inert
 mines, lane coverage."""
-with open(pathlib.Path(__file__).resolve().parents[2] / "marine_sim" / "scenarios"
+with open(pathlib.Path(__file__).resolve().parents[2] / "scenarios"
           / "marine-harbour.yaml", encoding="utf-8") as _f:
     HARBOUR = yaml.safe_load(_f)["task_params"]
 """The harbour: piers, a wreck and a shoal the vehicle can hit (marine_sim.obstacles)."""

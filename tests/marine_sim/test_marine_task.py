@@ -14,7 +14,7 @@ from bt_search.tree.model import parse
 from marine_sim.task import MANUAL_TREE_TEXT, make_task
 from marine_sim.trace import TraceRecorder
 
-SCENARIOS = Path(__file__).resolve().parents[2] / "marine_sim" / "scenarios"
+SCENARIOS = Path(__file__).resolve().parents[2] / "scenarios"
 MARINE_FILES = sorted(SCENARIOS.glob("marine*.yaml"))
 HELD_OUT = range(100000, 100050)
 COVERAGE = parse("? ( -> ( [coverage] ) )")

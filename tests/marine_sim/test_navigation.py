@@ -21,7 +21,7 @@ from marine_sim.trace import TraceRecorder
 from marine_sim.world import World
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
-with open(ROOT / "marine_sim" / "scenarios" / "marine-classic.yaml", encoding="utf-8") as _f:
+with open(ROOT / "scenarios" / "marine-classic.yaml", encoding="utf-8") as _f:
     FAMILY = yaml.safe_load(_f)["task_params"]
 DRIFT = {"model": "dead_reckoning"}
 FAMILY_DRIFT = merge(FAMILY, {"navigation": DRIFT})

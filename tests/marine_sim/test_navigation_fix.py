@@ -34,7 +34,7 @@ from marine_sim.world import World
 S, F, R = Status.SUCCESS, Status.FAILURE, Status.RUNNING
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 SCENARIO = pathlib.Path(__file__).parent / "scenarios" / "marine-drift.yaml"
-with open(ROOT / "marine_sim" / "scenarios" / "marine-classic.yaml", encoding="utf-8") as _f:
+with open(ROOT / "scenarios" / "marine-classic.yaml", encoding="utf-8") as _f:
     FAMILY = yaml.safe_load(_f)["task_params"]
 FAMILY_DRIFT = merge(FAMILY, {"navigation": {"model": "dead_reckoning"}})
 

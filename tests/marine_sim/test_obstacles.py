@@ -29,7 +29,7 @@ a slop of 0.02 m, and a contact is found one substep after it begins)."""
 
 
 def _harbour() -> dict[str, object]:
-    with open(ROOT / "marine_sim" / "scenarios" / "marine-harbour.yaml", encoding="utf-8") as f:
+    with open(ROOT / "scenarios" / "marine-harbour.yaml", encoding="utf-8") as f:
         return dict(yaml.safe_load(f)["task_params"])
 
 

@@ -18,7 +18,7 @@ from marine_sim.pymunk_calls import PymunkCalls
 from marine_sim.task import MarineTask, make_task
 from marine_sim.world import World
 
-SCENARIOS = Path(__file__).resolve().parents[2] / "marine_sim" / "scenarios"
+SCENARIOS = Path(__file__).resolve().parents[2] / "scenarios"
 PARTS = ("pymunk", "vehicle", "sensing", "tree", "setup")
 
 

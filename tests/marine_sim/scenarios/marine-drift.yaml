@@ -1,4 +1,4 @@
-# The default family (marine_sim/scenarios/marine.yaml) with navigation drift and the navigation
+# The default family (scenarios/marine.yaml) with navigation drift and the navigation
 # group: what the drift defaults were chosen on (README, design notes on navigation). Tests only.
 # The marine target search and response task (paper V-C): the default *family* of worlds.
 # Each world seed draws its own layout from the ranges below ([lo, hi], uniform): where the

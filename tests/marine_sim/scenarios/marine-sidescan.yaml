@@ -1,4 +1,4 @@
-# Test copy of marine_sim/scenarios/marine.yaml with the side-scan sonar opted in
+# Test copy of scenarios/marine.yaml with the side-scan sonar opted in
 # (sensor.model: side_scan; lanes then default to max_range - nadir_gap apart).
 # The marine target search and response task (paper V-C): the default *family* of worlds.
 # Each world seed draws its own layout from the ranges below ([lo, hi], uniform): where the

@@ -27,13 +27,16 @@ from setuptools.errors import CCompilerError, ExecError, PlatformError
 
 ROOT = Path(__file__).resolve().parent
 COMPILED = [
-    "marine_sim/sensors.py", "marine_sim/sonar.py", "marine_sim/world.py",
-    "marine_sim/navigation.py", "marine_sim/sweep.py", "marine_sim/sidescan.py",
-    "marine_sim/swath.py", "marine_sim/firelog.py", "marine_sim/episode.py",
-    "marine_sim/vehicle.py", "marine_sim/behaviours/actions.py",
-    "marine_sim/behaviours/conditions.py", "marine_sim/behaviours/explore.py",
-    "marine_sim/belief.py", "marine_sim/streams.py", "marine_sim/current.py",
-    "marine_sim/chipmunk.py", "marine_sim/roadmap.py", "marine_sim/entities.py",
+    "marine_sim/dynamics/chipmunk.py", "marine_sim/dynamics/current.py",
+    "marine_sim/dynamics/navigation.py", "marine_sim/dynamics/streams.py",
+    "marine_sim/dynamics/vehicle.py",
+    "marine_sim/map/entities.py", "marine_sim/map/roadmap.py", "marine_sim/map/sweep.py",
+    "marine_sim/sensing/contacts.py", "marine_sim/sensing/firelog.py",
+    "marine_sim/sensing/prior.py", "marine_sim/sensing/sidescan.py",
+    "marine_sim/sensing/sonar.py", "marine_sim/sensing/swath.py",
+    "marine_sim/world.py", "marine_sim/episode.py",
+    "marine_sim/behaviours/actions.py", "marine_sim/behaviours/conditions.py",
+    "marine_sim/behaviours/explore.py",
     "bt_search/runtime/fast.py",
 ]
 MANIFEST = ROOT / "bt_search" / "_native.json"

@@ -1,11 +1,11 @@
 """marine_sim: the physics-grounded marine target search and response domain.
 
-The simulator core: a pymunk world with a water current (:mod:`~marine_sim.current`), a
-drifting, crabbing vehicle (:mod:`~marine_sim.vehicle`), a PRM roadmap
-(:mod:`~marine_sim.roadmap`), entities as sensor shapes (:mod:`~marine_sim.entities`), a noisy
-sonar (:mod:`~marine_sim.sonar`) with a Bayesian belief (:mod:`~marine_sim.sensors`), the
-lane sweep (:mod:`~marine_sim.sweep`), the episode's world
-(:mod:`~marine_sim.world`), the leaf logic (:mod:`~marine_sim.behaviours`), the episode loop
+The simulator core: a pymunk world with a water current (:mod:`~marine_sim.dynamics.current`), a
+drifting, crabbing vehicle (:mod:`~marine_sim.dynamics.vehicle`), a PRM roadmap
+(:mod:`~marine_sim.map.roadmap`), entities as sensor shapes (:mod:`~marine_sim.map.entities`), a
+noisy sonar (:mod:`~marine_sim.sensing.sonar`) with a Bayesian belief
+(:mod:`~marine_sim.sensing.contacts`), the lane sweep (:mod:`~marine_sim.map.sweep`), the episode's
+world (:mod:`~marine_sim.world`), the leaf logic (:mod:`~marine_sim.behaviours`), the episode loop
 (:mod:`~marine_sim.episode`), traces (:mod:`~marine_sim.trace`) and the ``marine`` task
 (:mod:`~marine_sim.task`; parameters in :mod:`~marine_sim.params`)::
 

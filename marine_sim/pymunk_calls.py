@@ -3,15 +3,15 @@
 A profiler cannot separate pymunk's own time from the Python around it (the vehicle's
 planning between the steps) without slowing both. Instead :meth:`PymunkCalls.attach`
 records, during an episode, every space step the world makes, with its ``dt`` (through
-:attr:`marine_sim.vehicle.Vehicle.space_step`, the callable the world's step loop calls).
+:attr:`marine_sim.dynamics.vehicle.Vehicle.space_step`, the callable the world's step loop calls).
 Where the space holds nothing the vehicle could collide with (:attr:`World.alone
 <marine_sim.world.World.alone>`), the vehicle's kernel makes the steps in pymunk's place
-(:meth:`marine_sim.vehicle.Vehicle.advance`: the same ``p + v dt``, bit for bit); the
+(:meth:`marine_sim.dynamics.vehicle.Vehicle.advance`: the same ``p + v dt``, bit for bit); the
 recorded steps are then the world's, :attr:`~marine_sim.world.World.steps` of its ``dt``,
 so the replay is what pymunk would cost for them. Nothing but that one callable is
 replaced (no method is patched).
 The sonar's spatial queries are not per episode: the entities of a world seed lie in a
-:class:`~marine_sim.entities.Seabed` that makes each box query once and keeps its answer,
+:class:`~marine_sim.map.entities.Seabed` that makes each box query once and keeps its answer,
 so after a seed's first episode an episode makes no pymunk query at all (the first pays
 them as part of its setup).
 
@@ -37,7 +37,7 @@ import time
 from collections.abc import Callable
 from functools import partial
 
-from marine_sim.chipmunk import lib as _lib
+from marine_sim.dynamics.chipmunk import lib as _lib
 from marine_sim.world import World
 
 _SPACE_STEP = None if _lib is None else _lib.cpSpaceStep  # the call under Space.step

@@ -17,7 +17,7 @@ An episode builds world ``seed``: its parameters drawn from the scenario's famil
 ranged keys, from the family stream of ``SeedSequence(seed)``; the parameters themselves
 when nothing is ranged), its layout from the layout stream, its sensor and random-walk
 streams (parameters and layout are cached per seed, so repeated seeds skip the roadmap),
-its navigation stream when its position estimate drifts (:mod:`marine_sim.navigation`),
+its navigation stream when its position estimate drifts (:mod:`marine_sim.dynamics.navigation`),
 binds the leaves and runs the loop of :func:`marine_sim.episode.play`: every tick period a
 sonar look, one tick of the tree, and physics until the next tick. It ends at
 ``duration_s`` or as soon as nothing is left to earn; then the tree is halted. Pictures of
@@ -37,11 +37,18 @@ from bt_search.runtime.runner import build_runner
 from bt_search.tasks.base import EpisodeResult
 from bt_search.tree.model import Tree, parse
 from marine_sim.behaviours import ACTIONS, CONDITIONS, leaf_factory
+from marine_sim.dynamics.streams import (
+    LAYOUT,
+    SENSOR,
+    WALK,
+    family_stream,
+    navigation_stream,
+    stream,
+)
 from marine_sim.episode import Clock, play
-from marine_sim.layout import Layout, check_zones
+from marine_sim.map.layout import Layout, check_zones
 from marine_sim.params import MarineParams, parse_params
 from marine_sim.pymunk_calls import PymunkCalls
-from marine_sim.streams import LAYOUT, SENSOR, WALK, family_stream, navigation_stream, stream
 from marine_sim.trace import Recorder
 from marine_sim.world import World
 
@@ -183,7 +190,7 @@ class MarineTask:
                     runtime: str = "fast") -> dict[str, tuple[int, int, int]]:
         """Run ``tree`` in world ``seed`` like :meth:`episode` and return, per belief
         condition, the contacts it fired on, how many of them were real and how many
-        located (:class:`~marine_sim.firelog.FireLog`): the task's calibration hook."""
+        located (:class:`~marine_sim.sensing.firelog.FireLog`): the task's calibration hook."""
         world = self.world(seed)
         log = world.track()
         play(world, build_runner(tree, leaf_factory(world), runtime))

@@ -22,7 +22,7 @@ from bt_search.tasks.base import EpisodeResult
 from marine_sim.params import KINDS, LABELS
 
 if TYPE_CHECKING:
-    from marine_sim.current import CurrentField
+    from marine_sim.dynamics.current import CurrentField
     from marine_sim.params import MarineParams
     from marine_sim.world import World
 
@@ -55,7 +55,7 @@ class Frame:
     est_x: float
     est_y: float
     """Where the vehicle believes it is (``x``, ``y`` unless its navigation drifts:
-    :mod:`marine_sim.navigation`); its detections and contacts are in this frame."""
+    :mod:`marine_sim.dynamics.navigation`); its detections and contacts are in this frame."""
 
 
 def make_frame(world: World) -> Frame:

@@ -1,12 +1,12 @@
 """The world of one episode: pymunk space, current, vehicle, entities, sensor, clock, rewards.
 
-A :class:`~marine_sim.layout.Layout` (roadmap, entity placement, obstacles) is drawn from
+A :class:`~marine_sim.map.layout.Layout` (roadmap, entity placement, obstacles) is drawn from
 the world seed's *layout* stream and is immutable, so episodes of the same seed share it. A
 :class:`World` adds the mutable state of one episode. The episode loop
 (:func:`marine_sim.episode.play`) calls, every tick period, :meth:`World.sense` (pose,
-visited waypoints, one sonar look: :mod:`marine_sim.sensors`, or with ``sensor.model:
-side_scan`` :mod:`marine_sim.sidescan`), then ticks the tree, then :meth:`World.step_physics` for
-the steps until the next tick.
+visited waypoints, one sonar look: :mod:`marine_sim.sensing.contacts`, or with ``sensor.model:
+side_scan`` :mod:`marine_sim.sensing.sidescan`), then ticks the tree, then
+:meth:`World.step_physics` for the steps until the next tick.
 
 Rewards (each entity counts once, never negative): +3 per target reported (at the surface,
 in comms), +3 per armed mine disarmed, +3 per object picked up, +2 per object delivered.
@@ -14,12 +14,12 @@ Reporting a contact that is no real target, disarming an inert mine, or disarmin
 up where nothing is, earns nothing. :attr:`World.finished` is true once every target is
 reported, every armed mine disarmed and every object delivered.
 
-With obstacles (:mod:`marine_sim.obstacles`) the vehicle collides with them: ``info()``
+With obstacles (:mod:`marine_sim.map.obstacles`) the vehicle collides with them: ``info()``
 then has ``collisions`` (contacts begun), each costing ``collision.penalty`` of reward (the
 reward may then go negative), and with ``collision.end_episode`` the first one ends the
-episode (:attr:`World.finished`). Randomness: :mod:`marine_sim.streams`.
+episode (:attr:`World.finished`). Randomness: :mod:`marine_sim.dynamics.streams`.
 
-A drifting navigation (:mod:`marine_sim.navigation`: what is estimated, what is true) makes
+A drifting navigation (:mod:`marine_sim.dynamics.navigation`: what is estimated, what is true) makes
 ``x, y`` the estimate, ``true_x, true_y`` the truth, and adds ``nav_*`` figures and
 ``failed_deliveries`` (held off the true drop-off) to ``info()``.
 """
@@ -33,18 +33,18 @@ import numpy as np
 import pymunk
 from mypy_extensions import mypyc_attr
 
-from marine_sim.current import CurrentField
-from marine_sim.entities import DONE, MINE, OBJECT, TARGET, Entities
-from marine_sim.firelog import FireLog
-from marine_sim.layout import NODE_CLEARANCE, Layout
-from marine_sim.navigation import make_navigation
-from marine_sim.obstacles import Collider
+from marine_sim.dynamics.current import CurrentField
+from marine_sim.dynamics.navigation import make_navigation
+from marine_sim.dynamics.streams import Uniforms
+from marine_sim.dynamics.vehicle import Vehicle
+from marine_sim.map.entities import DONE, MINE, OBJECT, TARGET, Entities
+from marine_sim.map.layout import NODE_CLEARANCE, Layout
+from marine_sim.map.obstacles import Collider
+from marine_sim.map.sweep import LaneSweep, lane_pattern, mark_within
 from marine_sim.params import MarineParams
-from marine_sim.sensors import FOUND_MINE, FOUND_OBJECT, FOUND_TARGET, LIKELY, Contact
-from marine_sim.sidescan import make_sensor
-from marine_sim.streams import Uniforms
-from marine_sim.sweep import LaneSweep, lane_pattern, mark_within
-from marine_sim.vehicle import Vehicle
+from marine_sim.sensing.contacts import FOUND_MINE, FOUND_OBJECT, FOUND_TARGET, LIKELY, Contact
+from marine_sim.sensing.firelog import FireLog
+from marine_sim.sensing.sidescan import make_sensor
 
 REWARD_REPORT, REWARD_DISARM, REWARD_PICK_UP, REWARD_DELIVER = 3.0, 3.0, 3.0, 2.0
 _NO_BOX = (math.inf, math.inf, -math.inf, -math.inf)  # holds no point
@@ -168,7 +168,7 @@ class World:
         """Mark the candidate waypoints of the vehicle's cell within the visit radius; note
         how far the vehicle may move before the nearest one left could come within it (less
         a micrometre): :meth:`sense` tests nothing while it stays that close, in the cell
-        (inside the cell's :meth:`~marine_sim.roadmap.Roadmap.cell_box`, or found in it)."""
+        (inside the cell's :meth:`~marine_sim.map.roadmap.Roadmap.cell_box`, or found in it)."""
         rm = self.roadmap
         self._visit_cands, marked, self._visit_clear2 = mark_within(
             self._visit_cands, rm.xs, rm.ys, x, y, rm.visit_radius, rm.visit_radius ** 2,
@@ -191,7 +191,7 @@ class World:
         space_step = vehicle.space_step
         steps = self.steps
         collider = self.collider
-        if collider is not None:  # with obstacles (marine_sim.obstacles)
+        if collider is not None:  # with obstacles (marine_sim.map.obstacles)
             prepare = vehicle.step if self._stepped else vehicle.begin_period
             advance = collider.stepped if self._stepped else collider.period
             for _ in range(n):
@@ -321,7 +321,8 @@ class World:
         return credited
 
     def track(self) -> FireLog:
-        """Start logging what the conditions fire on (:class:`~marine_sim.firelog.FireLog`)."""
+        """Start logging what the conditions fire on
+        (:class:`~marine_sim.sensing.firelog.FireLog`)."""
         self.log = FireLog(self.entities, self.params.work.match_radius)
         return self.log
 

@@ -1,7 +1,7 @@
 # A cluttered harbour: debris everywhere that the sonar often mistakes for targets, mines
 # and objects, and many false contacts. Checking every likely contact no longer pays, and
 # reports of clutter waste trips: the best tree likely drops or demotes go_to_likely_target.
-# The harbour has structure the vehicle can hit (obstacles, marine_sim.obstacles): two piers
+# The harbour has structure the vehicle can hit (obstacles, marine_sim.map.obstacles): two piers
 # running north from the south quay either side of the base, 10 m wide and 120-180 m long, a
 # wreck lying at a random angle mid-harbour and a shoal towards the north-east. Routes go
 # around them along the roadmap; a collision costs only the time lost against them.

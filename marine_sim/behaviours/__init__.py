@@ -11,7 +11,7 @@ action (re)plans. While RUNNING an action owns the vehicle's pilot; on SUCCESS, 
 ``halt()`` it drops its plan and releases the pilot (the vehicle stops thrusting and drifts)
 unless another action has taken it over in the meantime. Positions the leaves go to and
 measure from are where the vehicle believes it is (with ``navigation.model: dead_reckoning``
-a drifting estimate: :mod:`marine_sim.navigation`). Depth: the search and work actions
+a drifting estimate: :mod:`marine_sim.dynamics.navigation`). Depth: the search and work actions
 dive (the sonar only works submerged); ``report`` and ``get_fix`` surface; ``go_to_comms``
 keeps the depth.
 
@@ -32,7 +32,7 @@ Conditions (SUCCESS/FAILURE only, no side effects). "Believed" means a posterior
 - ``likely_target_found``: a contact not yet inspected whose P(target, mine or object) is at
   least ``likely`` but which is not yet believed to be any of them.
 - ``fix_needed``: the vehicle's own 1-sigma position uncertainty exceeds
-  ``navigation.fix_threshold_m`` (:attr:`marine_sim.navigation.DeadReckoning.uncertainty`:
+  ``navigation.fix_threshold_m`` (:attr:`marine_sim.dynamics.navigation.DeadReckoning.uncertainty`:
   from the time drifted since its last fix, its drift rates and its current model; it cannot
   know its true error). Never with ``navigation.model: exact``.
 
@@ -66,7 +66,7 @@ Actions (RUNNING while working, SUCCESS when done, FAILURE when not applicable):
   waypoint (by path length), then the next; always RUNNING.
 - ``coverage``: a systematic lawnmower: the next unvisited waypoint in the roadmap's
   boustrophedon order, reached along the roadmap; or, with ``coverage.pattern: lanes``, the
-  next unswept point of straight lanes one swath apart (:mod:`marine_sim.sweep`), straight
+  next unswept point of straight lanes one swath apart (:mod:`marine_sim.map.sweep`), straight
   there; always RUNNING.
 - ``get_fix``: with ``navigation.model: exact``, or when already fixed at the surface,
   SUCCESS at once (the position is known; it does not surface); else surfaces, keeping

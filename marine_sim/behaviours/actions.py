@@ -13,7 +13,7 @@ from typing import ClassVar, Final
 from mypy_extensions import mypyc_attr
 
 from bt_search.runtime.leaf import Status
-from marine_sim.sensors import FOUND_MINE, FOUND_OBJECT, Contact
+from marine_sim.sensing.contacts import FOUND_MINE, FOUND_OBJECT, Contact
 from marine_sim.world import World
 
 __all__ = ["Action", "Disarm", "GetFix", "GoToComms", "GoToLikelyTarget", "PickUp", "Report",

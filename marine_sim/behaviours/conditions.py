@@ -2,7 +2,7 @@
 
 Each is a :class:`Condition` bound to one :class:`~marine_sim.world.World`; what each tests
 is listed in :mod:`marine_sim.behaviours`. :data:`CONDITIONS` maps their names to them.
-The belief conditions tell the world's :class:`~marine_sim.firelog.FireLog`, when there is
+The belief conditions tell the world's :class:`~marine_sim.sensing.firelog.FireLog`, when there is
 one, which contacts they fired on.
 """
 
@@ -14,7 +14,7 @@ from typing import ClassVar, Final
 from mypy_extensions import mypyc_attr
 
 from bt_search.runtime.leaf import Status
-from marine_sim.sensors import Contact
+from marine_sim.sensing.contacts import Contact
 from marine_sim.world import World
 
 __all__ = ["CONDITIONS", "AtSurface", "BeliefCondition", "CarryingObject", "Condition",

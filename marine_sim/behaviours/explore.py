@@ -67,10 +67,10 @@ class Explore(Action):
 @mypyc_attr(allow_interpreted_subclasses=True)
 class Coverage(Explore):
     """The roadmap's sweep order, or (``coverage.pattern: lanes``) the world's
-    :class:`~marine_sim.sweep.LaneSweep`: straight to its target point, with the point after
+    :class:`~marine_sim.map.sweep.LaneSweep`: straight to its target point, with the point after
     it queued so that the pilot does not slow down; a point within twice the waypoint radius
     counts as reached (swept); among obstacles, along the roadmap when the straight leg is not
-    clear (:meth:`~marine_sim.roadmap.Roadmap.route`). :attr:`node` is then the index of the
+    clear (:meth:`~marine_sim.map.roadmap.Roadmap.route`). :attr:`node` is then the index of the
     lane point headed for."""
 
     name: ClassVar[str] = "coverage"

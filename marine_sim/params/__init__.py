@@ -61,8 +61,8 @@ Every key, with its default (the defaults are the scenario ``marine-fixed``)::
       model:            disc      # disc: all-round, one independent look per tick; side_scan:
                                   #   a swath to port and starboard of the track, the strip swept
                                   #   since the last ping, at survey speed, correlated looks
-                                  #   (marine_sim.sidescan); the keys nadir_gap .. range_step
-                                  #   are side_scan's
+                                  #   (marine_sim.sensing.sidescan); the keys nadir_gap ..
+                                  #   range_step are side_scan's
       max_range:        70        # nothing is detected beyond (m); 0 disables the sensor
                                   #   (side_scan: 40, per side, ground range)
       r0:               40        # p_d(r) = p_max * exp(-(r / r0)^2) for r <= max_range
@@ -98,8 +98,8 @@ Every key, with its default (the defaults are the scenario ``marine-fixed``)::
       drop:          0.98         # forget a contact once P(empty spot) reaches this
       model:         fixed        # fixed: new contacts start from ``prior``; calibrated: from
                                   #   the entities' expected density over the detection's gate
-                                  #   and the search-effort map (marine_sim.belief); prior and
-                                  #   clutter_share are then refused
+                                  #   and the search-effort map (marine_sim.sensing.prior); prior
+                                  #   and clutter_share are then refused
       decay_s:       0            # > 0: beliefs forget towards the prior with this time
                                   #   constant (s) between confirming looks; 0: never
     entities:                     # the four counts ranged
@@ -134,11 +134,11 @@ Every key, with its default (the defaults are the scenario ``marine-fixed``)::
                                   #   (0: every believed mine counts as armed)
     coverage:
       pattern:       roadmap      # roadmap: the roadmap's rows; lanes: straight lanes over the
-                                  #   area (marine_sim.sweep), swath apart
+                                  #   area (marine_sim.map.sweep), swath apart
       swath:         2 * min(sensor.r0, sensor.max_range)   # lane spacing (m), lanes only
                                   #   (side_scan: sensor.max_range - sensor.nadir_gap)
     obstacles:                    # static shapes the vehicle collides with; none: it collides
-                                  #   with nothing (marine_sim.obstacles)
+                                  #   with nothing (marine_sim.map.obstacles)
       boxes:         []           # list of {x, y, width, height, angle_deg}: piers, wrecks
                                   #   (width along the axis, which points angle_deg ccw from
                                   #   east; angle_deg 0 if absent); each of the five ranged
@@ -146,7 +146,7 @@ Every key, with its default (the defaults are the scenario ``marine-fixed``)::
     collision:                    # a contact with an obstacle beginning
       penalty:       0            # reward lost per collision
       end_episode:   false        # the first collision ends the episode
-    navigation:                   # how the vehicle knows its position (marine_sim.navigation)
+    navigation:                   # how the vehicle knows its position (dynamics.navigation)
       model:         exact        # exact: it knows the truth; dead_reckoning: its estimate
                                   #   drifts unless fixed at the surface (the keys below are
                                   #   refused with exact)

@@ -96,8 +96,8 @@ class MarineParams:
 
 
 INTEGRATORS = ("exact", "stepped", "reference")
-"""How the vehicle's motion is integrated (:mod:`marine_sim.drag`,
-:class:`~marine_sim.vehicle.Vehicle`)."""
+"""How the vehicle's motion is integrated (:mod:`marine_sim.dynamics.drag`,
+:class:`~marine_sim.dynamics.vehicle.Vehicle`)."""
 STEPPED_DT = 0.5
 """``physics_dt_s`` by default under the ``stepped`` integrator (the others: one step a tick)."""
 

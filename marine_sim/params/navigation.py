@@ -2,13 +2,13 @@
 
 ``model: exact`` (the default, the world before 0.8) gives the vehicle its true position.
 ``model: dead_reckoning`` makes it navigate by an estimate that drifts from the truth while
-it is not fixed at the surface (:mod:`marine_sim.navigation`): a random walk of
+it is not fixed at the surface (:mod:`marine_sim.dynamics.navigation`): a random walk of
 ``random_walk`` m/sqrt(s) per axis plus the part ``unmodelled_current`` of the current that
 its current model misses; once it has been at the surface for ``fix_time_s`` a GPS fix
 resets the estimate to the truth plus Gaussian noise of ``gps_sigma`` m per axis. The
 ``fix_needed`` condition holds once the vehicle's own 1-sigma uncertainty
-(:attr:`marine_sim.navigation.DeadReckoning.uncertainty`) exceeds ``fix_threshold_m``, which
-must exceed ``gps_sigma`` (else no fix could ever satisfy it).
+(:attr:`marine_sim.dynamics.navigation.DeadReckoning.uncertainty`) exceeds ``fix_threshold_m``,
+which must exceed ``gps_sigma`` (else no fix could ever satisfy it).
 ``random_walk`` and ``unmodelled_current`` are ranged (a family draws them per world). The
 other keys are refused with ``model: exact``.
 """

@@ -7,7 +7,7 @@ wrecks: ``width`` along the box's axis, ``height`` across it, centred at ``(x, y
 number of a shape may be a range ``[lo, hi]`` drawn per world
 (:mod:`~marine_sim.params.family`). No obstacles (the default) is the world before 0.7: the
 vehicle then collides with nothing. The geometry and the pymunk shapes are in
-:mod:`marine_sim.obstacles`.
+:mod:`marine_sim.map.obstacles`.
 """
 
 from __future__ import annotations

@@ -1,8 +1,8 @@
 """The sonar's and the belief's parameters (``task_params.sensor``, ``task_params.belief``).
 
-``sensor.model`` is ``disc`` (the default: an all-round sonar, :mod:`marine_sim.sonar`) or
-``side_scan`` (a swath to port and starboard of the track, :mod:`marine_sim.swath` and
-:mod:`marine_sim.sidescan`). The side-scan keys (``nadir_gap``, ``altitude``,
+``sensor.model`` is ``disc`` (the default: an all-round sonar, :mod:`marine_sim.sensing.sonar`) or
+``side_scan`` (a swath to port and starboard of the track, :mod:`marine_sim.sensing.swath` and
+:mod:`marine_sim.sensing.sidescan`). The side-scan keys (``nadir_gap``, ``altitude``,
 ``grazing_deg``, ``speed_min``, ``speed_max``, ``aspect_deg``, ``range_step``) are refused
 with ``disc``; with ``side_scan``, ``max_range`` (per side) and ``r0`` default to
 :data:`SIDE_SCAN_MAX_RANGE` and :data:`SIDE_SCAN_R0`, ``nadir_gap`` must be below
@@ -13,7 +13,7 @@ with ``disc``; with ``side_scan``, ``max_range`` (per side) and ``r0`` default t
 :attr:`BeliefParams.density`, set from the entities and the area by
 :func:`~marine_sim.params.parse_params`; ``prior`` and ``clutter_share`` are then refused).
 ``belief.decay_s`` > 0 makes every contact's belief forget towards the prior with that time
-constant (the model: :mod:`marine_sim.sensors`).
+constant (the model: :mod:`marine_sim.sensing.contacts`).
 """
 
 from __future__ import annotations
@@ -76,7 +76,7 @@ class SensorParams:
     range_step: float = 10.0
     """Correlated looks: a contact takes a new independent observation once its aspect
     changed by ``aspect_deg`` or its ground range by ``range_step`` m
-    (:mod:`marine_sim.sidescan`)."""
+    (:mod:`marine_sim.sensing.sidescan`)."""
 
     @property
     def side_scan(self) -> bool:

@@ -30,12 +30,12 @@ from matplotlib.lines import Line2D
 from matplotlib.patches import Circle, Patch, Polygon
 from matplotlib.quiver import Quiver
 
-from marine_sim.obstacles import Obstacles
+from marine_sim.map.obstacles import Obstacles
 from marine_sim.params import KINDS, MarineParams
 from marine_sim.trace import Frame
 
 if TYPE_CHECKING:
-    from marine_sim.current import CurrentField
+    from marine_sim.dynamics.current import CurrentField
     from marine_sim.render.record import EpisodeRecord
 
 __all__ = ["ACTION_COLORS", "DEPTH_COLOR", "DONE_STATES", "EDGE", "ESTIMATE_COLOR",

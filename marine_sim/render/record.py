@@ -34,7 +34,7 @@ from marine_sim.params import MarineParams
 from marine_sim.trace import Frame, TraceRecorder
 
 if TYPE_CHECKING:
-    from marine_sim.current import CurrentField
+    from marine_sim.dynamics.current import CurrentField
     from marine_sim.task import MarineTask
     from marine_sim.world import World
 

@@ -20,7 +20,7 @@ ROOT = pathlib.Path(__file__).resolve().parents[2]
 def task(request):  # type: ignore[no-untyped-def]
     """The default family before drift (marine-classic), the harbour with obstacles the
     vehicle can hit (and drift), the default family navigating by a drifting estimate
-    (marine_sim.navigation), and each with the side-scan sonar (marine_sim.sidescan)."""
+    (marine_sim.dynamics.navigation), and each with the side-scan sonar (marine_sim.sensing.sidescan)."""
     name, *models = request.param.split("+")
     with open(ROOT / "scenarios" / f"{name}.yaml", encoding="utf-8") as f:
         params = yaml.safe_load(f)["task_params"]

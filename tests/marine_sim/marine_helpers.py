@@ -5,12 +5,12 @@ from __future__ import annotations
 from collections.abc import Mapping, Sequence
 
 from bt_search.runtime.leaf import Leaf, Status
-from marine_sim.entities import Placement
-from marine_sim.layout import Layout
+from marine_sim.dynamics.streams import navigation_stream, streams
+from marine_sim.map.entities import Placement
+from marine_sim.map.layout import Layout
+from marine_sim.map.roadmap import Roadmap
 from marine_sim.params import KINDS, MarineParams, parse_params
-from marine_sim.roadmap import Roadmap
-from marine_sim.sensors import CLUTTER_H, EMPTY, MINE_H, OBJECT_H, TARGET_H, Contact
-from marine_sim.streams import navigation_stream, streams
+from marine_sim.sensing.contacts import CLUTTER_H, EMPTY, MINE_H, OBJECT_H, TARGET_H, Contact
 from marine_sim.world import World
 
 QUIET = {"current": {"speed": 0.0}, "sensor": {"max_range": 0}}
@@ -91,7 +91,7 @@ def run_leaf(world: World, leaf: Leaf, max_ticks: int = 2000) -> tuple[Status, i
 
 
 class VehicleStub:
-    """What :meth:`marine_sim.navigation.DeadReckoning.update` reads of a vehicle: whether
+    """What :meth:`marine_sim.dynamics.navigation.DeadReckoning.update` reads of a vehicle: whether
     it is at the surface, its depth, and how the current acts at depth (unscaled: surface
     factor 1)."""
 

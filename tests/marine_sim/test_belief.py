@@ -10,9 +10,9 @@ import pytest
 from marine_helpers import believe, make_world
 
 from bt_search.errors import ScenarioError
-from marine_sim.belief import Prior
 from marine_sim.params import parse_params
-from marine_sim.sensors import EMPTY, LIKELY, TARGET_H
+from marine_sim.sensing.contacts import EMPTY, LIKELY, TARGET_H
+from marine_sim.sensing.prior import Prior
 
 X, Y = 300.0, 300.0
 CAL = {"belief": {"model": "calibrated"}, "current": {"speed": 0.0}}

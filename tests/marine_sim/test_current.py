@@ -6,7 +6,7 @@ import math
 
 import pytest
 
-from marine_sim.current import CurrentField
+from marine_sim.dynamics.current import CurrentField
 from marine_sim.params import CurrentParams, Vortex
 
 

@@ -15,7 +15,7 @@ import numpy as np
 import pytest
 import yaml
 
-from marine_sim.drag import exact_period, reference_period
+from marine_sim.dynamics.drag import exact_period, reference_period
 from marine_sim.task import make_task
 
 MASS, C1, C2 = 150.0, 15.0, 20.0

@@ -13,10 +13,10 @@ import numpy as np
 import pytest
 
 from bt_search.errors import ScenarioError
-from marine_sim.layout import Layout
+from marine_sim.dynamics.streams import family_stream, streams
+from marine_sim.map.layout import Layout
 from marine_sim.params import parse_params
 from marine_sim.params.family import Drawn
-from marine_sim.streams import family_stream, streams
 from marine_sim.task import make_task
 
 FAMILY = {"comms": {"x": [60, 540], "y": [60, 540], "radius": [70, 120]},

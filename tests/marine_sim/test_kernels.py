@@ -1,6 +1,6 @@
-"""The compiled kernels (marine_sim.kernels) against their own source run uncompiled.
+"""The compiled kernels (marine_sim.dynamics.kernels) against their own source run uncompiled.
 
-Each kernel is numba-compiled unless ``MARINE_SIM_JIT=0`` (marine_sim.jit); the same source
+Each kernel is numba-compiled unless ``MARINE_SIM_JIT=0`` (marine_sim.dynamics.jit); the same source
 run as Python is the reference. Bound: bit-identical (``==`` on floats), for single calls on
 random inputs and for whole episodes (a fresh interpreter with the switch off).
 """
@@ -17,17 +17,17 @@ from typing import Any
 import numpy as np
 import pytest
 
-from marine_sim import kernels
-from marine_sim.jit import COMPILED
+from marine_sim.dynamics import kernels
+from marine_sim.dynamics.jit import COMPILED
 
 compiled_only = pytest.mark.skipif(not COMPILED, reason="the kernels run uncompiled")
 
 _KERNEL_CALLS = """
 import json, sys
 import numpy as np
-from marine_sim import kernels as K
-from marine_sim.current import CurrentField
-from marine_sim.jit import COMPILED, data
+from marine_sim.dynamics import kernels as K
+from marine_sim.dynamics.current import CurrentField
+from marine_sim.dynamics.jit import COMPILED, data
 from marine_sim.params import CurrentParams, Vortex
 field = CurrentField(CurrentParams(
     speed=0.3, direction_deg=70.0, shear=0.0008, tidal_period_s=3000.0, tidal_amplitude=0.4,
@@ -61,7 +61,7 @@ _EPISODES = """
 import json, sys
 from bt_search.io.scenario_files import scenario_path
 from bt_search.scenario.loader import load_scenario
-from marine_sim.jit import COMPILED
+from marine_sim.dynamics.jit import COMPILED
 sc = load_scenario(scenario_path(sys.argv[1]))
 out = [repr(sc.task.episode(sc.task.manual_tree, 100000 + k, "fast").info) for k in range(2)]
 print(json.dumps([COMPILED, out]))
@@ -120,7 +120,7 @@ def test_episodes_are_those_of_the_uncompiled_source(scenario: str) -> None:
 def test_a_kernel_compiles_without_a_writable_cache(monkeypatch: pytest.MonkeyPatch) -> None:
     from numba.core import caching
 
-    from marine_sim.jit import kernel
+    from marine_sim.dynamics.jit import kernel
 
     monkeypatch.setattr(caching.CacheImpl, "_locator_classes", [])  # no cache location at all
 

@@ -29,11 +29,11 @@ mines, lane coverage."""
 with open(pathlib.Path(__file__).resolve().parents[2] / "scenarios"
           / "marine-harbour.yaml", encoding="utf-8") as _f:
     HARBOUR = yaml.safe_load(_f)["task_params"]
-"""The harbour: piers, a wreck and a shoal the vehicle can hit (marine_sim.obstacles)."""
+"""The harbour: piers, a wreck and a shoal the vehicle can hit (marine_sim.map.obstacles)."""
 DRIFT = {**FAMILY, "navigation": {"model": "dead_reckoning"}}
-"""The default family navigating by a drifting estimate (marine_sim.navigation)."""
+"""The default family navigating by a drifting estimate (marine_sim.dynamics.navigation)."""
 SIDE_SCAN = {**FAMILY, "sensor": {"model": "side_scan"}}
-"""The default family with the side-scan sonar (marine_sim.sidescan)."""
+"""The default family with the side-scan sonar (marine_sim.sensing.sidescan)."""
 BOTH = {**DRIFT, "sensor": {"model": "side_scan"}}
 """Both: the side-scan's strips are swept by the true track, its contacts recorded in the
 drifting estimate's frame."""

@@ -13,8 +13,8 @@ import yaml
 from marine_helpers import QUIET, VehicleStub, believe, make_world, merge, place
 
 from bt_search.errors import ScenarioError
-from marine_sim.current import CurrentField
-from marine_sim.navigation import DeadReckoning
+from marine_sim.dynamics.current import CurrentField
+from marine_sim.dynamics.navigation import DeadReckoning
 from marine_sim.params import KINDS, CurrentParams, NavigationParams, parse_params
 from marine_sim.task import make_task
 from marine_sim.trace import TraceRecorder

@@ -17,8 +17,8 @@ from bt_search.runtime.leaf import Leaf, Status
 from bt_search.scenario.loader import load_scenario, scenario_from_text
 from bt_search.tree.model import Kind, parse
 from marine_sim.behaviours import leaf_factory
-from marine_sim.current import CurrentField
-from marine_sim.navigation import DeadReckoning
+from marine_sim.dynamics.current import CurrentField
+from marine_sim.dynamics.navigation import DeadReckoning
 from marine_sim.params import CurrentParams, NavigationParams
 from marine_sim.task import (
     FIX_SUBTREE,

@@ -11,11 +11,11 @@ import pytest
 import yaml
 
 from bt_search.errors import ScenarioError
-from marine_sim.layout import EDGE_CLEARANCE, ENTITY_CLEARANCE, NODE_CLEARANCE
-from marine_sim.obstacles import CAT_OBSTACLE, Obstacles
+from marine_sim.dynamics.vehicle import CAT_VEHICLE, VEHICLE_RADIUS
+from marine_sim.map.layout import EDGE_CLEARANCE, ENTITY_CLEARANCE, NODE_CLEARANCE
+from marine_sim.map.obstacles import CAT_OBSTACLE, Obstacles
 from marine_sim.params import Obstacle, parse_params
 from marine_sim.task import make_task
-from marine_sim.vehicle import CAT_VEHICLE, VEHICLE_RADIUS
 from tests.marine_sim.marine_helpers import merge, place
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]

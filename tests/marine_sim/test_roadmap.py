@@ -9,8 +9,8 @@ import networkx as nx
 import numpy as np
 import pytest
 
+from marine_sim.map.roadmap import Roadmap
 from marine_sim.params import RoadmapParams
-from marine_sim.roadmap import Roadmap
 
 SPECIAL = {"base": (300.0, 30.0), "comms": (60.0, 540.0), "drop_off": (540.0, 60.0)}
 

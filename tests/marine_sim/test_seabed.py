@@ -9,7 +9,7 @@ import pickle
 import numpy as np
 import pymunk
 
-from marine_sim.entities import CATEGORIES, ENTITY_MASK, OBJECT, Entities
+from marine_sim.map.entities import CATEGORIES, ENTITY_MASK, OBJECT, Entities
 from marine_sim.task import make_task
 
 

@@ -7,9 +7,9 @@ import math
 import pytest
 from marine_helpers import believe, make_world
 
-from marine_sim.entities import CLUTTER, MINE, OBJECT, TARGET
+from marine_sim.map.entities import CLUTTER, MINE, OBJECT, TARGET
 from marine_sim.params import KINDS, LABELS, SensorParams
-from marine_sim.sensors import CLUTTER_H, EMPTY, MINE_H, OBJECT_H, TARGET_H
+from marine_sim.sensing.contacts import CLUTTER_H, EMPTY, MINE_H, OBJECT_H, TARGET_H
 from marine_sim.world import World
 
 N = 4000

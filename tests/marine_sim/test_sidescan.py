@@ -19,11 +19,11 @@ from bt_search.runtime.leaf import Status
 from bt_search.scenario.loader import load_scenario
 from bt_search.tree.model import Kind
 from marine_sim.behaviours import leaf_factory
+from marine_sim.map.sweep import lanes
 from marine_sim.params import parse_params
-from marine_sim.sensors import EMPTY, TARGET_H
-from marine_sim.sidescan import SideScanSensor
-from marine_sim.swath import Strip
-from marine_sim.sweep import lanes
+from marine_sim.sensing.contacts import EMPTY, TARGET_H
+from marine_sim.sensing.sidescan import SideScanSensor
+from marine_sim.sensing.swath import Strip
 from marine_sim.task import MarineTask
 from marine_sim.world import World
 

@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from marine_sim.streams import Normals, family_stream, navigation_stream, stream, streams
+from marine_sim.dynamics.streams import Normals, family_stream, navigation_stream, stream, streams
 
 
 def test_the_streams_are_the_spawned_children_of_the_seed() -> None:

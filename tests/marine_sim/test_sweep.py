@@ -9,8 +9,8 @@ import math
 import pytest
 from marine_helpers import QUIET, believe, make_world
 
+from marine_sim.map.sweep import LanePattern, LaneSweep, lanes
 from marine_sim.params import parse_params
-from marine_sim.sweep import LanePattern, LaneSweep, lanes
 
 
 @pytest.mark.parametrize("start", [(300, 30), (590, 590), (10, 580), (580, 10)])

@@ -20,7 +20,7 @@ task_params:
     vortices:
       - {x: [150, 450], y: [150, 450], radius: [50, 100], speed: [-0.3, 0.3]}
     surface_factor: 1.25                   # worst case (0.6 + 0.3) * 1.25 = 1.125 < 2.5 m/s
-  sensor: {model: side_scan}               # marine_sim.sidescan
+  sensor: {model: side_scan}               # marine_sim.sensing.sidescan
   belief:
     model: calibrated                      # prior from the entities' expected density
     decay_s: 300                           # forgetting time constant (s)

@@ -1,16 +1,17 @@
 """The compiled arithmetic of motion: the current field, the pilot, one control period's
-motion and the navigation's drift (compiled by :func:`marine_sim.jit.kernel`).
+motion and the navigation's drift (compiled by :func:`marine_sim.dynamics.jit.kernel`).
 
-The rules are documented where their concepts live (:mod:`marine_sim.current`,
-:mod:`marine_sim.vehicle`, :mod:`marine_sim.drag`, :mod:`marine_sim.navigation`), whose
-classes call these functions; they are kept in this one file because numba's disk cache
-checks only the file a compiled function is defined in, so kernels calling each other must
-share it.
+The rules are documented where their concepts live (:mod:`marine_sim.dynamics.current`,
+:mod:`marine_sim.dynamics.vehicle`, :mod:`marine_sim.dynamics.drag`,
+:mod:`marine_sim.dynamics.navigation`), whose classes call these functions; they are kept in
+this one file because numba's disk cache checks only the file a compiled function is defined
+in, so kernels calling each other must share it.
 
-The arguments are floats, ints and float64 arrays (:func:`marine_sim.jit.data`): the current
-field's parameters as :attr:`CurrentField.kernel <marine_sim.current.CurrentField.kernel>`,
-the waypoints as an ``(n, 2)`` array. Every result is bit-identical to the pure-Python
-arithmetic this replaced (the fingerprint tests hold it): ``+ - * /`` and ``sqrt`` round
+The arguments are floats, ints and float64 arrays (:func:`marine_sim.dynamics.jit.data`): the
+current field's parameters as :attr:`CurrentField.kernel
+<marine_sim.dynamics.current.CurrentField.kernel>`, the waypoints as an ``(n, 2)`` array.
+Every result is bit-identical to the pure-Python arithmetic this replaced (the fingerprint
+tests hold it): ``+ - * /`` and ``sqrt`` round
 the same, ``exp``, ``cos``, ``sin``, ``atan2`` and ``hypot`` are the C library's, complex
 arithmetic is written out in real numbers as CPython computes it (:func:`_cmul`,
 :func:`_cdiv`; ``abs`` of a complex is the C library's ``hypot``), and :func:`py_hypot` is
@@ -22,7 +23,7 @@ from __future__ import annotations
 import math
 from typing import Any
 
-from marine_sim.jit import kernel
+from marine_sim.dynamics.jit import kernel
 
 __all__ = ["at_depth", "control_period", "control_periods", "current_at", "depth_moved",
            "depth_period", "held_command", "nav_drift", "period_correct", "period_predict",
@@ -39,7 +40,8 @@ VEH_SIZE = 14
 
 @kernel
 def current_at(cur: Any, x: float, y: float, t: float) -> tuple[float, float]:
-    """The water velocity at ``(x, y)`` and time ``t``, at depth (:mod:`marine_sim.current`)."""
+    """The water velocity at ``(x, y)`` and time ``t``, at depth
+    (:mod:`marine_sim.dynamics.current`)."""
     dx, dy = cur[CUR_DX], cur[CUR_DY]
     s = cur[CUR_SPEED]
     shear = cur[CUR_SHEAR]
@@ -74,7 +76,7 @@ def at_depth(cx: float, cy: float, d: float, surface_factor: float) -> tuple[flo
 def pilot_force(veh: Any, wps: Any, index: int, nav: bool, ox: float, oy: float,
                 px: float, py: float, ux: float, uy: float, cx: float,
                 cy: float) -> tuple[int, float, float, bool]:
-    """The pilot's ``(index, fx, fy, any)`` (:meth:`marine_sim.vehicle.Vehicle.aim`): the
+    """The pilot's ``(index, fx, fy, any)`` (:meth:`marine_sim.dynamics.vehicle.Vehicle.aim`): the
     waypoint index advanced past reached ones and the force it wants, steering the estimate
     ``(px, py) + (ox, oy)`` when ``nav``; ``any`` False when there are no waypoints."""
     n = len(wps)
@@ -111,7 +113,8 @@ def pilot_force(veh: Any, wps: Any, index: int, nav: bool, ox: float, oy: float,
 @kernel
 def held_command(tx: float, ty: float, theta: float, max_turn: float, h: float,
                  max_thrust: float) -> tuple[float, float]:
-    """The ``(thrust, omega)`` held over a period (:func:`marine_sim.drag.held_command`)."""
+    """The ``(thrust, omega)`` held over a period
+    (:func:`marine_sim.dynamics.drag.held_command`)."""
     if tx * tx + ty * ty <= 1e-12:
         return 0.0, 0.0
     ch, sh = math.cos(theta), math.sin(theta)
@@ -188,8 +191,8 @@ def _decayed(u0r: float, u0i: float, e: float, gr: float, gi: float, rr: float,
 def period_predict(vx: float, vy: float, c0x: float, c0y: float, thrust: float, theta0: float,
                    omega: float, h: float, mass: float, c1: float,
                    c2: float) -> tuple[float, float, float]:
-    """The predictor pass of :func:`marine_sim.drag.exact_period`: the corrector's drag rate
-    ``a`` and the predicted displacement to the period's middle."""
+    """The predictor pass of :func:`marine_sim.dynamics.drag.exact_period`: the corrector's
+    drag rate ``a`` and the predicted displacement to the period's middle."""
     u0r, u0i = vx - c0x, vy - c0y
     fr, fi = _force(thrust, mass, theta0)
     mr, mi, hr, hi, tr, ti = _rotation(omega, h)
@@ -214,8 +217,8 @@ def period_predict(vx: float, vy: float, c0x: float, c0y: float, thrust: float, 
 def period_correct(vx: float, vy: float, cx: float, cy: float, thrust: float, theta0: float,
                    omega: float, h: float, mass: float,
                    a: float) -> tuple[float, float, float, float, float]:
-    """The corrector pass of :func:`marine_sim.drag.exact_period` with drag rate ``a`` and the
-    current ``(cx, cy)``: ``(dx, dy, vx, vy, distance)``."""
+    """The corrector pass of :func:`marine_sim.dynamics.drag.exact_period` with drag rate
+    ``a`` and the current ``(cx, cy)``: ``(dx, dy, vx, vy, distance)``."""
     u0r, u0i = vx - cx, vy - cy
     fr, fi = _force(thrust, mass, theta0)
     mr, mi, hr, hi, tr, ti = _rotation(omega, h)
@@ -242,7 +245,7 @@ def control_period(cur: Any, veh: Any, wps: Any, index: int, nav: bool,
                    theta: float, t: float, d0: float, rate: float,
                    varying: bool) -> tuple[int, float, float, float, float, float, float]:
     """One control period of the ``exact`` integrator from time ``t``
-    (:meth:`marine_sim.vehicle.Vehicle.begin_period`): the pilot's command, then the motion
+    (:meth:`marine_sim.dynamics.vehicle.Vehicle.begin_period`): the pilot's command, then the motion
     in closed form, the current evaluated at the start and the predicted middle (at depth
     ``d0 + rate s``) when ``varying``, else held at the steady current. Returns the waypoint
     index, the turn rate, the mean velocity, the end velocity and the distance."""
@@ -300,9 +303,9 @@ def control_periods(cur: Any, veh: Any, wps: Any, index: int, nav: bool, ox: flo
                     steady: bool, distance: float) -> tuple[int, float, float, float, float,
                                                             float, float, float, float]:
     """``n`` control periods from physics step ``step`` of a body that nothing can collide
-    with (:meth:`marine_sim.vehicle.Vehicle.advance`), each as ``begin_period``, the space's
-    step and ``end_period`` make it: the pilot and :func:`control_period`, the depth moved at
-    its rate (``rates``: dive and surface rates per step, speeds per second), then the step
+    with (:meth:`marine_sim.dynamics.vehicle.Vehicle.advance`), each as ``begin_period``, the
+    space's step and ``end_period`` make it: the pilot and :func:`control_period`, the depth
+    moved at its rate (``rates``: dive and surface rates per step, speeds per second), then the step
     pymunk would make, ``p + v dt`` and ``angle + omega dt`` with the mean velocity and the
     turn rate (``cpBodyUpdatePosition``; the velocity update is the identity in a space
     without damping, gravity or forces), and the end velocity. Returns the waypoint index,
@@ -382,7 +385,7 @@ def nav_drift(cur: Any, surface_factor: float, depth: float, x: float, y: float,
               ex: float, ey: float, t: float, dt: float, miss: float, s: float, n1: float,
               n2: float, bias: float) -> tuple[float, float, float]:
     """One drifting tick of the dead reckoning's error ``(ex, ey)`` of a vehicle truly at
-    ``(x, y)`` (:meth:`marine_sim.navigation.DeadReckoning.update`): the random walk
+    ``(x, y)`` (:meth:`marine_sim.dynamics.navigation.DeadReckoning.update`): the random walk
     ``s (n1, n2)``, the unmodelled fraction ``miss`` of the current, and the bias bound.
     Returns ``(ex, ey, bias)``."""
     if miss > 0.0:

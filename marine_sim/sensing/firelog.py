@@ -8,7 +8,7 @@ second contact on a reported target is real too):
 
 - real: an entity of the condition's kind lies within ``work.match_radius`` of where the
   contact's detections truly came from (its estimate less the navigation error they were
-  recorded with, :attr:`marine_sim.sensors.Contact.sx`): the belief is right about what is
+  recorded with, :attr:`marine_sim.sensing.contacts.Contact.sx`): the belief is right about what is
   there;
 - located: one lies within ``match_radius`` of the contact's estimate, where the vehicle
   believes it is: right about what and where. Where navigation is exact the two are one.
@@ -23,8 +23,8 @@ from collections.abc import Iterable
 
 from mypy_extensions import mypyc_attr
 
-from marine_sim.entities import MINE, OBJECT, TARGET, Entities
-from marine_sim.sensors import Contact
+from marine_sim.map.entities import MINE, OBJECT, TARGET, Entities
+from marine_sim.sensing.contacts import Contact
 
 __all__ = ["CALIBRATED", "FireLog"]
 

@@ -1,6 +1,6 @@
-"""Compiled loops over sets of points (numba kernels, :mod:`marine_sim.jit`): the waypoint
-nearest a point (:meth:`marine_sim.roadmap.Roadmap.nearest`) and the chance that a disc's
-earlier looks all missed a point (:meth:`marine_sim.belief.Prior.undetected`).
+"""Compiled loops over sets of points (numba kernels, :mod:`marine_sim.dynamics.jit`): the waypoint
+nearest a point (:meth:`marine_sim.map.roadmap.Roadmap.nearest`) and the chance that a disc's
+earlier looks all missed a point (:meth:`marine_sim.sensing.prior.Prior.undetected`).
 
 Kept apart from the modules that call them, which are compiled by mypyc instead (setup.py): a
 numba kernel needs the Python function's bytecode.
@@ -11,7 +11,7 @@ from __future__ import annotations
 import math
 from typing import Any
 
-from marine_sim.jit import kernel
+from marine_sim.dynamics.jit import kernel
 
 __all__ = ["nearest", "undetected"]
 
@@ -33,7 +33,7 @@ def nearest(pts: Any, x: float, y: float) -> int:
 @kernel
 def undetected(lx: Any, ly: Any, lgx: Any, lgy: Any, n: int, cx: float, cy: float, x: float,
                 y: float, r2: float, k: float, pmax: float, two: float) -> float:
-    """:meth:`marine_sim.belief.Prior.undetected` of the disc's first ``n`` looks from bucket
+    """:meth:`marine_sim.sensing.prior.Prior.undetected` of the disc's first ``n`` looks from bucket
     ``(cx, cy)``: the looks of the 3x3 buckets around it, bucket by bucket (column by column),
     each in the order taken (the order of the product). ``two`` is 2.0: a power whose exponent
     is an argument is the C library's ``pow``, as in CPython (a constant 2 compiles to a

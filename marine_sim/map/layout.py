@@ -1,11 +1,11 @@
 """The immutable part of one world (:class:`Layout`), drawn from the world seed's layout
-stream (:func:`marine_sim.streams.streams`).
+stream (:func:`marine_sim.dynamics.streams.streams`).
 
 A layout (roadmap, entity placement, initial heading, obstacles) is drawn from the world
 seed's *layout* stream and shared by the episodes of that seed. With obstacles
-(:mod:`marine_sim.obstacles`) it is laid out in free space: roadmap waypoints keep
+(:mod:`marine_sim.map.obstacles`) it is laid out in free space: roadmap waypoints keep
 :data:`NODE_CLEARANCE` plus the vehicle's waypoint radius from every obstacle and its edges
-:data:`EDGE_CLEARANCE` (:meth:`~marine_sim.roadmap.Roadmap.build`); base, comms centre and
+:data:`EDGE_CLEARANCE` (:meth:`~marine_sim.map.roadmap.Roadmap.build`); base, comms centre and
 drop-off must lie that far out too (else :class:`~bt_search.errors.ScenarioError`); each
 entity closer than :data:`ENTITY_CLEARANCE` is placed again, drawn after everything else
 (so the roadmap's samples, the heading and the inert mines are those of the same world
@@ -20,11 +20,11 @@ from dataclasses import dataclass
 import numpy as np
 
 from bt_search.errors import ScenarioError
-from marine_sim.entities import MINE, Placement
-from marine_sim.obstacles import Obstacles
+from marine_sim.dynamics.vehicle import VEHICLE_RADIUS
+from marine_sim.map.entities import MINE, Placement
+from marine_sim.map.obstacles import Obstacles
+from marine_sim.map.roadmap import Roadmap
 from marine_sim.params import MarineParams
-from marine_sim.roadmap import Roadmap
-from marine_sim.vehicle import VEHICLE_RADIUS
 
 __all__ = ["EDGE_CLEARANCE", "ENTITY_CLEARANCE", "NODE_CLEARANCE", "Layout", "check_zones"]
 

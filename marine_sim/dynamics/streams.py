@@ -37,7 +37,7 @@ def family_stream(seed: int) -> np.random.Generator:
 
 def navigation_stream(seed: int) -> np.random.Generator:
     """The generator world ``seed``'s navigation errors are drawn from (the fifth child of
-    ``SeedSequence(seed)``: :mod:`marine_sim.navigation`)."""
+    ``SeedSequence(seed)``: :mod:`marine_sim.dynamics.navigation`)."""
     return stream(seed, NAVIGATION)
 
 

@@ -2,7 +2,7 @@
 
 ``CurrentField.at(x, y, t)`` gives the water velocity (m/s) at a point and time, at depth;
 the vehicle scales it by the surface factor near the surface. It is evaluated every physics
-step, so it is compiled (:func:`marine_sim.kernels.current_at`, reading the field's numbers
+step, so it is compiled (:func:`marine_sim.dynamics.kernels.current_at`, reading the field's numbers
 from :attr:`CurrentField.kernel`).
 
 Components (see :mod:`marine_sim.params` for the keys):
@@ -22,8 +22,8 @@ import math
 import numpy as np
 from mypy_extensions import mypyc_attr
 
-from marine_sim.jit import data
-from marine_sim.kernels import current_at
+from marine_sim.dynamics.jit import data
+from marine_sim.dynamics.kernels import current_at
 from marine_sim.params import CurrentParams
 
 _CUTOFF = 4.0  # eddies are ignored beyond this many radii (their speed is < 0.3% of peak)
@@ -47,7 +47,7 @@ class CurrentField:
                 0.5 * height, float(tidal), params.tidal_amplitude, omega,
                 math.radians(params.tidal_phase_deg)]
         self.kernel = data(np.array(head + [v for e in eddies for v in e], dtype=np.float64))
-        """The field's numbers, as :func:`~marine_sim.kernels.current_at` reads them."""
+        """The field's numbers, as :func:`~marine_sim.dynamics.kernels.current_at` reads them."""
         self.steady = not (tidal or params.shear or eddies)
         """True when the current is the same everywhere, always."""
 

@@ -26,7 +26,7 @@ from typing import TYPE_CHECKING
 from mypy_extensions import mypyc_attr
 
 if TYPE_CHECKING:
-    from marine_sim.obstacles import Obstacles
+    from marine_sim.map.obstacles import Obstacles
 
 __all__ = ["LanePattern", "LaneSweep", "lane_pattern", "lanes", "mark_within"]
 

@@ -1,10 +1,10 @@
 """The sonar's detection model: what one look reports (the all-round disc, ``sensor.model:
-disc``; the side-scan's strip is :mod:`marine_sim.sidescan`'s, which reuses the draws of a
+disc``; the side-scan's strip is :mod:`marine_sim.sensing.sidescan`'s, which reuses the draws of a
 detection's report and of false alarms' count and labels from here).
 
 One *look* per tick, only when fully submerged. The footprint is the disc of radius
 ``max_range`` around the vehicle; the seabed's entities are found with a bounding-box query
-(:meth:`marine_sim.entities.Entities.within`), then each entity's exact range ``r`` is
+(:meth:`marine_sim.map.entities.Entities.within`), then each entity's exact range ``r`` is
 checked.
 
 - Detection: an entity at range ``r <= max_range`` is detected with probability
@@ -18,7 +18,7 @@ checked.
   footprint, labelled uniformly target, mine or object.
 
 All randomness comes from one ``numpy.random.Generator``, drawn in blocks. What the belief
-makes of the detections is :class:`marine_sim.sensors.Sensor`'s.
+makes of the detections is :class:`marine_sim.sensing.contacts.Sensor`'s.
 """
 
 from __future__ import annotations
@@ -30,7 +30,7 @@ from typing import Final
 import numpy as np
 from mypy_extensions import mypyc_attr
 
-from marine_sim.entities import Entities
+from marine_sim.map.entities import Entities
 from marine_sim.params import SensorParams
 
 __all__ = ["Sonar"]

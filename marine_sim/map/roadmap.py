@@ -26,9 +26,9 @@ import networkx as nx
 import numpy as np
 
 from bt_search.errors import ScenarioError
-from marine_sim import pointsets
-from marine_sim.jit import data
-from marine_sim.obstacles import Obstacles
+from marine_sim.dynamics.jit import data
+from marine_sim.map import pointsets
+from marine_sim.map.obstacles import Obstacles
 from marine_sim.params import RoadmapParams
 
 

@@ -1,9 +1,9 @@
 """The side-scan sensor (``sensor.model: side_scan``): one ping per tick, correlated looks.
 
 **Pinging.** Every tick the vehicle is fully submerged the sonar pings, reading the
-vehicle's heading (:meth:`~marine_sim.vehicle.Vehicle.heading_vector`: the beams are
+vehicle's heading (:meth:`~marine_sim.dynamics.vehicle.Vehicle.heading_vector`: the beams are
 across the hull, so a crabbing vehicle's strip is skewed). A ping's footprint is the
-:class:`~marine_sim.swath.Strip` swept since the previous ping (the previous tick's), so
+:class:`~marine_sim.sensing.swath.Strip` swept since the previous ping (the previous tick's), so
 consecutive pings tile the seabed; it is looked at only when the *ground* speed over it
 (the distance between the pings over the time between them) is in the survey band
 ``[speed_min, speed_max]``: the seabed is imaged along the track over ground (the spacing
@@ -34,7 +34,7 @@ side-scan's): *detected* or *not detected*. Within one pass (no new observation)
 So N pings of one spot in one pass move the belief as one look does, and a second pass
 from another aspect (the next lane, the other side) moves it again. The chance ``q_fa`` of
 a false alarm in a contact's gate is that of one pass: ``false_alarm_rate * pi g^2 /
-area`` with ``area`` the strip's (:attr:`~marine_sim.swath.Strip.area`).
+area`` with ``area`` the strip's (:attr:`~marine_sim.sensing.swath.Strip.area`).
 """
 
 from __future__ import annotations
@@ -44,11 +44,11 @@ import math
 import numpy as np
 from mypy_extensions import mypyc_attr
 
-from marine_sim.entities import Entities
+from marine_sim.dynamics.vehicle import Vehicle
+from marine_sim.map.entities import Entities
 from marine_sim.params import BeliefParams, MarineParams, SensorParams
-from marine_sim.sensors import MINE_H, OBJECT_H, TARGET_H, Contact, Sensor, missed
-from marine_sim.swath import Strip
-from marine_sim.vehicle import Vehicle
+from marine_sim.sensing.contacts import MINE_H, OBJECT_H, TARGET_H, Contact, Sensor, missed
+from marine_sim.sensing.swath import Strip
 
 __all__ = ["SideScanSensor", "make_sensor"]
 
@@ -87,10 +87,10 @@ class SideScanSensor(Sensor):
         the survey band, update the belief with the strip swept since; True when any
         contact's flags changed.
 
-        ``offset`` (:mod:`marine_sim.navigation`): the position estimate less the truth. The
-        strip is swept by the true track and the seabed sampled over it; the detections and
+        ``offset`` (:mod:`marine_sim.dynamics.navigation`): the position estimate less the truth.
+        The strip is swept by the true track and the seabed sampled over it; the detections and
         the strip the belief is updated over are where the vehicle believes them, shifted by
-        ``offset`` (as :meth:`marine_sim.sensors.Sensor.look` does for the disc)."""
+        ``offset`` (as :meth:`marine_sim.sensing.contacts.Sensor.look` does for the disc)."""
         hx, hy = self.vehicle.heading_vector()
         last = self._ping
         self._ping = (x, y, hx, hy, now)
@@ -260,7 +260,7 @@ class SideScanSensor(Sensor):
 
 def make_sensor(params: MarineParams, rng: np.random.Generator, vehicle: Vehicle) -> Sensor:
     """The episode's sonar and belief: a :class:`SideScanSensor` under ``sensor.model:
-    side_scan``, else the disc's :class:`~marine_sim.sensors.Sensor`."""
+    side_scan``, else the disc's :class:`~marine_sim.sensing.contacts.Sensor`."""
     area = (params.width, params.height)
     if params.sensor.side_scan:
         return SideScanSensor(params.sensor, params.belief, rng, area, vehicle,

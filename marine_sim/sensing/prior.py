@@ -1,5 +1,5 @@
 """The belief's prior for a new contact, and forgetting towards it (``belief.model``,
-``belief.decay_s``); the Bayes update itself is in :mod:`marine_sim.sensors`.
+``belief.decay_s``); the Bayes update itself is in :mod:`marine_sim.sensing.contacts`.
 
 **fixed** (the default): every new contact starts from ``belief.prior``, its ``nothing``
 split into clutter and empty by ``clutter_share``.
@@ -13,7 +13,7 @@ search-effort map): ``u(x) = prod_v (1 - p_d(|x - v|))`` over the positions ``v`
 earlier looks within ``max_range`` of ``x`` (1 where nothing has looked yet; the looks are
 kept in buckets of ``max_range``, so this is exact at little cost); with the side-scan
 (``sensor.model: side_scan``) the product is over the earlier pings' strips that hold ``x``
-(:class:`marine_sim.swath.Strip`, kept in buckets), ``p_d`` the side-scan's at the ground
+(:class:`marine_sim.sensing.swath.Strip`, kept in buckets), ``p_d`` the side-scan's at the ground
 range they crossed it at (one factor per strip: a straight pass counts once; repeated
 passes from the same aspect are taken as independent here). ``P(empty)`` is the rest. The
 false-alarm likelihood ``q_fa`` of the update is over the same disc, so the posterior after
@@ -38,10 +38,10 @@ from typing import Any, Final
 import numpy as np
 from mypy_extensions import mypyc_attr
 
-from marine_sim import pointsets
-from marine_sim.jit import COMPILED
+from marine_sim.dynamics.jit import COMPILED
+from marine_sim.map import pointsets
 from marine_sim.params import BeliefParams, SensorParams
-from marine_sim.swath import Strip
+from marine_sim.sensing.swath import Strip
 
 __all__ = ["Prior"]
 
@@ -62,7 +62,7 @@ class Prior:
         self._looks: list[Any] | None = None
         """The disc's looks, in the order taken: their x, y and bucket column and row (as
         floats), in float64 arrays of room for :attr:`_n_looks` and more (lists of Python
-        floats uncompiled: :func:`marine_sim.jit.data`)."""
+        floats uncompiled: :func:`marine_sim.dynamics.jit.data`)."""
         self._n_looks = 0
         self._strips: dict[tuple[int, int], list[Strip]] | None = None
         self._sensor = sensor

@@ -1,4 +1,4 @@
-"""The switch compiling the simulator's kernels (:mod:`marine_sim.kernels`) with numba.
+"""The switch compiling the simulator's kernels (:mod:`marine_sim.dynamics.kernels`) with numba.
 
 :func:`kernel` decorates a function written in numba-compatible Python (floats, ints, tuples,
 float64 arrays): with numba installed it is compiled on first call (``numba.njit``, default

@@ -13,8 +13,8 @@ start of :meth:`marine_sim.world.World.sense`, over the ``dt`` since the last ti
   normal (per axis, the random walk alone has variance ``random_walk^2 t``). ``c`` is taken
   at the tick (Euler over the tick period).
 - *fix*: at the first tick at which the vehicle has been at the surface
-  (:attr:`~marine_sim.vehicle.Vehicle.at_surface`, observed at ticks) for ``fix_time_s``, the
-  error is reset to GPS noise ``gps_sigma (n_x, n_y)``; it is then held (the receiver tracks)
+  (:attr:`~marine_sim.dynamics.vehicle.Vehicle.at_surface`, observed at ticks) for ``fix_time_s``,
+  the error is reset to GPS noise ``gps_sigma (n_x, n_y)``; it is then held (the receiver tracks)
   until the vehicle leaves the surface. A tree that never surfaces never gets a fix.
 
 **What the vehicle believes about its error** (:attr:`DeadReckoning.uncertainty`, read by
@@ -31,15 +31,15 @@ the estimated position and the vehicle's depth, so in a uniform current ``b = m 
 A fix resets it to ``g``; it is held while the fix is.
 
 The normal numbers come from world seed's navigation stream
-(:func:`marine_sim.streams.navigation_stream`): two per drifting tick, two per fix.
+(:func:`marine_sim.dynamics.streams.navigation_stream`): two per drifting tick, two per fix.
 
 **What is estimated and what is true.** Estimated (the vehicle's belief): ``World.x, World.y``
 and everything the tree and planners read from them (distances to goals, the nearest
 contact, roadmap routes, coverage lanes swept and roadmap waypoints visited, the pilot's
-waypoint following: :attr:`Vehicle.nav_offset <marine_sim.vehicle.Vehicle.nav_offset>`),
+waypoint following: :attr:`Vehicle.nav_offset <marine_sim.dynamics.vehicle.Vehicle.nav_offset>`),
 and the contacts: a look is taken from the true position but its detections are recorded
 shifted by ``e`` and the belief is updated from the estimated position
-(:meth:`marine_sim.sensors.Sensor.look`). True (physics and rewards): the body in pymunk
+(:meth:`marine_sim.sensing.contacts.Sensor.look`). True (physics and rewards): the body in pymunk
 (motion, current, collisions), the sonar's physics, the comms radio range (``in_comms``,
 ``report``), the reach of inspecting, disarming and picking up (the entity nearest the true
 position), the drop-off (the true position within its radius), and whether a report is
@@ -55,16 +55,16 @@ from typing import Final, Protocol
 import numpy as np
 from mypy_extensions import mypyc_attr
 
-from marine_sim.current import CurrentField
-from marine_sim.kernels import nav_drift
+from marine_sim.dynamics.current import CurrentField
+from marine_sim.dynamics.kernels import nav_drift
+from marine_sim.dynamics.streams import Normals
 from marine_sim.params import NavigationParams
-from marine_sim.streams import Normals
 
 __all__ = ["DeadReckoning", "Hull", "make_navigation"]
 
 
 class Hull(Protocol):
-    """What the dead reckoning reads of a vehicle (:class:`marine_sim.vehicle.Vehicle`):
+    """What the dead reckoning reads of a vehicle (:class:`marine_sim.dynamics.vehicle.Vehicle`):
     whether it is at the surface, its depth and how the current grows towards the surface."""
 
     @property
@@ -122,7 +122,7 @@ class DeadReckoning:
         else:
             self._surfaced = -1.0
             self.fixed = False
-        if drifts and dt > 0.0:  # drift (compiled: marine_sim.kernels.nav_drift)
+        if drifts and dt > 0.0:  # drift (compiled: marine_sim.dynamics.kernels.nav_drift)
             self._tau += dt
             n1, n2 = self.normals.pair()
             self.ex, self.ey, self._bias = nav_drift(

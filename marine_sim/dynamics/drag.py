@@ -29,7 +29,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 
-from marine_sim.kernels import held_command, period_correct, period_predict
+from marine_sim.dynamics.kernels import held_command, period_correct, period_predict
 
 __all__ = ["Period", "exact_period", "held_command", "reference_period"]
 
@@ -48,9 +48,9 @@ def exact_period(px: float, py: float, vx: float, vy: float, c0: complex,
     passes, see the module docstring); ``c0`` is the current at the start, ``current`` the
     current during the period (None: ``c0`` throughout).
 
-    The passes are compiled (:func:`marine_sim.kernels.period_predict`,
-    :func:`~marine_sim.kernels.period_correct`, written in real arithmetic; the vehicle
-    runs a whole period in one call, :func:`marine_sim.kernels.control_period`).
+    The passes are compiled (:func:`marine_sim.dynamics.kernels.period_predict`,
+    :func:`~marine_sim.dynamics.kernels.period_correct`, written in real arithmetic; the vehicle
+    runs a whole period in one call, :func:`marine_sim.dynamics.kernels.control_period`).
     """
     cx, cy = c0.real, c0.imag
     a, mx, my = period_predict(vx, vy, cx, cy, thrust, theta0, omega, h, mass, c1, c2)

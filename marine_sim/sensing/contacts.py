@@ -1,7 +1,7 @@
-"""The sensor: the sonar (:mod:`marine_sim.sonar`) and the Bayesian belief over contacts.
+"""The sensor: the sonar (:mod:`marine_sim.sensing.sonar`) and the Bayesian belief over contacts.
 
 **Sensor** (one *look* per tick, only when fully submerged): the sonar's detections
-(:meth:`~marine_sim.sonar.Sonar.sample`) update the belief (:meth:`Sensor.update`).
+(:meth:`~marine_sim.sensing.sonar.Sonar.sample`) update the belief (:meth:`Sensor.update`).
 
 **Belief**. Each contact keeps a posterior over five hypotheses: *empty* (nothing there: its
 detections were false alarms), *clutter*, *target*, *mine*, *object*; the belief's
@@ -23,7 +23,7 @@ nothing lowers the belief that something is there. Contacts whose P(empty) reach
 (they absorb later detections of the same thing) but no longer updated.
 
 The prior a new contact starts from, the search-effort map and forgetting between looks
-(``belief.model``, ``belief.decay_s``) are :class:`marine_sim.belief.Prior`'s.
+(``belief.model``, ``belief.decay_s``) are :class:`marine_sim.sensing.prior.Prior`'s.
 """
 
 from __future__ import annotations
@@ -34,10 +34,10 @@ from typing import Final
 import numpy as np
 from mypy_extensions import mypyc_attr
 
-from marine_sim.belief import Prior
-from marine_sim.entities import Entities
+from marine_sim.map.entities import Entities
 from marine_sim.params import BeliefParams, SensorParams
-from marine_sim.sonar import Sonar
+from marine_sim.sensing.prior import Prior
+from marine_sim.sensing.sonar import Sonar
 
 EMPTY: Final = 0
 CLUTTER_H: Final = 1
@@ -66,7 +66,7 @@ class Contact:
         """The navigation error its detections were recorded with (the estimate less the
         truth of each look, weighted as its position is): ``(x - sx, y - sy)`` is where the
         detections truly came from. Only the calibration figures read it
-        (:mod:`marine_sim.firelog`); 0 where navigation is exact."""
+        (:mod:`marine_sim.sensing.firelog`); 0 where navigation is exact."""
         self.p = p
         self.done = False  # handled: reported / disarmed / picked up (or found empty there)
         self.inspected = False  # looked at closely by go_to_likely_target
@@ -75,7 +75,7 @@ class Contact:
         self.flags = 0  # FOUND_TARGET | FOUND_MINE | FOUND_OBJECT | LIKELY, as last classified
         self.seen = 0.0  # the time its belief was last updated (forgetting starts there)
         self.armed: bool | None = None  # a believed mine's arming, once inspected
-        # correlated looks (side_scan, marine_sim.sidescan): the aspect (unit vector) and
+        # correlated looks (side_scan, marine_sim.sensing.sidescan): the aspect (unit vector) and
         # ground range of the last independent observation (obs_r < 0: none yet), and the
         # posterior before it when it was a miss (a detection in the same pass replaces it)
         self.obs_ax = self.obs_ay = 0.0
@@ -116,7 +116,7 @@ def missed(p: list[float], miss: float, q: float) -> bool:
 
 @mypyc_attr(allow_interpreted_subclasses=True)
 class Sensor(Sonar):
-    """A sonar (:class:`~marine_sim.sonar.Sonar`) whose looks update a belief."""
+    """A sonar (:class:`~marine_sim.sensing.sonar.Sonar`) whose looks update a belief."""
 
     def __init__(self, sensor: SensorParams, belief: BeliefParams, rng: np.random.Generator,
                  area: tuple[float, float] = (600.0, 600.0)):
@@ -157,8 +157,8 @@ class Sensor(Sonar):
         contact changed.
 
         ``offset``: the vehicle's position estimate less ``(x, y)``, its true position
-        (:mod:`marine_sim.navigation`): the look is taken from the truth, its detections are
-        recorded shifted by ``offset`` (where the vehicle believes them) and the belief is
+        (:mod:`marine_sim.dynamics.navigation`): the look is taken from the truth, its detections
+        are recorded shifted by ``offset`` (where the vehicle believes them) and the belief is
         updated from the estimate."""
         self.looks += 1
         dets = self.sample(x, y, entities)

@@ -15,7 +15,7 @@ the final waypoint ``s`` is capped by ``gain * distance`` so that it arrives and
 station there), then commands the thrust that holds ``w`` against drag plus a term closing
 the velocity error. A current slower than ``max_speed`` can always be beaten. The pilot
 steers the vehicle's position *estimate* (:attr:`Vehicle.nav_offset`; the true position
-unless the navigation drifts, :mod:`marine_sim.navigation`).
+unless the navigation drifts, :mod:`marine_sim.dynamics.navigation`).
 
 Depth is a fraction ``1`` (submerged) .. ``0`` (at the surface); diving takes
 ``dive_time_s``, surfacing ``surface_time_s``. Near the surface the current is scaled by
@@ -32,12 +32,12 @@ import numpy as np
 import pymunk
 from mypy_extensions import mypyc_attr
 
-from marine_sim import kernels as _k
-from marine_sim.chipmunk import BodyAccess
-from marine_sim.chipmunk import lib as _lib
-from marine_sim.current import CurrentField
-from marine_sim.drag import held_command, reference_period
-from marine_sim.jit import data
+from marine_sim.dynamics import kernels as _k
+from marine_sim.dynamics.chipmunk import BodyAccess
+from marine_sim.dynamics.chipmunk import lib as _lib
+from marine_sim.dynamics.current import CurrentField
+from marine_sim.dynamics.drag import held_command, reference_period
+from marine_sim.dynamics.jit import data
 from marine_sim.params import VehicleParams
 
 FAST_PYMUNK = _lib is not None
@@ -48,7 +48,7 @@ use only the public API."""
 
 CAT_VEHICLE = 0x10
 """ShapeFilter category of the vehicle; it collides with nothing (mask 0) unless the world
-has obstacles (:class:`marine_sim.obstacles.Collider`)."""
+has obstacles (:class:`marine_sim.map.obstacles.Collider`)."""
 VEHICLE_RADIUS = 1.0
 """m: the vehicle's circle."""
 
@@ -109,7 +109,7 @@ class Vehicle:
             params.mass / _TRACK_TIME, self._c1, self._c2,
             params.mass, self._tmax, self._max_turn, dt, self._inv_dt, *self._steady_uv,
             _ARRIVAL_GAIN)
-        self._kernel = data(k)  # the vehicle's numbers, as marine_sim.kernels reads them
+        self._kernel = data(k)  # the vehicle's numbers, as marine_sim.dynamics.kernels reads them
         # pilot state
         self.owner: object | None = None
         self.waypoints: list[tuple[float, float]] = []
@@ -121,7 +121,7 @@ class Vehicle:
         self.distance = 0.0  # m travelled over ground (summed per step)
         self.nav_offset: tuple[float, float] | None = None
         """The position estimate's error (estimate - truth) the pilot steers by (None: the
-        true position; :mod:`marine_sim.navigation`)."""
+        true position; :mod:`marine_sim.dynamics.navigation`)."""
         self.bind(space)
 
     def bind(self, space: pymunk.Space | None) -> None:
@@ -251,7 +251,7 @@ class Vehicle:
         current ``(cx, cy)``: the thrust holding the crabbing water velocity ``w`` against
         drag plus a term closing the velocity error (None: no waypoints). Advances past
         reached waypoints. It steers the position estimate: ``(px, py)`` + :attr:`nav_offset`.
-        Compiled: :func:`marine_sim.kernels.pilot_force`."""
+        Compiled: :func:`marine_sim.dynamics.kernels.pilot_force`."""
         off = self.nav_offset
         ox, oy = (0.0, 0.0) if off is None else off
         self.index, fx, fy, wants = _k.pilot_force(self._kernel, self._wps, self.index,
@@ -326,10 +326,10 @@ class Vehicle:
     def begin_period(self, t: float) -> None:
         """Plan the control period starting at time ``t`` (``exact``, ``reference``): the
         pilot's command from the state now, the motion over the period integrated
-        (:mod:`marine_sim.drag`), the body's velocity set to the period's mean so that the
+        (:mod:`marine_sim.dynamics.drag`), the body's velocity set to the period's mean so that the
         coming ``space.step(dt)`` moves it there; :meth:`end_period` then sets the end
         velocity. Under ``exact`` one compiled call does it all
-        (:func:`marine_sim.kernels.control_period`)."""
+        (:func:`marine_sim.dynamics.kernels.control_period`)."""
         self.sync()
         px, py, vx, vy, theta = self._pose()
         d0 = self.depth
@@ -375,7 +375,7 @@ class Vehicle:
 
     def advance(self, step: int, n: int) -> None:
         """``n`` ``exact`` control periods from physics step ``step`` in one compiled call
-        (:func:`marine_sim.kernels.control_periods`), for a body nothing can collide with:
+        (:func:`marine_sim.dynamics.kernels.control_periods`), for a body nothing can collide with:
         what ``n`` rounds of :meth:`begin_period`, ``space.step`` and :meth:`end_period` make
         of it, bit for bit. The end state is held, not written: the next call starts from it,
         :meth:`position` and :meth:`state` read it, :attr:`body` writes it first (exact)."""

@@ -27,11 +27,13 @@ from setuptools.errors import CCompilerError, ExecError, PlatformError
 
 ROOT = Path(__file__).resolve().parent
 COMPILED = [
-    "marine_sim/dynamics/chipmunk.py", "marine_sim/dynamics/current.py",
-    "marine_sim/dynamics/navigation.py", "marine_sim/dynamics/streams.py",
-    "marine_sim/dynamics/vehicle.py",
+    "marine_sim/dynamics/body.py", "marine_sim/dynamics/chipmunk.py",
+    "marine_sim/dynamics/current.py", "marine_sim/dynamics/navigation.py",
+    "marine_sim/dynamics/streams.py", "marine_sim/dynamics/vehicle.py",
     "marine_sim/map/entities.py", "marine_sim/map/roadmap.py", "marine_sim/map/sweep.py",
-    "marine_sim/sensing/contacts.py", "marine_sim/sensing/firelog.py",
+    "marine_sim/map/visits.py",
+    "marine_sim/sensing/believed.py", "marine_sim/sensing/contacts.py",
+    "marine_sim/sensing/firelog.py",
     "marine_sim/sensing/prior.py", "marine_sim/sensing/sidescan.py",
     "marine_sim/sensing/sonar.py", "marine_sim/sensing/swath.py",
     "marine_sim/world.py", "marine_sim/episode.py",

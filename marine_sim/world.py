@@ -4,8 +4,9 @@ A :class:`~marine_sim.map.layout.Layout` (roadmap, entity placement, obstacles) 
 the world seed's *layout* stream and is immutable, so episodes of the same seed share it. A
 :class:`World` adds the mutable state of one episode. The episode loop
 (:func:`marine_sim.episode.play`) calls, every tick period, :meth:`World.sense` (pose,
-visited waypoints, one sonar look: :mod:`marine_sim.sensing.contacts`, or with ``sensor.model:
-side_scan`` :mod:`marine_sim.sensing.sidescan`), then ticks the tree, then
+visited waypoints (:mod:`marine_sim.map.visits`), one sonar look:
+:mod:`marine_sim.sensing.contacts`, or with ``sensor.model: side_scan``
+:mod:`marine_sim.sensing.sidescan`), then ticks the tree, then
 :meth:`World.step_physics` for the steps until the next tick.
 
 Rewards (each entity counts once, never negative): +3 per target reported (at the surface,
@@ -37,17 +38,25 @@ from marine_sim.dynamics.current import CurrentField
 from marine_sim.dynamics.navigation import make_navigation
 from marine_sim.dynamics.streams import Uniforms
 from marine_sim.dynamics.vehicle import Vehicle
-from marine_sim.map.entities import DONE, MINE, OBJECT, TARGET, Entities
+from marine_sim.map.entities import DELIVERED, DONE, MINE, OBJECT, TARGET, Entities
 from marine_sim.map.layout import NODE_CLEARANCE, Layout
 from marine_sim.map.obstacles import Collider
-from marine_sim.map.sweep import LaneSweep, lane_pattern, mark_within
+from marine_sim.map.sweep import LaneSweep, lane_pattern
+from marine_sim.map.visits import Visits
 from marine_sim.params import MarineParams
-from marine_sim.sensing.contacts import FOUND_MINE, FOUND_OBJECT, FOUND_TARGET, LIKELY, Contact
+from marine_sim.sensing.believed import Believed
+from marine_sim.sensing.contacts import Contact
 from marine_sim.sensing.firelog import FireLog
 from marine_sim.sensing.sidescan import make_sensor
 
-REWARD_REPORT, REWARD_DISARM, REWARD_PICK_UP, REWARD_DELIVER = 3.0, 3.0, 3.0, 2.0
-_NO_BOX = (math.inf, math.inf, -math.inf, -math.inf)  # holds no point
+REWARD_REPORT = 3.0
+"""Per real target reported."""
+REWARD_DISARM = 3.0
+"""Per armed mine disarmed."""
+REWARD_PICK_UP = 3.0
+"""Per object picked up."""
+REWARD_DELIVER = 2.0
+"""Per object delivered."""
 
 
 @mypyc_attr(allow_interpreted_subclasses=True)
@@ -79,8 +88,10 @@ class World:
         self.entities = Entities(layout.placement, params.entities.radius)
         self.sensor = make_sensor(params, sensor_rng, self.vehicle)
         self.walk = Uniforms(walk_rng)
-        self.visited = bytearray(self.roadmap.n)
-        self.n_visited = 0
+        self.visits = Visits(self.roadmap)
+        """The waypoints visited (and the coverage sweep's place among them)."""
+        self.believed = Believed(self.sensor)
+        """The contacts by what they are believed to be."""
         self.time = 0.0
         self.steps = 0
         self.ticks = 0
@@ -93,7 +104,6 @@ class World:
         self.failed_deliveries = 0
         self.carrying = -1  # entity index of the object on board
         self.running_action: str | None = None  # the action that returned RUNNING this tick
-        self.sweep = 0  # coverage: position in the roadmap's sweep order
         cov = params.coverage
         self.lanes = (LaneSweep(lane_pattern(params.width, params.height, params.entities.margin,
                                              cov.swath, (params.base.x, params.base.y), obstacles,
@@ -102,26 +112,20 @@ class World:
         """coverage ``lanes``: the sweep's progress (None: ``roadmap``)."""
         self.log: FireLog | None = None  # what the conditions fired on, when asked
         self.inspecting = params.work.inspect_s > 0.0
-        self._visit_cell = -1  # the roadmap cell of the vehicle, ...
-        self._visit_box = _NO_BOX  # ... a box inside it, ...
-        self._visit_cands: list[int] = []  # ... its unvisited waypoints, ...
-        self._visit_x = self._visit_y = 0.0  # ... where they were last tested ...
-        self._visit_clear2 = -1.0  # ... and how far (squared) the vehicle may go from there
         # rewards and counts
         self.reward = 0.0
-        self.reports = self.false_reports = 0
-        self.disarms = self.failed_disarms = 0
-        self.inspections = self.inert_found = self.inert_disarms = 0
-        self.pickups = self.failed_pickups = 0
+        self.reports = 0
+        self.false_reports = 0
+        self.disarms = 0
+        self.failed_disarms = 0
+        self.inspections = 0
+        self.inert_found = 0
+        self.inert_disarms = 0
+        self.pickups = 0
+        self.failed_pickups = 0
         self.deliveries = 0
         self.remaining = (self.entities.count(TARGET) + self.entities.count(MINE)
                           - len(self.entities.inert) + self.entities.count(OBJECT))
-        # belief summary, recomputed lazily
-        self._dirty = True
-        self._targets: list[Contact] = []
-        self._mines: list[Contact] = []
-        self._objects: list[Contact] = []
-        self._likely: list[Contact] = []
         c = params.comms
         self._comms = (c.x, c.y, c.radius * c.radius)
 
@@ -138,21 +142,9 @@ class World:
             vehicle.nav_offset = offset
             x, y = x + offset[0], y + offset[1]
         self.x, self.y = x, y
-        x0, y0, x1, y1 = self._visit_box
-        if not (x0 < x < x1 and y0 < y < y1):
-            cell = self.roadmap.cell(x, y)
-            if cell != self._visit_cell:
-                self._visit_cell = cell
-                self._visit_box = self.roadmap.cell_box(cell)
-                visited = self.visited
-                self._visit_cands = [i for i in self.roadmap.bucket(cell) if not visited[i]]
-                self._visit_clear2 = -1.0
-        if self._visit_cands:
-            dx, dy = x - self._visit_x, y - self._visit_y
-            if dx * dx + dy * dy >= self._visit_clear2:
-                self._mark_visited(x, y)
+        self.visits.update(x, y)
         if sensor.age(self.time):
-            self._dirty = True
+            self.believed.changed()
         if vehicle.submerged:
             if self.lanes is not None:
                 self.lanes.mark(x, y)
@@ -160,29 +152,9 @@ class World:
                       sensor.look(self.true_x, self.true_y, self.entities, self.time,
                                   vehicle.nav_offset))
             if looked:
-                self._dirty = True
+                self.believed.changed()
                 return
         sensor.last_detections = []
-
-    def _mark_visited(self, x: float, y: float) -> None:
-        """Mark the candidate waypoints of the vehicle's cell within the visit radius; note
-        how far the vehicle may move before the nearest one left could come within it (less
-        a micrometre): :meth:`sense` tests nothing while it stays that close, in the cell
-        (inside the cell's :meth:`~marine_sim.map.roadmap.Roadmap.cell_box`, or found in it)."""
-        rm = self.roadmap
-        self._visit_cands, marked, self._visit_clear2 = mark_within(
-            self._visit_cands, rm.xs, rm.ys, x, y, rm.visit_radius, rm.visit_radius ** 2,
-            self.visited)
-        self.n_visited += marked
-        self._visit_x, self._visit_y = x, y
-
-    def reset_visits(self) -> None:
-        """Forget every visit (the planners start a new sweep)."""
-        self.visited[:] = bytes(self.roadmap.n)
-        self.n_visited = 0
-        self.sweep = 0
-        self._visit_cell = -1
-        self._visit_box = _NO_BOX
 
     def step_physics(self, n: int) -> None:
         """Advance ``n`` physics steps."""
@@ -231,53 +203,7 @@ class World:
         new.vehicle.bind(new.space)
         return new
 
-    # --- belief summary -----------------------------------------------------------------------
-    def _refresh(self) -> None:
-        t, m, o, lk = [], [], [], []
-        for c in self.sensor.contacts:
-            f = c.flags
-            if not f or c.done:
-                continue
-            if f & FOUND_TARGET:
-                t.append(c)
-            if f & FOUND_MINE:
-                m.append(c)
-            if f & FOUND_OBJECT:
-                o.append(c)
-            if f & LIKELY and not c.inspected:
-                lk.append(c)
-        self._targets, self._mines, self._objects, self._likely = t, m, o, lk
-        self._dirty = False
-
-    def changed(self) -> None:
-        """Contacts were handled: recompute the summary before the next question."""
-        self._dirty = True
-
-    def targets(self) -> list[Contact]:
-        """Believed targets (P >= found) not yet reported."""
-        if self._dirty:
-            self._refresh()
-        return self._targets
-
-    def mines(self) -> list[Contact]:
-        """Believed mines (P >= found) not yet dealt with."""
-        if self._dirty:
-            self._refresh()
-        return self._mines
-
-    def objects(self) -> list[Contact]:
-        """Believed objects (P >= found) not yet picked up."""
-        if self._dirty:
-            self._refresh()
-        return self._objects
-
-    def likely(self) -> list[Contact]:
-        """Uninspected contacts likely of interest (P(target, mine or object) >= likely) that
-        are not yet found as any class."""
-        if self._dirty:
-            self._refresh()
-        return self._likely
-
+    # --- what the vehicle believes and where it is ----------------------------------------
     def nearest(self, contacts: list[Contact]) -> Contact | None:
         best, best_d = None, math.inf
         x, y = self.x, self.y
@@ -306,18 +232,18 @@ class World:
             return 0
         ents, radius = self.entities, self.params.work.match_radius
         credited = 0
-        for c in self.targets():
+        for c in self.believed.targets():
             c.done = True
             i = ents.nearest_pending(TARGET, c.x, c.y, radius)
             if i >= 0:
-                ents.state[i] = 1
+                ents.state[i] = DONE
                 credited += 1
             else:
                 self.false_reports += 1
         self.reports += credited
         self.reward += REWARD_REPORT * credited
         self.remaining -= credited
-        self._dirty = True
+        self.believed.changed()
         return credited
 
     def track(self) -> FireLog:
@@ -330,7 +256,7 @@ class World:
         """Inspect the mine at the vehicle's spot for ``contact``: True when it is armed
         (``contact.armed`` is set); else the contact is set aside (an inert mine with it)."""
         self.inspections += 1
-        self._dirty = True
+        self.believed.changed()
         i = self.entities.nearest_pending(MINE, self.true_x, self.true_y,
                                           self.params.work.match_radius)
         armed = i >= 0 and i not in self.entities.inert
@@ -348,7 +274,7 @@ class World:
         """Disarm the mine at the vehicle's spot, if there is one: True (and +3) when it was
         armed; an inert one is set aside for nothing."""
         contact.done = True
-        self._dirty = True
+        self.believed.changed()
         i = self.entities.nearest_pending(MINE, self.true_x, self.true_y,
                                           self.params.work.match_radius)
         if i < 0:
@@ -366,7 +292,7 @@ class World:
     def pick_up(self, contact: Contact) -> bool:
         """Pick up the object at the vehicle's spot, if there is one (and hands are free)."""
         contact.done = True
-        self._dirty = True
+        self.believed.changed()
         if self.carrying >= 0:
             return False
         i = self.entities.nearest_pending(OBJECT, self.true_x, self.true_y,
@@ -390,7 +316,7 @@ class World:
             if math.hypot(z.x - self.true_x, z.y - self.true_y) > z.radius:
                 self.failed_deliveries += 1
                 return False
-        self.entities.state[self.carrying] = 2
+        self.entities.state[self.carrying] = DELIVERED
         self.carrying = -1
         self.deliveries += 1
         self.reward += REWARD_DELIVER
@@ -410,7 +336,7 @@ class World:
             "sim_time": self.time, "distance": self.vehicle.distance,
             "looks": self.sensor.looks, "detections": self.sensor.detections,
             "false_alarms": self.sensor.false_alarms, "contacts": len(self.sensor.contacts),
-            "visited": self.n_visited, "finished": float(self.finished),
+            "visited": self.visits.count, "finished": float(self.finished),
         }
         if self.collider is not None:
             out["collisions"] = self.collider.collisions

@@ -133,7 +133,7 @@ class Report(Action):
         w = self.world
         if fresh:
             self._start = -1.0
-        if not w.targets() or not w.in_comms():
+        if not w.believed.targets() or not w.in_comms():
             return FAILURE
         w.vehicle.surface()
         c = w.params.comms
@@ -211,7 +211,7 @@ class Disarm(_WorkAtContact):
     work_time: ClassVar[str] = "disarm_s"
 
     def _candidates(self) -> list[Contact]:
-        return self.world.mines()
+        return self.world.believed.mines()
 
     def _finish(self, contact: Contact) -> bool:
         return self.world.disarm(contact)
@@ -238,7 +238,7 @@ class PickUp(_WorkAtContact):
         return self.world.carrying < 0
 
     def _candidates(self) -> list[Contact]:
-        return self.world.objects()
+        return self.world.believed.objects()
 
     def _finish(self, contact: Contact) -> bool:
         return self.world.pick_up(contact)
@@ -284,7 +284,7 @@ class GoToLikelyTarget(Action):
         if fresh:
             self._target = None
         t = self._target
-        likely = w.likely()
+        likely = w.believed.likely()
         if t is not None and t not in likely:
             self._target = None
             return SUCCESS  # resolved on the way: found, dismissed or handled
@@ -307,7 +307,7 @@ class GoToLikelyTarget(Action):
 
     def _inspected(self, t: Contact) -> Status:
         t.inspected = True
-        self.world.changed()
+        self.world.believed.changed()
         self._target = None
         return SUCCESS
 

@@ -63,7 +63,9 @@ class FixNeeded(Condition):
 @mypyc_attr(allow_interpreted_subclasses=True)
 class BeliefCondition(Condition):
     """Holds while the world believes in a contact of its kind (:meth:`contacts`, read once
-    at binding as the world's bound method); tells the fire log which, under :attr:`name`."""
+    at binding as a bound method of the world's
+    :class:`~marine_sim.sensing.believed.Believed`); tells the fire log which, under
+    :attr:`name`."""
 
     __slots__ = ("_found",)
     name: ClassVar[str] = ""
@@ -92,7 +94,7 @@ class TargetFound(BeliefCondition):
 
     @staticmethod
     def contacts(world: World) -> Callable[[], list[Contact]]:
-        return world.targets
+        return world.believed.targets
 
 
 @mypyc_attr(allow_interpreted_subclasses=True)
@@ -101,14 +103,14 @@ class MineFound(BeliefCondition):
 
     @staticmethod
     def contacts(world: World) -> Callable[[], list[Contact]]:
-        return world.mines
+        return world.believed.mines
 
 
 @mypyc_attr(allow_interpreted_subclasses=True)
 class IsArmed(Condition):
     def tick(self) -> Status:
         w = self.world
-        found = w.mines()
+        found = w.believed.mines()
         if not found:
             return FAILURE
         if w.inspecting or w.log is not None:
@@ -126,7 +128,7 @@ class ObjectFound(BeliefCondition):
 
     @staticmethod
     def contacts(world: World) -> Callable[[], list[Contact]]:
-        return world.objects
+        return world.believed.objects
 
 
 @mypyc_attr(allow_interpreted_subclasses=True)
@@ -141,7 +143,7 @@ class LikelyTargetFound(BeliefCondition):
 
     @staticmethod
     def contacts(world: World) -> Callable[[], list[Contact]]:
-        return world.likely
+        return world.believed.likely
 
 
 CONDITIONS: dict[str, type[Condition]] = {

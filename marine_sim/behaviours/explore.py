@@ -43,7 +43,7 @@ class Explore(Action):
         raise NotImplementedError
 
     def _arrived(self) -> bool:
-        return bool(self.world.visited[self._node])
+        return bool(self.world.visits.marked[self._node])
 
     def act(self, fresh: bool) -> Status:
         w = self.world
@@ -60,8 +60,8 @@ class Explore(Action):
 
     def _restart_if_done(self) -> None:
         w = self.world
-        if w.n_visited >= w.roadmap.n:
-            w.reset_visits()
+        if w.visits.count >= w.roadmap.n:
+            w.visits.reset()
 
 
 @mypyc_attr(allow_interpreted_subclasses=True)
@@ -97,15 +97,15 @@ class Coverage(Explore):
     def next_node(self) -> int:
         w = self.world
         self._restart_if_done()
-        order, visited = w.roadmap.coverage_order, w.visited
-        i = w.sweep
+        order, visited = w.roadmap.coverage_order, w.visits.marked
+        i = w.visits.sweep
         while i < len(order) and visited[order[i]]:
             i += 1
         if i >= len(order):  # the unvisited ones lie before the pointer
             i = 0
             while visited[order[i]]:
                 i += 1
-        w.sweep = i
+        w.visits.sweep = i
         return order[i]
 
 
@@ -118,7 +118,7 @@ class ShortestPath(Explore):
         self._restart_if_done()
         rm = w.roadmap
         dist = rm.distances(rm.nearest(w.x, w.y))
-        visited = w.visited
+        visited = w.visits.marked
         best, best_d = 0, float("inf")
         for i in range(rm.n):
             if not visited[i] and dist[i] < best_d:

@@ -24,7 +24,6 @@ Depth is a fraction ``1`` (submerged) .. ``0`` (at the surface); diving takes
 
 from __future__ import annotations
 
-import copy
 import math
 from enum import Enum
 
@@ -33,24 +32,12 @@ import pymunk
 from mypy_extensions import mypyc_attr
 
 from marine_sim.dynamics import kernels as _k
-from marine_sim.dynamics.chipmunk import BodyAccess
+from marine_sim.dynamics.body import VehicleBody
 from marine_sim.dynamics.chipmunk import lib as _lib
 from marine_sim.dynamics.current import CurrentField
 from marine_sim.dynamics.drag import held_command, reference_period
 from marine_sim.dynamics.jit import data
 from marine_sim.params import VehicleParams
-
-FAST_PYMUNK = _lib is not None
-"""Read and write the body through pymunk's cffi library (``pymunk._chipmunk_cffi.lib``)
-instead of the ``Body`` properties: the same Chipmunk calls, hence bit-identical results
-(a test checks it), at about a third of the cost. Set to False before building a world to
-use only the public API."""
-
-CAT_VEHICLE = 0x10
-"""ShapeFilter category of the vehicle; it collides with nothing (mask 0) unless the world
-has obstacles (:class:`marine_sim.map.obstacles.Collider`)."""
-VEHICLE_RADIUS = 1.0
-"""m: the vehicle's circle."""
 
 _ARRIVAL_GAIN = 0.3  # 1/s: ground speed per metre to go on the final waypoint
 _TRACK_TIME = 2.0  # s: time constant closing the water-velocity error
@@ -58,6 +45,8 @@ _NO_WAYPOINTS = data(np.empty((0, 2)))
 
 
 class DepthState(str, Enum):
+    """Where the vehicle is between the surface and its depth (:attr:`Vehicle.depth_state`)."""
+
     SUBMERGED = "submerged"
     DIVING = "diving"
     SURFACING = "surfacing"
@@ -65,8 +54,9 @@ class DepthState(str, Enum):
 
 
 @mypyc_attr(allow_interpreted_subclasses=True)
-class Vehicle:
-    """A drifting, thrust- and turn-limited vehicle with a waypoint pilot."""
+class Vehicle(VehicleBody):
+    """A drifting, thrust- and turn-limited vehicle with a waypoint pilot: its body (how it
+    is read and written, the state held outside it) is :class:`VehicleBody`'s."""
 
     def __init__(self, params: VehicleParams, current: CurrentField, surface_factor: float,
                  space: pymunk.Space, x: float, y: float, heading: float, dt: float,
@@ -77,16 +67,7 @@ class Vehicle:
         self._v_end = (0.0, 0.0)
         self.current = current
         self.dt = dt
-        self._body = body = pymunk.Body(params.mass,
-                                        pymunk.moment_for_circle(params.mass, 0, VEHICLE_RADIUS))
-        body.position = (x, y)
-        body.angle = heading
-        # (x, y, vx, vy, angle, omega) as advance left it, not yet in the body (sync)
-        self._held: tuple[float, float, float, float, float, float] | None = None
-        self.shape = pymunk.Circle(body, VEHICLE_RADIUS)
-        self.shape.sensor = True
-        self.shape.filter = pymunk.ShapeFilter(categories=CAT_VEHICLE, mask=0)
-        space.add(body, self.shape)
+        super().__init__(params.mass, space, x, y, heading)
         self.surface_factor = surface_factor
         self._max_turn = math.radians(params.turn_rate_deg_s) * dt
         self._drag_cap = params.mass / dt  # drag coefficient that would stop u in one step
@@ -94,8 +75,12 @@ class Vehicle:
         rise = dt / params.surface_time_s if params.surface_time_s > 0 else 2.0
         self._rates = data(np.array([dive, rise, dive / dt, rise / dt]))
         """Depth fraction per period diving and surfacing, then per second."""
-        self._t0 = self._d0 = self._rate = 0.0  # the period being planned (begin_period)
-        self._c1, self._c2 = params.drag_linear, params.drag_quadratic
+        # the period being planned (begin_period): its start time, depth and depth rate
+        self._t0 = 0.0
+        self._d0 = 0.0
+        self._rate = 0.0
+        self._c1 = params.drag_linear
+        self._c2 = params.drag_quadratic
         self._tmax = params.max_thrust
         self._inv_dt = 1.0 / dt
         self._steady = current.steady
@@ -122,32 +107,6 @@ class Vehicle:
         self.nav_offset: tuple[float, float] | None = None
         """The position estimate's error (estimate - truth) the pilot steers by (None: the
         true position; :mod:`marine_sim.dynamics.navigation`)."""
-        self.bind(space)
-
-    def bind(self, space: pymunk.Space | None) -> None:
-        """Bind the body's accessors to ``space`` (the one the body is in; None: none).
-
-        Chooses how the body is read and written (see :data:`FAST_PYMUNK`); call it again
-        after copying the body into another space (:meth:`marine_sim.world.World.copy`).
-        """
-        acc = BodyAccess(self._body, space, FAST_PYMUNK)
-        self.fast, self._cbody = acc.fast, acc.cbody
-        self._state, self._angle, self._put = acc.state, acc.angle, acc.put
-        self._set_force, self._set_omega = acc.set_force, acc.set_omega
-        self._set_velocity, self.space_step = acc.set_velocity, acc.space_step
-
-    def __deepcopy__(self, memo: dict[int, object]) -> Vehicle:
-        new = Vehicle.__new__(Vehicle)  # no __init__ (a compiled Vehicle is serializable)
-        memo[id(self)] = new
-        skip = {"_state", "_angle", "_set_force", "_set_omega", "_set_velocity", "space_step",
-                "_cbody", "_put"}
-        # A compiled class has no __dict__; it lists its attributes in __mypyc_attrs__.
-        names = getattr(Vehicle, "__mypyc_attrs__", None) or tuple(vars(self))
-        for k in names:
-            if k not in skip and hasattr(self, k):
-                setattr(new, k, copy.deepcopy(getattr(self, k), memo))
-        new.bind(new._body.space)  # None when the body was copied without its space
-        return new
 
     # --- pilot ----------------------------------------------------------------------------
     def command(self, owner: object, waypoints: list[tuple[float, float]]) -> None:
@@ -194,50 +153,6 @@ class Vehicle:
     @property
     def at_surface(self) -> bool:
         return self.depth <= 0.0
-
-    @property
-    def body(self) -> pymunk.Body:
-        """The vehicle's pymunk body, up to date (:meth:`sync`)."""
-        self.sync()
-        return self._body
-
-    def sync(self) -> None:
-        """Write the state :meth:`advance` holds into the body (nothing when it holds none)."""
-        held = self._held
-        if held is not None:
-            self._held = None
-            px, py, vx, vy, theta, omega = held
-            self._put((px, py), theta, (vx, vy), omega)
-
-    def state(self) -> tuple[float, float, float, float]:
-        """The body's position and velocity now: ``(x, y, vx, vy)``."""
-        held = self._held
-        if held is not None:
-            return held[0], held[1], held[2], held[3]
-        return self._state()
-
-    def heading_vector(self) -> tuple[float, float]:
-        """The unit vector ``(cos, sin)`` of the body's heading now (the body's rotation):
-        where the hull, hence a hull-mounted sonar, points (not the track while crabbing)."""
-        self.sync()
-        cbody = self._cbody
-        if cbody is not None:
-            r = _lib.cpBodyGetRotation(cbody)
-            return r.x, r.y
-        h = self._angle()
-        return math.cos(h), math.sin(h)
-
-    def position(self) -> tuple[float, float]:
-        """Where the body is now."""
-        held = self._held
-        if held is not None:
-            return held[0], held[1]
-        cbody = self._cbody
-        if cbody is not None:
-            p = _lib.cpBodyGetPosition(cbody)
-            return p.x, p.y
-        px, py, _, _ = self._state()
-        return px, py
 
     def at_depth(self, cx: float, cy: float, d: float) -> tuple[float, float]:
         """The current ``(cx, cy)`` (at depth) as it acts on the vehicle at depth fraction
@@ -407,13 +322,4 @@ class Vehicle:
 
     def _change_depth(self) -> None:
         self.depth = _k.depth_moved(self.depth, self.depth_target, self._rates)
-
-    def _pose(self) -> tuple[float, float, float, float, float]:
-        """The body's ``(x, y, vx, vy, angle)`` now."""
-        cbody = self._cbody
-        if cbody is not None:
-            pos, vel = _lib.cpBodyGetPosition(cbody), _lib.cpBodyGetVelocity(cbody)
-            return pos.x, pos.y, vel.x, vel.y, _lib.cpBodyGetAngle(cbody)
-        px, py, vx, vy = self._state()
-        return px, py, vx, vy, self._angle()
 

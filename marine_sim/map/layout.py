@@ -20,7 +20,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from bt_search.errors import ScenarioError
-from marine_sim.dynamics.vehicle import VEHICLE_RADIUS
+from marine_sim.dynamics.body import VEHICLE_RADIUS
 from marine_sim.map.entities import MINE, Placement
 from marine_sim.map.obstacles import Obstacles
 from marine_sim.map.roadmap import Roadmap

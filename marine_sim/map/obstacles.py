@@ -9,7 +9,7 @@ segment, each with a clearance; :meth:`~Obstacles.near` a cheap bounding-box tes
 :data:`CAT_OBSTACLE`, no friction, no bounce).
 
 :class:`Collider` is one episode's vehicle against them. It makes the vehicle's circle
-(radius :data:`~marine_sim.dynamics.vehicle.VEHICLE_RADIUS`) solid, colliding with obstacles only,
+(radius :data:`~marine_sim.dynamics.body.VEHICLE_RADIUS`) solid, colliding with obstacles only,
 and steps the control periods. Under the ``exact`` and ``reference`` integrators a period
 whose planned path (the segment to the period's end, padded by the vehicle's radius and
 :data:`SUBSTEP_M`) comes near an obstacle is stepped in pymunk substeps of at most
@@ -33,7 +33,8 @@ import math
 
 import pymunk
 
-from marine_sim.dynamics.vehicle import CAT_VEHICLE, VEHICLE_RADIUS, Vehicle
+from marine_sim.dynamics.body import CAT_VEHICLE, VEHICLE_RADIUS
+from marine_sim.dynamics.vehicle import Vehicle
 from marine_sim.params import CollisionParams, Obstacle
 
 __all__ = ["CAT_OBSTACLE", "CONTACT_M", "SUBSTEP_M", "Collider", "Obstacles"]

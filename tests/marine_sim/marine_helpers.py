@@ -67,7 +67,7 @@ def believe(world: World, kind: str, x: float, y: float, p: float = 0.97) -> Con
     sensor = world.sensor
     c = sensor.new_contact(x, y, 1.0, probs)
     sensor.classify(c)
-    world.changed()
+    world.believed.changed()
     return c
 
 

@@ -207,7 +207,7 @@ def test_go_to_likely_target_succeeds_when_the_contact_resolves_on_the_way() -> 
     assert tick_once(world, leaf) is R
     c.p = [0.9, 0.05, 0.02, 0.02, 0.01]  # dismissed by the sonar
     world.sensor.classify(c)
-    world.changed()
+    world.believed.changed()
     assert tick_once(world, leaf) is S
 
 
@@ -217,7 +217,7 @@ def test_planners_keep_running_and_explore(name: str) -> None:
     leaf = _act(world, name)
     for _ in range(150):
         assert tick_once(world, leaf) is R
-    assert world.n_visited >= 5
+    assert world.visits.count >= 5
     assert world.vehicle.distance > 400
     assert world.running_action == name
 
@@ -244,17 +244,17 @@ def test_shortest_path_heads_for_the_nearest_unvisited_waypoint() -> None:
     dist = rm.distances(rm.nearest(world.x, world.y))
     leaf.tick()
     goal = leaf.node
-    assert not world.visited[goal]
-    assert dist[goal] == min(d for i, d in enumerate(dist) if not world.visited[i])
+    assert not world.visits.marked[goal]
+    assert dist[goal] == min(d for i, d in enumerate(dist) if not world.visits.marked[i])
 
 
 def test_exploration_starts_over_when_everything_is_visited() -> None:
     world = make_world(QUIET, start=(300.0, 30.0))
-    world.visited[:] = b"\x01" * world.roadmap.n
-    world.n_visited = world.roadmap.n
+    world.visits.marked[:] = b"\x01" * world.roadmap.n
+    world.visits.count = world.roadmap.n
     leaf = _act(world, "coverage")
     assert tick_once(world, leaf) is R
-    assert world.n_visited < world.roadmap.n
+    assert world.visits.count < world.roadmap.n
 
 
 def test_halted_action_drops_its_plan_and_the_vehicle_drifts() -> None:

@@ -124,10 +124,10 @@ def test_a_stale_contact_loses_its_flags_and_a_fixed_belief_never_forgets() -> N
         world = make_world({"current": {"speed": 0.0}, "sensor": {"max_range": 0},
                             "belief": {"decay_s": decay}}, [], start=(X, Y))
         c = believe(world, "target", X + 400, Y, p=0.7)
-        assert c.flags & LIKELY and world.likely()
+        assert c.flags & LIKELY and world.believed.likely()
         for _ in range(60):  # 120 s, the contact far out of range
             world.sense()
             world.step_physics(world.params.steps_per_tick)
-        assert bool(world.likely()) is keeps, decay
+        assert bool(world.believed.likely()) is keeps, decay
         if keeps:
             assert c.p[TARGET_H] == pytest.approx(0.7)

@@ -67,7 +67,7 @@ def _state(world: World) -> tuple[object, ...]:
     x, y, vx, vy = world.vehicle.state()
     return (world.time, x, y, vx, vy, world.vehicle.body.angle, world.vehicle.depth,
             tuple((c.x, c.y, tuple(c.p)) for c in world.sensor.contacts), world.reward,
-            world.n_visited, world.x, world.y, world.true_x, world.true_y)
+            world.visits.count, world.x, world.y, world.true_x, world.true_y)
 
 
 @pytest.mark.parametrize("params", [PARAMS, FAMILY, HARBOUR, SIDE_SCAN, DRIFT],

@@ -11,7 +11,7 @@ import pytest
 import yaml
 
 from bt_search.errors import ScenarioError
-from marine_sim.dynamics.vehicle import CAT_VEHICLE, VEHICLE_RADIUS
+from marine_sim.dynamics.body import CAT_VEHICLE, VEHICLE_RADIUS
 from marine_sim.map.layout import EDGE_CLEARANCE, ENTITY_CLEARANCE, NODE_CLEARANCE
 from marine_sim.map.obstacles import CAT_OBSTACLE, Obstacles
 from marine_sim.params import Obstacle, parse_params

@@ -128,7 +128,7 @@ def test_false_alarm_contacts_fade_and_are_forgotten() -> None:
     for _ in range(20):
         world.sense()
     assert ghost not in world.sensor.contacts
-    assert not world.mines()
+    assert not world.believed.mines()
 
 
 def test_zero_range_sensor_sees_nothing() -> None:

@@ -161,7 +161,7 @@ def test_stated_maximum_current_is_the_max_speed() -> None:
 
 def test_public_api_path_is_bit_identical_to_the_fast_path(monkeypatch: pytest.MonkeyPatch
                                                            ) -> None:
-    import marine_sim.dynamics.vehicle as vehicle_module
+    import marine_sim.dynamics.body as body_module
 
     def trajectory() -> list[tuple[float, float, float, float, float]]:
         world = _world(0.8, 60.0, vortices=[{"x": 350, "y": 320, "radius": 60, "speed": 0.5}])
@@ -174,7 +174,7 @@ def test_public_api_path_is_bit_identical_to_the_fast_path(monkeypatch: pytest.M
         return out
 
     fast = trajectory()
-    monkeypatch.setattr(vehicle_module, "FAST_PYMUNK", False)
+    monkeypatch.setattr(body_module, "FAST_PYMUNK", False)
     slow = trajectory()
     assert fast == slow
 
@@ -192,9 +192,9 @@ def test_the_kernel_steps_the_body_as_pymunk_does(monkeypatch: pytest.MonkeyPatc
     steps in one call (Vehicle.advance); the body, the depth and the pilot must be bit for
     bit what begin_period, pymunk's space.step and end_period make of them, period by
     period, through a dive, a surfacing and a drifting estimate, on both body paths."""
-    import marine_sim.dynamics.vehicle as vehicle_module
+    import marine_sim.dynamics.body as body_module
 
-    monkeypatch.setattr(vehicle_module, "FAST_PYMUNK", fast)
+    monkeypatch.setattr(body_module, "FAST_PYMUNK", fast)
 
     def run(alone: bool) -> list[tuple[float, ...]]:
         world = _world(0.8, 60.0, vortices=[{"x": 350, "y": 320, "radius": 60, "speed": 0.5}],

@@ -2,27 +2,38 @@
 
 mypyc compiles the typed source as it is (no second copy of any rule) into C extensions that
 sit beside the ``.py`` files; episodes are bit for bit those of the source (the tests run both,
-see ``tests/bt_search/test_native.py``). Besides the extensions the build writes
-``bt_search/_native.json``: the compiled modules and a SHA-256 of every source file they were
-compiled from (the modules and the project modules they import). :mod:`bt_search.native`
-reads it at import and runs the pure-Python source instead, with a warning, when a source
-changed since (an editable install's ``.py`` edited without ``pip install -e .`` again).
+see ``tests/bt_search/test_native.py``). The build (never a mere import of this file) also
+writes ``bt_search/_native.json``: the compiled modules and a SHA-256 of each one's own
+``.py``. :mod:`bt_search.native` reads it at import and runs the pure-Python source instead,
+with a warning, when one of those files changed since (an editable install's ``.py`` edited
+without ``pip install -e .`` again). Only the compiled files count: a compiled module reaches
+a module it imports but does not compile through Python, at run time, so an edit there (a
+comment in ``bt_search/errors.py``, a new check in ``marine_sim/params``) runs as written
+with the build kept. (mypyc would inline a ``Final`` constant of such a module, so none
+may hold one that a compiled module imports: a test checks it.)
 
-``BT_SEARCH_NATIVE=0 pip install .`` installs without compiling; without a working C compiler
-the install goes on pure too, and says so at each run (:class:`BuildExt`);
-``BT_SEARCH_NATIVE=0`` at run time loads the source even where the extensions are built.
+``BT_SEARCH_NATIVE=0 pip install .`` installs without compiling; when mypyc cannot compile
+(a type error, say: it exits) or the C compiler fails (none installed, say) the install goes
+on pure too, the build record says why, and :mod:`bt_search.native` says so at each run
+(:func:`native_extensions`, :class:`BuildExt`); ``BT_SEARCH_NATIVE=0`` at run time loads the
+source even where the extensions are built.
 """
 
 from __future__ import annotations
 
-import ast
+import contextlib
 import hashlib
+import io
 import json
 import os
+import sys
+import warnings
+from collections.abc import Mapping
 from pathlib import Path
 
-from setuptools import find_packages, setup
+from setuptools import Extension, find_packages, setup
 from setuptools.command.build_ext import build_ext
+from setuptools.command.build_py import build_py
 from setuptools.errors import CCompilerError, ExecError, PlatformError
 
 ROOT = Path(__file__).resolve().parent
@@ -42,43 +53,65 @@ COMPILED = [
     "bt_search/runtime/fast.py",
 ]
 MANIFEST = ROOT / "bt_search" / "_native.json"
-PACKAGES = ("bt_search", "marine_sim")
-
-
-def _module_file(name: str) -> Path | None:
-    base = ROOT.joinpath(*name.split("."))
-    for p in (base.with_suffix(".py"), base / "__init__.py"):
-        if p.is_file():
-            return p
-    return None
-
-
-def _imports(path: Path) -> set[str]:
-    """The project modules ``path`` imports, but the two packages' own ``__init__`` (façades
-    of re-exports, from which nothing compiled takes a type or a constant)."""
-    found: set[str] = set()
-    for node in ast.walk(ast.parse(path.read_text(), str(path))):
-        names: list[str] = []
-        if isinstance(node, ast.Import):
-            names = [a.name for a in node.names]
-        elif isinstance(node, ast.ImportFrom) and node.module and node.level == 0:
-            names = [node.module] + [f"{node.module}.{a.name}" for a in node.names]
-        found.update(n for n in names if n.split(".")[0] in PACKAGES and n not in PACKAGES)
-    return found
 
 
 def sources(compiled: list[str]) -> dict[str, str]:
-    """SHA-256 of each compiled file and of every project file they import, transitively."""
-    todo = [ROOT / c for c in compiled]
-    seen: dict[str, str] = {}
-    while todo:
-        path = todo.pop()
-        rel = path.relative_to(ROOT).as_posix()
-        if rel in seen:
-            continue
-        seen[rel] = hashlib.sha256(path.read_bytes()).hexdigest()
-        todo += [p for n in _imports(path) if (p := _module_file(n)) is not None]
-    return dict(sorted(seen.items()))
+    """SHA-256 of each compiled module's own file (the build's record of what it compiled)."""
+    return {c: hashlib.sha256((ROOT / c).read_bytes()).hexdigest() for c in sorted(compiled)}
+
+
+def _capped(why: str) -> str:
+    return why if len(why) <= 120 else why[:119] + "…"  # a compile error holds the command
+
+
+def native_extensions(compiled: list[str], environ: Mapping[str, str]
+                      ) -> tuple[list[Extension], dict[str, object] | None]:
+    """mypyc's extensions of ``compiled`` and the build record to write (None: a pure
+    install, no record); when mypyc fails (it prints its errors and exits, as on a type
+    error) or is missing, no extensions and a record of why, like a failed C compiler."""
+    if environ.get("BT_SEARCH_NATIVE", "1") == "0":
+        return [], None
+    out = io.StringIO()
+    try:
+        from mypy.version import __version__ as mypyc_version
+        from mypyc.build import mypycify
+
+        with contextlib.redirect_stdout(out), contextlib.redirect_stderr(out):
+            extensions = mypycify(
+                ["--ignore-missing-imports", "--no-warn-unused-ignores",
+                 "--disable-error-code=no-redef", *compiled],
+                opt_level="3", group_name="bt_search_native")
+    except (SystemExit, Exception) as e:  # mypyc exits on a type error
+        text = out.getvalue()
+        sys.stderr.write(text)
+        first = next((line for line in text.splitlines() if "error" in line), None)
+        why = _capped(f"mypyc: {first or f'{type(e).__name__}: {e}'}")
+        warnings.warn(f"compiling with mypyc failed ({why}): installing the pure-Python "
+                      "source", stacklevel=2)
+        return [], {"failed": why}
+    sys.stdout.write(out.getvalue())
+    modules = [c.removesuffix(".py").replace("/", ".") for c in compiled]
+    return extensions, {"mypyc": mypyc_version, "compiled": modules,
+                        "sources": sources(compiled)}
+
+
+def write_record(record: dict[str, object] | None, *copies: Path) -> None:
+    """Write the build record into the checkout and ``copies`` (a wheel's build folder),
+    or, for a pure install (None), remove it: extensions left in the tree are not loaded."""
+    for path in {MANIFEST, *copies}:
+        if record is not None:
+            path.parent.mkdir(parents=True, exist_ok=True)
+            path.write_text(json.dumps(record, indent=1) + "\n")
+        elif path.exists():
+            path.unlink()
+
+
+class BuildPy(build_py):
+    """Writes the build record before the package data (the record among it) is copied."""
+
+    def run(self) -> None:
+        write_record(RECORD)
+        super().run()
 
 
 class BuildExt(build_ext):
@@ -87,35 +120,25 @@ class BuildExt(build_ext):
     :mod:`bt_search.native` warns of it at each run (``BT_SEARCH_NATIVE=0`` silences it)."""
 
     def run(self) -> None:
+        copy = Path(self.build_lib) / MANIFEST.relative_to(ROOT)  # build_py ran first
+        copies = [copy] if copy.exists() else []
         try:
             super().run()
         except (CCompilerError, ExecError, PlatformError, OSError) as e:
             why = f"{type(e).__name__}: {str(e).splitlines()[0] if str(e) else 'no message'}"
-            why = why if len(why) <= 120 else why[:119] + "…"  # a compile error holds the command
-            copy = Path(self.build_lib) / MANIFEST.relative_to(ROOT)  # build_py ran first
-            for record in {MANIFEST, *([copy] if copy.exists() else [])}:
-                record.write_text(json.dumps({"failed": why}) + "\n")
+            why = _capped(why)
+            write_record({"failed": why}, *copies)
             self.warn(f"compiling with mypyc failed ({why}): installing the pure-Python source")
+        else:
+            write_record(RECORD, *copies)  # also after a bare `setup.py build_ext --inplace`
 
-
-ext_modules = []
-if os.environ.get("BT_SEARCH_NATIVE", "1") != "0":
-    from mypy.version import __version__ as mypyc_version
-    from mypyc.build import mypycify
-
-    ext_modules = mypycify(
-        ["--ignore-missing-imports", "--no-warn-unused-ignores",
-         "--disable-error-code=no-redef", *COMPILED],
-        opt_level="3", group_name="bt_search_native")
-    modules = [c.removesuffix(".py").replace("/", ".") for c in COMPILED]
-    MANIFEST.write_text(json.dumps({"mypyc": mypyc_version, "compiled": modules,
-                                    "sources": sources(COMPILED)},
-                                   indent=1) + "\n")
-elif MANIFEST.exists():
-    MANIFEST.unlink()  # a pure install: extensions left in the tree are not loaded
 
 # The packages, and the shipped scenario files: the top-level folder scenarios/ is the package
 # bt_search.scenarios (bt_search.io.scenario_files finds them by name, from any folder).
 PACKAGES_FOUND = [*find_packages(include=["bt_search*", "marine_sim*"]), "bt_search.scenarios"]
-setup(packages=PACKAGES_FOUND, package_dir={"bt_search.scenarios": "scenarios"},
-      ext_modules=ext_modules, cmdclass={"build_ext": BuildExt})
+RECORD: dict[str, object] | None = None
+"""The build record :class:`BuildPy` and :class:`BuildExt` write (None: a pure install)."""
+if __name__ == "__main__":  # as pip and setuptools run it; a test imports it to try the parts
+    ext_modules, RECORD = native_extensions(COMPILED, os.environ)
+    setup(packages=PACKAGES_FOUND, package_dir={"bt_search.scenarios": "scenarios"},
+          ext_modules=ext_modules, cmdclass={"build_py": BuildPy, "build_ext": BuildExt})

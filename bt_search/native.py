@@ -2,13 +2,14 @@
 
 The install compiles the simulator's per-tick modules and the fast runtime with mypyc
 (``setup.py``) into extensions beside their ``.py`` files, and records in ``_native.json``
-which modules it compiled and a SHA-256 of each source file they were compiled from.
+which modules it compiled and a SHA-256 of each one's own ``.py`` (a module they import but
+do not compile runs as Python, edited or not, so it is no part of the build).
 Python imports an extension before a ``.py`` of the same name, so an edited source would
 silently lose to the build of its old text. :func:`activate` (run when this module is first
 imported, which ``bt_search`` and ``marine_sim`` do before anything else) therefore checks
 the recorded sources and chooses:
 
-- **compiled** when every recorded source is unchanged;
+- **compiled** when every compiled module's recorded source is unchanged;
 - **pure** when one changed (a warning names it and says how to rebuild), when the
   environment variable ``BT_SEARCH_NATIVE`` is ``0``, or when nothing was compiled. A finder
   first on ``sys.meta_path`` then loads each module of the two packages from its ``.py``,

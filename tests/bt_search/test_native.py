@@ -10,6 +10,7 @@ from __future__ import annotations
 import hashlib
 import importlib
 import importlib.machinery
+import importlib.util
 import json
 import os
 import shutil
@@ -162,3 +163,84 @@ def test_an_install_whose_compiler_fails_goes_on_with_the_source(tmp_path: Path)
     assert record["failed"].startswith("CompileError") and len(record["failed"]) <= 120
     mode, why = native.choose(source, source / "bt_search" / "_native.json", {})
     assert mode == "pure" and why is not None and "could not compile" in why
+
+
+def _setup_module() -> object:
+    """setup.py as a module (its build runs only as ``__main__``)."""
+    root = Path(__file__).resolve().parents[2]
+    spec = importlib.util.spec_from_file_location("bt_search_setup", root / "setup.py")
+    assert spec is not None and spec.loader is not None
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_the_build_records_only_the_compiled_modules_own_files(tmp_path: Path) -> None:
+    """An edit to a module the compiled ones import but that is not compiled (a comment in
+    bt_search/errors.py, say) keeps the build: it runs as Python anyway."""
+    setup = _setup_module()
+    compiled: list[str] = setup.COMPILED  # type: ignore[attr-defined]
+    record = setup.sources(compiled)  # type: ignore[attr-defined]
+    assert sorted(record) == sorted(compiled) and "bt_search/errors.py" not in record
+    root = Path(__file__).resolve().parents[2]
+    for rel in ["bt_search/errors.py", *compiled[:2]]:
+        (tmp_path / rel).parent.mkdir(parents=True, exist_ok=True)
+        shutil.copy(root / rel, tmp_path / rel)
+    for rel in compiled[:2]:
+        (tmp_path / rel).with_name(Path(rel).stem + SUFFIX).write_bytes(b"built")
+    manifest = _record(tmp_path, [c.removesuffix(".py").replace("/", ".") for c in compiled[:2]],
+                       compiled[:2])
+    with (tmp_path / "bt_search" / "errors.py").open("a") as f:
+        f.write("# an edited comment\n")
+    assert native.choose(tmp_path, manifest, {}) == ("compiled", None)
+    with (tmp_path / compiled[0]).open("a") as f:
+        f.write("# an edited comment\n")
+    assert native.choose(tmp_path, manifest, {})[0] == "pure"
+
+
+def test_no_compiled_module_imports_a_final_of_a_module_left_as_python() -> None:
+    """mypyc inlines an imported ``Final`` constant: one that a compiled module took from a
+    module it does not compile would keep its old value after an edit the build record,
+    which holds only the compiled files, does not see."""
+    import ast
+
+    root = Path(__file__).resolve().parents[2]
+    compiled: list[str] = _setup_module().COMPILED  # type: ignore[attr-defined]
+    names = {c.removesuffix(".py").replace("/", ".") for c in compiled}
+    bad = []
+    for rel in compiled:
+        for node in ast.walk(ast.parse((root / rel).read_text())):
+            if not (isinstance(node, ast.ImportFrom) and node.module and node.level == 0
+                    and node.module.split(".")[0] in native.PACKAGES
+                    and node.module not in names):
+                continue
+            base = root.joinpath(*node.module.split("."))
+            path = base.with_suffix(".py") if base.with_suffix(".py").is_file() \
+                else base / "__init__.py"
+            finals = {t.target.id for t in ast.parse(path.read_text()).body
+                      if isinstance(t, ast.AnnAssign) and isinstance(t.target, ast.Name)
+                      and "Final" in ast.unparse(t.annotation)} if path.is_file() else set()
+            bad += [f"{rel}: {node.module}.{a.name}" for a in node.names if a.name in finals]
+    assert not bad, bad
+
+
+def test_a_mypyc_failure_installs_the_source_and_records_why(
+        monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]) -> None:
+    """mypyc prints its type errors and exits: the install goes on pure, as without a C
+    compiler, and the record says why (bt_search.native then warns at each run)."""
+    mypyc_build = pytest.importorskip("mypyc.build")
+
+    def failing(*args: object, **kwargs: object) -> None:
+        print("marine_sim/world.py:12: error: Incompatible types in assignment")
+        raise SystemExit(1)
+
+    monkeypatch.setattr(mypyc_build, "mypycify", failing)
+    setup = _setup_module()
+    with pytest.warns(UserWarning, match="compiling with mypyc failed"):
+        extensions, record = setup.native_extensions(  # type: ignore[attr-defined]
+            ["marine_sim/world.py"], {})
+    assert extensions == []
+    assert record == {"failed": "mypyc: marine_sim/world.py:12: error: Incompatible types in "
+                                "assignment"}
+    assert "Incompatible types" in capsys.readouterr().err
+    assert setup.native_extensions(["x.py"], {"BT_SEARCH_NATIVE": "0"}) == ([], None)  # type: ignore[attr-defined]

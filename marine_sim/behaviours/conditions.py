@@ -2,7 +2,7 @@
 
 Each is a :class:`Condition` bound to one :class:`~marine_sim.world.World`; what each tests
 is listed in :mod:`marine_sim.behaviours`. :data:`CONDITIONS` maps their names to them.
-The belief conditions tell the world's :class:`~marine_sim.firelog.FireLog`, when there is
+The belief conditions tell the world's :class:`~marine_sim.sensing.firelog.FireLog`, when there is
 one, which contacts they fired on.
 """
 
@@ -14,7 +14,7 @@ from typing import ClassVar, Final
 from mypy_extensions import mypyc_attr
 
 from bt_search.runtime.leaf import Status
-from marine_sim.sensors import Contact
+from marine_sim.sensing.contacts import Contact
 from marine_sim.world import World
 
 __all__ = ["CONDITIONS", "AtSurface", "BeliefCondition", "CarryingObject", "Condition",
@@ -63,7 +63,9 @@ class FixNeeded(Condition):
 @mypyc_attr(allow_interpreted_subclasses=True)
 class BeliefCondition(Condition):
     """Holds while the world believes in a contact of its kind (:meth:`contacts`, read once
-    at binding as the world's bound method); tells the fire log which, under :attr:`name`."""
+    at binding as a bound method of the world's
+    :class:`~marine_sim.sensing.believed.Believed`); tells the fire log which, under
+    :attr:`name`."""
 
     __slots__ = ("_found",)
     name: ClassVar[str] = ""
@@ -92,7 +94,7 @@ class TargetFound(BeliefCondition):
 
     @staticmethod
     def contacts(world: World) -> Callable[[], list[Contact]]:
-        return world.targets
+        return world.believed.targets
 
 
 @mypyc_attr(allow_interpreted_subclasses=True)
@@ -101,14 +103,14 @@ class MineFound(BeliefCondition):
 
     @staticmethod
     def contacts(world: World) -> Callable[[], list[Contact]]:
-        return world.mines
+        return world.believed.mines
 
 
 @mypyc_attr(allow_interpreted_subclasses=True)
 class IsArmed(Condition):
     def tick(self) -> Status:
         w = self.world
-        found = w.mines()
+        found = w.believed.mines()
         if not found:
             return FAILURE
         if w.inspecting or w.log is not None:
@@ -126,7 +128,7 @@ class ObjectFound(BeliefCondition):
 
     @staticmethod
     def contacts(world: World) -> Callable[[], list[Contact]]:
-        return world.objects
+        return world.believed.objects
 
 
 @mypyc_attr(allow_interpreted_subclasses=True)
@@ -141,7 +143,7 @@ class LikelyTargetFound(BeliefCondition):
 
     @staticmethod
     def contacts(world: World) -> Callable[[], list[Contact]]:
-        return world.likely
+        return world.believed.likely
 
 
 CONDITIONS: dict[str, type[Condition]] = {

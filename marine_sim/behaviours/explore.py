@@ -43,7 +43,7 @@ class Explore(Action):
         raise NotImplementedError
 
     def _arrived(self) -> bool:
-        return bool(self.world.visited[self._node])
+        return bool(self.world.visits.marked[self._node])
 
     def act(self, fresh: bool) -> Status:
         w = self.world
@@ -60,17 +60,17 @@ class Explore(Action):
 
     def _restart_if_done(self) -> None:
         w = self.world
-        if w.n_visited >= w.roadmap.n:
-            w.reset_visits()
+        if w.visits.count >= w.roadmap.n:
+            w.visits.reset()
 
 
 @mypyc_attr(allow_interpreted_subclasses=True)
 class Coverage(Explore):
     """The roadmap's sweep order, or (``coverage.pattern: lanes``) the world's
-    :class:`~marine_sim.sweep.LaneSweep`: straight to its target point, with the point after
+    :class:`~marine_sim.map.sweep.LaneSweep`: straight to its target point, with the point after
     it queued so that the pilot does not slow down; a point within twice the waypoint radius
     counts as reached (swept); among obstacles, along the roadmap when the straight leg is not
-    clear (:meth:`~marine_sim.roadmap.Roadmap.route`). :attr:`node` is then the index of the
+    clear (:meth:`~marine_sim.map.roadmap.Roadmap.route`). :attr:`node` is then the index of the
     lane point headed for."""
 
     name: ClassVar[str] = "coverage"
@@ -97,15 +97,15 @@ class Coverage(Explore):
     def next_node(self) -> int:
         w = self.world
         self._restart_if_done()
-        order, visited = w.roadmap.coverage_order, w.visited
-        i = w.sweep
+        order, visited = w.roadmap.coverage_order, w.visits.marked
+        i = w.visits.sweep
         while i < len(order) and visited[order[i]]:
             i += 1
         if i >= len(order):  # the unvisited ones lie before the pointer
             i = 0
             while visited[order[i]]:
                 i += 1
-        w.sweep = i
+        w.visits.sweep = i
         return order[i]
 
 
@@ -118,7 +118,7 @@ class ShortestPath(Explore):
         self._restart_if_done()
         rm = w.roadmap
         dist = rm.distances(rm.nearest(w.x, w.y))
-        visited = w.visited
+        visited = w.visits.marked
         best, best_d = 0, float("inf")
         for i in range(rm.n):
             if not visited[i] and dist[i] < best_d:

@@ -20,20 +20,20 @@ from marine_sim.world import World
 PARAMS = {"current": {"speed": 0.6, "direction_deg": 20, "shear": 0.0005,
                       "vortices": [{"x": 300, "y": 300, "radius": 70, "speed": 0.3}],
                       "tidal_period_s": 800, "tidal_amplitude": 0.4}}
-with open(pathlib.Path(__file__).resolve().parents[2] / "marine_sim" / "scenarios"
+with open(pathlib.Path(__file__).resolve().parents[2] / "scenarios"
           / "marine-classic.yaml",
           encoding="utf-8") as _f:
     FAMILY = yaml.safe_load(_f)["task_params"]
 """The default family before drift (marine-classic): ranged layouts, calibrated belief, inert
 mines, lane coverage."""
-with open(pathlib.Path(__file__).resolve().parents[2] / "marine_sim" / "scenarios"
+with open(pathlib.Path(__file__).resolve().parents[2] / "scenarios"
           / "marine-harbour.yaml", encoding="utf-8") as _f:
     HARBOUR = yaml.safe_load(_f)["task_params"]
-"""The harbour: piers, a wreck and a shoal the vehicle can hit (marine_sim.obstacles)."""
+"""The harbour: piers, a wreck and a shoal the vehicle can hit (marine_sim.map.obstacles)."""
 DRIFT = {**FAMILY, "navigation": {"model": "dead_reckoning"}}
-"""The default family navigating by a drifting estimate (marine_sim.navigation)."""
+"""The default family navigating by a drifting estimate (marine_sim.dynamics.navigation)."""
 SIDE_SCAN = {**FAMILY, "sensor": {"model": "side_scan"}}
-"""The default family with the side-scan sonar (marine_sim.sidescan)."""
+"""The default family with the side-scan sonar (marine_sim.sensing.sidescan)."""
 BOTH = {**DRIFT, "sensor": {"model": "side_scan"}}
 """Both: the side-scan's strips are swept by the true track, its contacts recorded in the
 drifting estimate's frame."""
@@ -67,7 +67,7 @@ def _state(world: World) -> tuple[object, ...]:
     x, y, vx, vy = world.vehicle.state()
     return (world.time, x, y, vx, vy, world.vehicle.body.angle, world.vehicle.depth,
             tuple((c.x, c.y, tuple(c.p)) for c in world.sensor.contacts), world.reward,
-            world.n_visited, world.x, world.y, world.true_x, world.true_y)
+            world.visits.count, world.x, world.y, world.true_x, world.true_y)
 
 
 @pytest.mark.parametrize("params", [PARAMS, FAMILY, HARBOUR, SIDE_SCAN, DRIFT],

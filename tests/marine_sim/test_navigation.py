@@ -13,15 +13,15 @@ import yaml
 from marine_helpers import QUIET, VehicleStub, believe, make_world, merge, place
 
 from bt_search.errors import ScenarioError
-from marine_sim.current import CurrentField
-from marine_sim.navigation import DeadReckoning
+from marine_sim.dynamics.current import CurrentField
+from marine_sim.dynamics.navigation import DeadReckoning
 from marine_sim.params import KINDS, CurrentParams, NavigationParams, parse_params
 from marine_sim.task import make_task
 from marine_sim.trace import TraceRecorder
 from marine_sim.world import World
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
-with open(ROOT / "marine_sim" / "scenarios" / "marine-classic.yaml", encoding="utf-8") as _f:
+with open(ROOT / "scenarios" / "marine-classic.yaml", encoding="utf-8") as _f:
     FAMILY = yaml.safe_load(_f)["task_params"]
 DRIFT = {"model": "dead_reckoning"}
 FAMILY_DRIFT = merge(FAMILY, {"navigation": DRIFT})

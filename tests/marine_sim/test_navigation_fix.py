@@ -17,8 +17,8 @@ from bt_search.runtime.leaf import Leaf, Status
 from bt_search.scenario.loader import load_scenario, scenario_from_text
 from bt_search.tree.model import Kind, parse
 from marine_sim.behaviours import leaf_factory
-from marine_sim.current import CurrentField
-from marine_sim.navigation import DeadReckoning
+from marine_sim.dynamics.current import CurrentField
+from marine_sim.dynamics.navigation import DeadReckoning
 from marine_sim.params import CurrentParams, NavigationParams
 from marine_sim.task import (
     FIX_SUBTREE,
@@ -34,7 +34,7 @@ from marine_sim.world import World
 S, F, R = Status.SUCCESS, Status.FAILURE, Status.RUNNING
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 SCENARIO = pathlib.Path(__file__).parent / "scenarios" / "marine-drift.yaml"
-with open(ROOT / "marine_sim" / "scenarios" / "marine-classic.yaml", encoding="utf-8") as _f:
+with open(ROOT / "scenarios" / "marine-classic.yaml", encoding="utf-8") as _f:
     FAMILY = yaml.safe_load(_f)["task_params"]
 FAMILY_DRIFT = merge(FAMILY, {"navigation": {"model": "dead_reckoning"}})
 

@@ -7,9 +7,9 @@ import math
 import pytest
 from marine_helpers import believe, make_world
 
-from marine_sim.entities import CLUTTER, MINE, OBJECT, TARGET
+from marine_sim.map.entities import CLUTTER, MINE, OBJECT, TARGET
 from marine_sim.params import KINDS, LABELS, SensorParams
-from marine_sim.sensors import CLUTTER_H, EMPTY, MINE_H, OBJECT_H, TARGET_H
+from marine_sim.sensing.contacts import CLUTTER_H, EMPTY, MINE_H, OBJECT_H, TARGET_H
 from marine_sim.world import World
 
 N = 4000
@@ -128,7 +128,7 @@ def test_false_alarm_contacts_fade_and_are_forgotten() -> None:
     for _ in range(20):
         world.sense()
     assert ghost not in world.sensor.contacts
-    assert not world.mines()
+    assert not world.believed.mines()
 
 
 def test_zero_range_sensor_sees_nothing() -> None:

@@ -1,4 +1,4 @@
-# Test copy of marine_sim/scenarios/marine.yaml with the side-scan sonar opted in
+# Test copy of scenarios/marine.yaml with the side-scan sonar opted in
 # (sensor.model: side_scan; lanes then default to max_range - nadir_gap apart).
 # The marine target search and response task (paper V-C): the default *family* of worlds.
 # Each world seed draws its own layout from the ranges below ([lo, hi], uniform): where the
@@ -20,7 +20,7 @@ task_params:
     vortices:
       - {x: [150, 450], y: [150, 450], radius: [50, 100], speed: [-0.3, 0.3]}
     surface_factor: 1.25                   # worst case (0.6 + 0.3) * 1.25 = 1.125 < 2.5 m/s
-  sensor: {model: side_scan}               # marine_sim.sidescan
+  sensor: {model: side_scan}               # marine_sim.sensing.sidescan
   belief:
     model: calibrated                      # prior from the entities' expected density
     decay_s: 300                           # forgetting time constant (s)

@@ -43,7 +43,7 @@ from bt_search.grammar.words import (
     word_text,
     word_tokens,
 )
-from bt_search.tree.model import Tree, parse
+from bt_search.tree.model import Kind, Tree, fallback, parse
 
 VARIANTS = ("structured", "no_groups", "no_default", "no_structure")
 
@@ -269,6 +269,14 @@ class Grammar:
         """Every word that derives ``word`` in one applicable forward step, with that step."""
         return [(prev, j, p) for prev, j, p in self.inverse_applications(word)
                 if self.allows(prev, j, p)]
+
+    def keeps_bare(self, z: Tree) -> bool:
+        """Is ``z``, a level-1 subtree without an action, one to keep as a shortcut: a bare
+        condition (or its negation) that this declared grammar derives at level 1, such as a
+        fallback's ``(task_done)``? Table I derives none."""
+        if self.declared is None or z.kind not in (Kind.CONDITION, Kind.NOT):
+            return False
+        return self.derivation(fallback(z, z)) is not None
 
     # --- parsing trees back into derivations ---------------------------------------------
     def derivation(self, tree: Tree) -> list[Application] | None:

@@ -9,8 +9,8 @@ subtree, when there is one, stays fixed at the right end). The neighbours of a s
   group, kept only if the grammar derives it (:func:`small_rules`);
 - every **removal** of one subtree;
 - with ``regrow`` > 0, that many **regrowths** drawn by the move ``regrowth`` (one
-  non-terminal inside a level-1 subtree derived afresh, :mod:`bt_search.search.regrow`),
-  and with ``prune``, every tree it gives (one node less: :func:`~bt_search.search.regrow.
+  non-terminal inside a level-1 subtree derived afresh, :mod:`bt_search.search.subtree_moves`),
+  and with ``prune``, every tree it gives (one node less: :func:`~bt_search.search.subtree_moves.
   prunings`).
 
 The climb takes the first strictly better neighbour in a seeded random order, restarts

@@ -46,11 +46,10 @@ from typing import Any
 
 import numpy as np
 
-from bt_search.errors import UserInputError
 from bt_search.evaluation.evaluator import Evaluation
 from bt_search.grammar.core import Grammar, make_grammar
 from bt_search.grammar.rollout import RolloutPolicy
-from bt_search.search.annealing import MOVES, Move, anneal, state_of
+from bt_search.search.annealing import anneal, state_of
 from bt_search.search.climb import climb, small_rules
 from bt_search.search.gp import GeneticSearch
 from bt_search.search.gp_methods import GP_SEARCHES, make_genetic_search
@@ -58,23 +57,14 @@ from bt_search.search.mcdags import DagSearch
 from bt_search.search.methods import METHODS
 from bt_search.search.problem import LearningProblem
 from bt_search.search.random_search import random_search
-from bt_search.search.regrow import (
-    edit_move,
-    mixed_move,
-    pruned,
-    prunings,
-    regrow_move,
-    shifted,
-    shifts,
-)
+from bt_search.search.reference import reference_reward
 from bt_search.search.settings import LearningConfig
+from bt_search.search.subtree_moves import prunings, regrow_move, sa_moves, shifts
 from bt_search.search.worlds import TrainingWorlds
-from bt_search.tasks.base import idle_tree
 from bt_search.tree.model import (
     Kind,
     Tree,
     action,
-    join_subtrees,
     parse,
     sequence,
     split_subtrees,
@@ -259,7 +249,7 @@ class Learner:
         persistent: DagSearch | None = None
         genetic: GeneticSearch | None = None  # the GP methods' population, kept across rounds
         root_seq = np.random.SeedSequence([self.scenario.seed, 0x5EA])
-        self.reference = self._reference()
+        self.reference = self._reference_reward()
         for i in range(1, cfg.rounds + 1):
             self.round = i
             rng = np.random.default_rng(root_seq.spawn(1)[0])
@@ -312,23 +302,12 @@ class Learner:
         return LearnResult(self.best_tree, self.best_reward, self.count, self.round,
                            self._stopped or "rounds", tuple(str(z) for z in shortcuts))
 
-    def _reference(self) -> float:
-        """The improvement reference (``improvement_reference``): a number, 0, or the reward
-        of the task's do-nothing tree (``idle_tree``) on the training worlds, evaluated
-        first (a distinct evaluation like any other)."""
-        ref = self.config.improvement_reference
-        if not isinstance(ref, str):
-            return ref
-        if ref == "zero":
-            return 0.0
-        idle = idle_tree(self.scenario.task)
-        if idle is None:
-            raise UserInputError(f"learning.improvement_reference: idle needs a task that "
-                                 f"declares its do-nothing tree (idle_tree); "
-                                 f"{self.scenario.task_id!r} does not: give a number")
+    def _reference_reward(self) -> float:
+        """The improvement reference (:func:`~bt_search.search.reference.reference_reward`),
+        its evaluation logged as the phase ``reference``."""
         self.phase = "reference"
-        got = self.evaluate([str(idle)])
-        return got[0].reward if got else 0.0
+        return reference_reward(self.config.improvement_reference, self.scenario.task,
+                                self.scenario.task_id, self.evaluate)
 
     # --- the retained set of shortcut subtrees ------------------------------------------------
     def _retain(self, shortcuts: list[Tree], found: list[tuple[Tree, float]],
@@ -356,7 +335,7 @@ class Learner:
             candidates += [(z, best.reward) for z in split_subtrees(parse(best.reconstructed))]
         for z, f in candidates:
             if z == self.default_subtree or not (z.leaf_names(Kind.ACTION)
-                                                 or self._bare_condition(z)):
+                                                 or self.base_grammar.keeps_bare(z)):
                 continue
             prev = self._source.get(z)
             self._source[z] = (f if prev is None else max(f, prev[0]), round_)
@@ -366,15 +345,6 @@ class Learner:
             ranked = sorted(shortcuts, key=lambda z: (-self._source[z][0], -self._source[z][1]))
             keep = set(ranked[:cfg.max_shortcuts])
             shortcuts[:] = [z for z in shortcuts if z in keep]
-
-    def _bare_condition(self, z: Tree) -> bool:
-        """Is ``z`` a level-1 subtree without an action worth keeping: a bare condition (or
-        its negation) that the declared grammar derives as a level-1 subtree, such as a
-        fallback's ``(task_done)`` shortcut? (Table I derives none.)"""
-        g = self.base_grammar
-        if g.declared is None or z.kind not in (Kind.CONDITION, Kind.NOT):
-            return False
-        return g.derivation(join_subtrees([z, z])) is not None
 
     def _climb(self, round_best: tuple[str | None, float],
                round_: int) -> tuple[str | None, float]:
@@ -436,19 +406,9 @@ class Learner:
                         patience=cfg.sa_patience, default_subtree=self.default_subtree,
                         batch=cfg.batch_size,
                         min_subtrees=2 if self.base_grammar.structured_rules else 1,
-                        scale=cfg.sa_scale, moves=self._moves())
+                        scale=cfg.sa_scale,
+                        moves=sa_moves(self.base_grammar, self.default_subtree, self.rollout,
+                                       cfg.regrow_weight))
         if result.best_reward > start.reward:
             return result.best_tree, result.best_reward
         return None, -math.inf
-
-    def _moves(self) -> tuple[Move, ...]:
-        """SA's moves: the paper's three, and with ``regrow_weight`` > 0 the moves inside a
-        subtree (:mod:`bt_search.search.regrow`: a regrowth, a pruning or a shift, equally
-        often), drawn with that probability."""
-        w = self.config.regrow_weight
-        if w <= 0.0:
-            return MOVES
-        g, default = self.base_grammar, self.default_subtree
-        inside = (regrow_move(g, default, self.rollout), edit_move(g, default, pruned),
-                  edit_move(g, default, shifted))
-        return (mixed_move(mixed_move(inside[0], 1 / 3, inside[1:]), w, MOVES),)

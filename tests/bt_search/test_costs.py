@@ -9,17 +9,18 @@ import math
 import numpy as np
 import pytest
 
+from bt_search.api import as_scenario
 from bt_search.errors import UserInputError
 from bt_search.evaluation.evaluator import Evaluation
 from bt_search.grammar.core import make_grammar
 from bt_search.grammar.declared import GrammarSpec, parse_lines
 from bt_search.grammar.groups import Group
 from bt_search.grammar.rollout import random_tree
-from bt_search.scenario.loader import load_scenario, scenario_from_text
+from bt_search.scenario.loader import scenario_from_text
 from bt_search.search.annealing import temperature_scale
 from bt_search.search.learner import Learner
 from bt_search.search.mcdags import DagSearch
-from bt_search.search.regrow import derivation_spans, prunings, regrow, shifts
+from bt_search.search.subtree_moves import derivation_spans, prunings, regrow, shifts
 from bt_search.tasks.multiplication import MultiplicationTask
 from bt_search.tree.model import parse
 
@@ -128,7 +129,7 @@ def test_prunings_are_one_node_smaller_and_derived() -> None:
 
 
 def test_the_idle_reference_is_the_do_nothing_trees_reward() -> None:
-    sc = load_scenario("bt_search/scenarios/pickplace-1.yaml")
+    sc = as_scenario("pickplace-1")
     sc = sc.with_learning(sc.learning.replace(max_evaluations=30, rounds=1,
                                               samples_per_round=30,
                                               improvement_reference="idle"))

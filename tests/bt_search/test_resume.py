@@ -217,3 +217,24 @@ def test_max_seconds_counts_the_time_already_spent_and_never_cuts_the_replay(
     made = log_lines(out)
     over = resume(out, max_evaluations=10_000)
     assert over.stopped == "time" and over.evaluations == made  # replayed, nothing new
+
+
+def test_a_declared_grammar_run_is_the_same_serial_parallel_and_resumed(
+        tmp_path: pathlib.Path) -> None:
+    """pickplace-1 (a declared grammar, the quantile rule, the idle reference, SA with the
+    moves inside subtrees): the same seed gives the same run, serial or on two processes,
+    and a run resumed to a larger budget equals one that had it from the start."""
+    from bt_search.api import learn, resume
+
+    settings = {"samples_per_round": 100, "initial_mcdags_rounds": 2, "sa_iterations": 100}
+    small = learn("pickplace-1", out=tmp_path / "ext", max_evaluations=400, **settings)
+    assert small.stopped == "budget"
+    resume(tmp_path / "ext", max_evaluations=900)
+    fresh = learn("pickplace-1", out=tmp_path / "fresh", max_evaluations=900, **settings)
+    parallel = learn("pickplace-1", out=tmp_path / "par", max_evaluations=900,
+                     executor="process", workers=2, **settings)
+    assert _files(tmp_path / "ext") == _files(tmp_path / "fresh") == _files(tmp_path / "par")
+    phases = {json.loads(line)["phase"] for line in
+              (tmp_path / "fresh" / "progress.jsonl").read_text().splitlines()}
+    assert {"reference", "mcdags", "sa"} <= phases  # every new part of the learner ran
+    assert fresh.reward > -900  # better than doing nothing

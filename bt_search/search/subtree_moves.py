@@ -1,4 +1,5 @@
-"""Moves inside level-1 subtrees: regrow one non-terminal of a tree's derivation.
+"""Moves inside level-1 subtrees: regrow one non-terminal of a tree's derivation, or prune
+or shift one node, always within the grammar.
 
 Simulated annealing and the climb move whole level-1 subtrees (swap, remove, insert). A
 solution that is one deep subtree, as a declared grammar's guarded sequences are, can only be
@@ -33,7 +34,7 @@ from bt_search.grammar.words import (
     word_text,
     word_tokens,
 )
-from bt_search.search.annealing import Move, state_of, state_text
+from bt_search.search.annealing import MOVES, Move, state_of, state_text
 from bt_search.search.gp_operators import replace, splice
 from bt_search.tree.model import Kind, Tree, parse
 
@@ -199,3 +200,16 @@ def mixed_move(move: Move, weight: float, others: Sequence[Move]) -> Move:
         return others[int(rng.integers(len(others)))](state, pool, rng)
 
     return mixed
+
+
+def sa_moves(grammar: Grammar, default_subtree: Tree | None, policy: RolloutPolicy,
+             weight: float) -> tuple[Move, ...]:
+    """SA's moves: the paper's three (:data:`~bt_search.search.annealing.MOVES`), and with
+    ``weight`` > 0 (``regrow_weight``) a move inside a subtree with that probability: a
+    regrowth, a pruning or a shift, equally often."""
+    if weight <= 0.0:
+        return MOVES
+    inside = (regrow_move(grammar, default_subtree, policy),
+              edit_move(grammar, default_subtree, pruned),
+              edit_move(grammar, default_subtree, shifted))
+    return (mixed_move(mixed_move(inside[0], 1 / 3, inside[1:]), weight, MOVES),)

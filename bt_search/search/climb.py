@@ -10,8 +10,8 @@ subtree, when there is one, stays fixed at the right end). The neighbours of a s
 - every **removal** of one subtree;
 - with ``regrow`` > 0, that many **regrowths** drawn by the move ``regrowth`` (one
   non-terminal inside a level-1 subtree derived afresh, :mod:`bt_search.search.subtree_moves`),
-  and with ``prune``, every tree it gives (one node less: :func:`~bt_search.search.subtree_moves.
-  prunings`).
+  and with ``edits``, every tree it gives (one node removed or moved:
+  :func:`~bt_search.search.subtree_moves.node_edits`).
 
 The climb takes the first strictly better neighbour in a seeded random order, restarts
 from it (its reconstructed tree b'), and stops at a local optimum (every neighbour
@@ -87,7 +87,7 @@ def climb(
     batch: int = 1,
     regrowth: Move | None = None,
     regrow: int = 0,
-    prune: Callable[[Tree], list[Tree]] | None = None,
+    edits: Callable[[Tree], list[Tree]] | None = None,
 ) -> ClimbResult:
     """First-improvement hill climbing from ``start`` (see the module docstring).
 
@@ -103,9 +103,9 @@ def climb(
         if regrowth is not None and regrow > 0:
             drawn = (regrowth(state, (), rng) for _ in range(regrow))
             neighbours += list({tuple(m): m for m in drawn if m is not None}.values())
-        if prune is not None:
+        if edits is not None:
             neighbours += [state_of(str(t), default_subtree)
-                           for t in prune(parse(state_text(state, default_subtree)))]
+                           for t in edits(parse(state_text(state, default_subtree)))]
         order = rng.permutation(len(neighbours))
         better: Evaluation | None = None
         k = 0

@@ -42,6 +42,7 @@ import time
 from collections.abc import Callable, Iterable, Sequence
 from concurrent.futures import Executor
 from dataclasses import dataclass
+from functools import partial
 from typing import Any
 
 import numpy as np
@@ -59,16 +60,9 @@ from bt_search.search.problem import LearningProblem
 from bt_search.search.random_search import random_search
 from bt_search.search.reference import reference_reward
 from bt_search.search.settings import LearningConfig
-from bt_search.search.subtree_moves import prunings, regrow_move, sa_moves, shifts
+from bt_search.search.subtree_moves import node_edits, regrow_move, sa_moves
 from bt_search.search.worlds import TrainingWorlds
-from bt_search.tree.model import (
-    Kind,
-    Tree,
-    action,
-    parse,
-    sequence,
-    split_subtrees,
-)
+from bt_search.tree.model import Kind, Tree, action, parse, sequence, split_subtrees
 
 log = logging.getLogger(__name__)
 
@@ -373,9 +367,8 @@ class Learner:
                        regrowth=regrow_move(self.base_grammar, self.default_subtree,
                                             self.rollout) if cfg.climb_regrow else None,
                        regrow=cfg.climb_regrow,
-                       prune=(lambda t: [*prunings(self.base_grammar, t),
-                                         *shifts(self.base_grammar, t)])
-                       if cfg.climb_regrow else None)
+                       edits=partial(node_edits, self.base_grammar) if cfg.climb_regrow
+                       else None)
         if result.local_optimum:
             self._optima.add(result.best_tree)
         if result.best_reward > round_best[1]:

@@ -150,6 +150,12 @@ def shifts(grammar: Grammar, tree: Tree) -> list[Tree]:
     return [t for t in shifted(tree) if grammar.derivation(t) is not None]
 
 
+def node_edits(grammar: Grammar, tree: Tree) -> list[Tree]:
+    """Every one-node edit of ``tree`` the grammar derives: its :func:`prunings`, then its
+    :func:`shifts` (the climb's neighbours inside subtrees)."""
+    return [*prunings(grammar, tree), *shifts(grammar, tree)]
+
+
 def edit_move(grammar: Grammar, default_subtree: Tree | None,
               candidates: Callable[[Tree], list[Tree]]) -> Move:
     """An SA move: one of ``candidates(tree)`` (:func:`pruned` or :func:`shifted`) that the

@@ -194,3 +194,27 @@ def test_evaluate_normalizes_a_cost_from_the_do_nothing_floor() -> None:
     counts = api.evaluate("marine", parse("? ( -> ( [coverage] ) )"), episodes=2)
     assert counts.manual_mean is not None  # no do-nothing tree: the paper's ratio, as before
     assert counts.normalized == counts.mean / counts.manual_mean
+
+
+def test_the_climb_with_node_edits_leaves_a_local_optimum_of_whole_subtree_moves() -> None:
+    """A plan with two guards that only cost length (-19.03, found by a learn): inserting
+    or removing whole subtrees finds nothing better; one-node edits inside it do."""
+    from functools import partial
+
+    from bt_search.evaluation.evaluator import Evaluator
+    from bt_search.search.climb import climb
+    from bt_search.search.subtree_moves import node_edits
+
+    ev = Evaluator("pickplace", {"scenario": 1}, [0])
+    guarded = ("? ( (task_done) -> ( ? ( (have_block) -> ( [localise] [up] [tuck] "
+               "[move_pick0] ) ) ? ( (have_block) -> ( [down] [pick] ) ) [up] "
+               "? ( (task_done) -> ( [move_place] [down] [place] ) ) ) )")
+    start = ev.evaluate(guarded)
+    spent = lambda: ev.distinct  # noqa: E731
+    plain = climb(start, [], ev.evaluate_many, np.random.default_rng(0), budget=500,
+                  spent=spent)
+    assert plain.best_tree == guarded and plain.local_optimum
+    edited = climb(start, [], ev.evaluate_many, np.random.default_rng(0), budget=500,
+                   spent=spent, edits=partial(node_edits, PLAN))
+    assert edited.best_reward > start.reward + 1.0  # a guard less at least
+    assert PLAN.derivation(parse(edited.best_tree)) is not None

@@ -231,8 +231,8 @@ def test_a_declared_grammar_run_is_the_same_serial_parallel_and_resumed(
     assert small.stopped == "budget"
     resume(tmp_path / "ext", max_evaluations=900)
     fresh = learn("pickplace-1", out=tmp_path / "fresh", max_evaluations=900, **settings)
-    parallel = learn("pickplace-1", out=tmp_path / "par", max_evaluations=900,
-                     executor="process", workers=2, **settings)
+    learn("pickplace-1", out=tmp_path / "par", max_evaluations=900,
+          executor="process", workers=2, **settings)
     assert _files(tmp_path / "ext") == _files(tmp_path / "fresh") == _files(tmp_path / "par")
     phases = {json.loads(line)["phase"] for line in
               (tmp_path / "fresh" / "progress.jsonl").read_text().splitlines()}

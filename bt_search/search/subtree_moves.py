@@ -44,6 +44,9 @@ and the symbol."""
 
 CACHED = 256
 """Trees whose derivations a move keeps (then it starts afresh)."""
+EDITS_TRIED = 24
+"""Candidates an edit move parses at most (a large state has thousands of shifts, most of
+them outside the grammar: parsing them all made an SA iteration take seconds)."""
 TRIES = 4
 """Regrowths drawn before a move gives up on a tree (each may give the tree back)."""
 
@@ -160,12 +163,13 @@ def edit_move(grammar: Grammar, default_subtree: Tree | None,
               candidates: Callable[[Tree], list[Tree]]) -> Move:
     """An SA move: one of ``candidates(tree)`` (:func:`pruned` or :func:`shifted`) that the
     grammar derives, drawn uniformly (the candidates are tried in a random order and the
-    first the grammar derives is taken, so only as many are parsed as it takes)."""
+    first the grammar derives is taken, so only as many are parsed as it takes: at most
+    :data:`EDITS_TRIED`, then the move does not apply and SA draws another)."""
 
     def move(state: list[Tree], pool: Sequence[Tree],
              rng: np.random.Generator) -> list[Tree] | None:
         options = candidates(parse(state_text(state, default_subtree)))
-        for k in rng.permutation(len(options)):
+        for k in rng.permutation(len(options))[:EDITS_TRIED]:
             if grammar.derivation(options[int(k)]) is not None:
                 return state_of(str(options[int(k)]), default_subtree)
         return None

@@ -16,7 +16,7 @@ derivation can always be completed), or push the word past ``max_length`` symbol
 recursive rules terminate; when every option is too long the shortest are kept).
 
 One addition to Table I, ``sg -> -> ( A )`` (``single_action_subtrees``, on by default;
-why: the README's design notes).
+why: docs/design.md).
 
 Random derivations (rollouts) build on this module: :mod:`bt_search.grammar.rollout`.
 """

@@ -54,7 +54,7 @@ def choose(grammar: Grammar, options: Sequence[Production], rng: np.random.Gener
     ``policy.guarded_weight`` when that is > 0 and the group offers both kinds. Otherwise
     production p is drawn with weight ``exp(-length_bias * d(p))``, d(p) being
     :attr:`Grammar.length_deltas`: ``length_bias = 0`` is uniform; larger values favour
-    small trees (parsimony) by making recursion stop sooner. Why: the README's design notes."""
+    small trees (parsimony) by making recursion stop sooner. Why: docs/design.md."""
     if len(options) == 1:
         return options[0]
     shortcuts = [p for p in options if p.shortcut]

@@ -9,7 +9,7 @@ by :data:`SCALES`, the magnitude of the best reward so far, or the spread of the
 the run has seen), cools ``T`` by the schedule, and returns to the
 best state after ``patience`` iterations without a new best. It never returns a tree worse
 than its start. Moves and the schedule are plain callables. The choices where the paper
-leaves room, and why: the README's design notes.
+leaves room, and why: docs/design.md.
 """
 
 from __future__ import annotations

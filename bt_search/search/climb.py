@@ -16,7 +16,7 @@ subtree, when there is one, stays fixed at the right end). The neighbours of a s
 The climb takes the first strictly better neighbour in a seeded random order, restarts
 from it (its reconstructed tree b'), and stops at a local optimum (every neighbour
 evaluated, none better) or when its budget of distinct evaluations is spent. Climbing runs
-between search rounds, off unless ``climb_literals > 0``; why: the README's design notes.
+between search rounds, off unless ``climb_literals > 0``; why: docs/design.md.
 """
 
 from __future__ import annotations

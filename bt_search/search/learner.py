@@ -10,7 +10,7 @@ time), the rounds and the event stream; the searches only decide. It is anytime:
 or a stop request ends it cleanly at an evaluation boundary with the best tree so far.
 
 The retained set (the paper's "shortcuts ∪ new_shortcuts"; the reasons for each rule: the
-README's design notes):
+notes in docs/design.md):
 
 - candidates are the round's shortcuts (:meth:`DagSearch.shortcuts`) and the level-1
   subtrees of the best tree found since the last reset (an SA round contributes through

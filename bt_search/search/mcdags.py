@@ -25,7 +25,7 @@ applications (the structure and its statistics: :mod:`bt_search.search.dag`). On
    only on the selection path (``backprop="selection-path"``, the paper's rule) or at every
    ancestor (``"all-ancestors"``, the authors' code).
 
-Invariants and rules (the reasons: the README's design notes):
+Invariants and rules (the reasons: docs/design.md):
 
 - A node's value is the mean over the *set* of rollouts in its sub-DAG: each node keeps the
   ids of the rollouts below it, so an edge added later (a transposition or a backward edge)

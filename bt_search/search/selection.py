@@ -1,6 +1,6 @@
 """The final choice among a run's best trees, made on validation worlds.
 
-When ``learning.validation_episodes`` is set (why: the README's design notes), the
+When ``learning.validation_episodes`` is set (why: docs/design.md), the
 ``validation_candidates`` distinct trees with the highest training reward (with rotating
 training worlds: the latest round bests and incumbents,
 :meth:`~bt_search.search.worlds.TrainingWorlds.shortlist`) are re-scored on

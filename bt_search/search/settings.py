@@ -5,7 +5,7 @@ rounds, backward edges 3 steps deep and at most 1000 ancestors, SA 1000 iteratio
 linear cooling), except the UCT rule (``selection: normalized``, with c = 0.5; the authors'
 rule is ``selection: authors``, c = 1.0; ``uct_c`` unset means the rule's own constant) and
 the bounded, resettable set of retained shortcuts (``max_shortcuts``, ``shortcut_reset``);
-why: the README's design notes. The rollout settings ``length_bias``, ``guarded_weight`` and
+why: docs/design.md. The rollout settings ``length_bias``, ``guarded_weight`` and
 ``incumbent_weight`` default to the paper's uniform random rollouts, and ``climb_literals``
 to 0 (no hill climbing between rounds); ``scenarios/multiplication.yaml`` sets all four.
 Every field can be set in the scenario's ``learning`` block and most on the command line.
@@ -30,7 +30,7 @@ from bt_search.sections import Section
 
 @dataclass(frozen=True)
 class LearningConfig:
-    """How a learn run searches. See the README's design notes for the reasons."""
+    """How a learn run searches. See docs/design.md for the reasons."""
 
     method: str = "mcdags-sa"
     rounds: int = 50
@@ -104,7 +104,7 @@ class EvaluationConfig:
 
 NON_PAPER_SETTINGS = ("length_bias", "guarded_weight", "incumbent_weight", "climb_literals",
                       "shortcut_reset")
-"""The settings beyond the paper a scenario may turn on (README design notes): rollouts that
+"""The settings beyond the paper a scenario may turn on (docs/design.md): rollouts that
 favour small subtrees, rollouts in context, hill climbing between rounds, and longer epochs of
 the retained set. Their defaults are the paper's plain rollouts, no climbing, and our
 3-round epochs (the bounded, resettable retained set and the UCT rule are not reset: they

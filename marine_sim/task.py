@@ -83,8 +83,8 @@ LEARNING_DEFAULTS: Mapping[str, object] = {
     "sa_iterations": 200, "validation_episodes": 64, "batch_size": 8,
     "initial_mcdags_rounds": 3, "max_evaluations": 1200}
 """The ``learning`` keys a marine scenario gets when it leaves them out: the settings the
-README's headline was measured with (``marine.yaml``: rotating worlds and climbing, 1,200
-distinct evaluations with SA from round 5)."""
+default learn was measured with (``marine.yaml``: rotating worlds and climbing, 1,200
+distinct evaluations with SA from round 5; docs/results/default-learn/README.md)."""
 
 MANUAL_TREE_INSPECTING_TEXT = MANUAL_TREE_TEXT.replace(
     "-> ( (mine_found) ? ( ! ( (is_armed) ) [disarm] ) )", "-> ( (mine_found) [disarm] )")
@@ -94,7 +94,7 @@ the vehicle idle; ``disarm`` inspects first and sets inert mines aside itself.""
 
 FIX_SUBTREE = "-> ( (fix_needed) [get_fix] ) "
 """The manual design's answer to navigation drift: surface for a fix when needed. Under drift
-it is the design's first subtree, before everything else (README, design notes on navigation:
+it is the design's first subtree, before everything else (docs/design.md, "Getting fixes":
 first beat after the work on believed contacts and before the search, on 100 worlds)."""
 
 def manual_tree_text(params: MarineParams) -> str:

@@ -261,7 +261,7 @@ def cmd_bench(args: argparse.Namespace) -> int:
             if isinstance(value, dict):  # machine, baseline
                 value = ", ".join(f"{k} {v}" for k, v in value.items())
             print(f"{key}: {value}")
-        print("targets (README, Results):")
+        print("targets (docs/results/speed/README.md):")
         for line in target_lines(figures):
             print(f"  {line}")
     return 0

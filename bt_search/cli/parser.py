@@ -202,7 +202,7 @@ def build_parser() -> argparse.ArgumentParser:
                    "name), alternately with SCENARIO's: episode_cost_ratio")
     b.add_argument("--baseline-python", metavar="PATH",
                    help="also time the same episodes with the python of another venv where an "
-                   "older bt-search is installed (README, Speed): "
+                   "older bt-search is installed (docs/speed.md): "
                    "episode_throughput_vs_baseline")
     b.add_argument("--baseline-scenario", metavar="FILE",
                    help="with --baseline-python: the scenario file the baseline loads (default: "

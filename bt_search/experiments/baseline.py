@@ -2,9 +2,9 @@
 side with ours, in one run.
 
 PATH is the Python interpreter of another venv where an older bt-search (and its
-simulators) is installed; the README (Results, Speed) shows how to make one from a pinned
-commit. Two worker processes run the same worker code (:data:`WORKER`): one with this
-interpreter (ours), one with PATH (the baseline, started isolated, ``python -I``, so that
+simulators) is installed; docs/speed.md shows how to make one from a pinned commit. Two
+worker processes run the same worker code (:data:`WORKER`): one with this interpreter
+(ours), one with PATH (the baseline, started isolated, ``python -I``, so that
 neither ``PYTHONPATH`` nor the current folder brings this checkout into it). Each loads the
 same scenario file and runs the task's manual tree on the same seeds with the fast runtime,
 through API that every version has (``load_scenario(path).task``, ``task.manual_tree``,

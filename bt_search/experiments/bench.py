@@ -203,7 +203,7 @@ def memory_figures(scenario_path: str, quick: bool) -> dict[str, Any]:
 TARGETS: dict[str, tuple[str, float]] = {
     "runtime_speedup": (">=", 20.0), "episode_over_pymunk": ("<=", 3.0),
     "executor_overhead_ms_process": ("<", 1.0), "parallel_speedup": (">=", 1.8)}
-"""The project's speed targets (the README's Results): figure -> (comparison, bound)."""
+"""The project's speed targets (docs/results/speed/README.md): figure -> (comparison, bound)."""
 
 
 def target_lines(figures: dict[str, Any]) -> list[str]:

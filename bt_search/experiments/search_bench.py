@@ -2,8 +2,8 @@
 
 :func:`search_benchmark` runs one learner per (method, seed) under a budget of distinct
 evaluations and summarises each method in one row; :func:`format_table` renders the rows
-as a Markdown table. ``bt-search bench SCENARIO --search`` calls these (the README's Results
-give the commands behind its figures).
+as a Markdown table. ``bt-search bench SCENARIO --search`` calls these (each
+result's README under docs/results/, e.g. docs/results/gp/README.md, gives its commands).
 
 How a trial runs:
 

@@ -34,7 +34,7 @@ SENSOR_MODELS = ("disc", "side_scan")
 """The sonar's footprint: an all-round disc, or a side-scan swath."""
 SIDE_SCAN_MAX_RANGE = 40.0
 """m per side: ``max_range`` by default with ``side_scan`` (a 900 kHz small-AUV side-scan;
-README, design notes)."""
+docs/design.md, "Side-scan sonar figures")."""
 SIDE_SCAN_R0 = 60.0
 """m: ``r0`` by default with ``side_scan`` (the range term alone is 0.64 at 40 m)."""
 _SIDE_SCAN_KEYS = ("nadir_gap", "altitude", "grazing_deg", "speed_min", "speed_max",

@@ -198,8 +198,8 @@ def test_plot_only_runs_nothing(tmp_path: pathlib.Path,
 def test_a_results_folder_without_the_logs_replots_and_resumes(
         tmp_path: pathlib.Path, experiment: tuple[pathlib.Path, dict[str, Any]]) -> None:
     """Each finished trial's curve.csv holds its whole best-so-far curve, so a folder kept
-    small (the logs dropped, as the README's result folders are) draws the same plot and
-    counts its trials finished."""
+    small (the logs dropped, as the result folders under docs/results/ are) draws the same
+    plot and counts its trials finished."""
     src, first = experiment
     out = tmp_path / "small"
     shutil.copytree(src, out)

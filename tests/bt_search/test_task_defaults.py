@@ -1,5 +1,6 @@
 """A task's own learning defaults (the optional ``learning_defaults`` hook): a marine
-scenario that leaves ``learning`` out learns with the settings of the README's headline."""
+scenario that leaves ``learning`` out learns with the settings of the default learn
+(docs/results/default-learn/README.md)."""
 
 from __future__ import annotations
 

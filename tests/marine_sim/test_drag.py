@@ -1,9 +1,10 @@
 """The ``exact`` integrator against the fine-step reference (RK4, 200 substeps a period).
 
-Stated bounds (README design notes): over a whole 900 s episode's route (the lane pattern of
-a family world, with a surfacing and a dive), the exact integrator's track stays within
-0.5 m of the reference's at a 2 s control period and within 0.05 m at 0.5 s (measured:
-0.25 m and 0.013 m); over one period from any state, within 0.6 m and 0.2 m/s.
+Stated bounds (the whole-route one in docs/marine.md, "Integrator"): over a whole 900 s
+episode's route (the lane pattern of a family world, with a surfacing and a dive), the exact
+integrator's track stays within 0.5 m of the reference's at a 2 s control period and within
+0.05 m at 0.5 s (measured: 0.25 m and 0.013 m); over one period from any state, within 0.6 m
+and 0.2 m/s.
 """
 
 from __future__ import annotations

@@ -383,7 +383,8 @@ def test_a_scenario_opting_in_runs_deterministic_episodes() -> None:
 
 def test_the_manual_tree_still_finds_and_reports_things_with_the_side_scan() -> None:
     """Against the same tree with the sonar off (which earns nothing): 30 worlds, the
-    README's figure (0.93 measured; the bound leaves room for small changes of behaviour)."""
+    figure in docs/marine.md (0.93 measured; the bound leaves room for small changes of
+    behaviour)."""
     seeds = range(100000, 100030)
     side = _episodes(SCENARIO, seeds)
     blind = _episodes(SCENARIO, seeds, {"max_range": 0})

@@ -1,5 +1,6 @@
 # The default family (scenarios/marine.yaml) with navigation drift and the navigation
-# group: what the drift defaults were chosen on (README, design notes on navigation). Tests only.
+# group: what the drift defaults were chosen on (docs/design.md, "Navigation drift
+# defaults"). Tests only.
 # The marine target search and response task (paper V-C): the default *family* of worlds.
 # Each world seed draws its own layout from the ranges below ([lo, hi], uniform): where the
 # comms zone, the base (the vehicle's start) and the drop-off lie, the current's speed and

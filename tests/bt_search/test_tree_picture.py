@@ -72,6 +72,79 @@ def ink(img: np.ndarray) -> float:
     return float(np.mean(img[..., :3].min(axis=2) < 0.9))
 
 
+def rendered(tree: Tree, counts: dict[tuple[int, ...], int] | None = None
+             ) -> tuple[Figure, list[NodeGlyph], np.ndarray]:
+    """The tree drawn as :func:`tree_png` draws it (no title, 100 dpi), its glyphs, and the
+    pixels (RGB in [0, 1], row 0 at the top), checked to be the PNG's own."""
+    lay = layout_tree(tree, counts)
+    w, h = lay.size
+    fig = Figure(figsize=(w / 72, h / 72), dpi=100)
+    canvas = FigureCanvasAgg(fig)
+    glyphs = draw_tree(fig.add_axes((0, 0, 1, 1)), tree, counts, layout=lay)
+    canvas.draw()
+    img = np.asarray(canvas.buffer_rgba(), dtype=np.float64)[..., :3] / 255
+    png = decode(tree_png(tree, counts))[..., :3]
+    assert png.shape == img.shape and np.abs(png - img).max() < 1 / 255
+    return fig, glyphs, img
+
+
+def node_pixels(fig: Figure, g: NodeGlyph, img: np.ndarray
+                ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """A node's pixels in the picture: inside its shape (3 px in from the outline, its label
+    left out), under its outline, and in its label's box."""
+    renderer = fig.canvas.get_renderer()  # type: ignore[attr-defined]
+    h, w = img.shape[:2]
+    path = g.patch.get_path().transformed(g.patch.get_transform())
+    bb = path.get_extents()
+    c0, c1 = max(int(bb.x0) - 1, 0), min(int(bb.x1) + 2, w)
+    r0, r1 = max(int(h - bb.y1) - 1, 0), min(int(h - bb.y0) + 2, h)
+    cols, rows = np.meshgrid(np.arange(c0, c1), np.arange(r0, r1))
+    xy = np.column_stack([cols.ravel() + 0.5, h - rows.ravel() - 0.5])
+    inside = path.contains_points(xy).reshape(rows.shape)
+    core = inside.copy()
+    for _ in range(3):  # erode: keep the outline's stroke and its antialiasing out
+        e = core.copy()
+        e[1:] &= core[:-1]
+        e[:-1] &= core[1:]
+        e[:, 1:] &= core[:, :-1]
+        e[:, :-1] &= core[:, 1:]
+        core = e
+    lb = g.label.get_window_extent(renderer)
+    assert lb.width > 3 and lb.height > 3, f"no label at {g.path}"  # (an unseen one: 1 x 1)
+    assert bb.x0 - 1 <= lb.x0 and lb.x1 <= bb.x1 + 1 and bb.y0 - 1 <= lb.y0 and lb.y1 <= bb.y1 + 1
+    near = lb.padded(2)
+    in_label = ((xy[:, 0] > near.x0) & (xy[:, 0] < near.x1) & (xy[:, 1] > near.y0)
+                & (xy[:, 1] < near.y1)).reshape(rows.shape)
+    corners = [np.asarray(poly, dtype=np.float64) for poly in path.to_polygons()]
+    edge = np.concatenate([np.linspace(poly[:-1], poly[1:], 12, endpoint=False).reshape(-1, 2)
+                           for poly in corners])
+    er = np.clip((h - edge[:, 1]).astype(int), 0, h - 1)
+    ec = np.clip(edge[:, 0].astype(int), 0, w - 1)
+    label = img[max(int(h - lb.y1), 0):int(h - lb.y0) + 1, max(int(lb.x0), 0):int(lb.x1) + 1]
+    return img[r0:r1, c0:c1][core & ~in_label], img[er, ec], label.reshape(-1, 3)
+
+
+def check_nodes_drawn(tree: Tree, fig: Figure, glyphs: list[NodeGlyph], img: np.ndarray
+                      ) -> list[np.ndarray]:
+    """Every node is in the picture: its outline stroked all round (dark, or the dashed
+    grey of a never-ticked node), its label inked, and its shape filled with one colour,
+    the glyph's face colour. Returns each node's fill colour (pre-order)."""
+    assert len(glyphs) == tree.size()
+    fills = []
+    for g in glyphs:
+        inner, outline, label = node_pixels(fig, g, img)
+        dashed = g.patch.get_linestyle() == "--"
+        assert np.mean(outline.max(axis=1) < 0.7) > (0.4 if dashed else 0.9), g.path
+        assert len(inner) >= 10, g.path
+        fill = np.median(inner, axis=0)
+        assert np.abs(inner - fill).max() < 0.02, f"{g.path} is not filled with one colour"
+        text = np.abs(label - fill).max(axis=1) > 0.3  # dark text on the fill
+        assert np.mean(text) > 0.05, f"no label drawn at {g.path}"
+        assert np.allclose(fill, g.patch.get_facecolor()[:3], atol=0.01), g.path
+        fills.append(fill)
+    return fills
+
+
 def drawn(tree: Tree, counts: dict[tuple[int, ...], int] | None = None
           ) -> tuple[Figure, list[NodeGlyph]]:
     """The tree drawn at its natural size, the way tree_figure does, keeping the glyphs."""
@@ -185,12 +258,23 @@ def test_png_dpi_and_title() -> None:
     assert b.shape[0] > 2 * a.shape[0] - 4  # the title adds height
 
 
-def test_png_with_counts_has_colour() -> None:
+def test_png_with_counts_shows_every_node_in_its_own_shade() -> None:
+    """Counts all different (the root's 0): the PNG shows the never-ticked root light grey,
+    and every other node, of every kind, filled with a colour of the shading, a different
+    one for each count and darker the more ticks."""
     counts = {p: k * 7 for k, (p, _) in enumerate(MANUAL.nodes())}
-    img = decode(tree_png(MANUAL, counts))
-    rgb = img[..., :3]
-    colourful = np.mean(rgb.max(axis=2) - rgb.min(axis=2) > 0.15)
-    assert colourful > 0.01
+    fig, glyphs, img = rendered(MANUAL, counts)
+    fills = check_nodes_drawn(MANUAL, fig, glyphs, img)
+    assert {g.node.kind for g in glyphs} == set(Kind)
+    assert np.allclose(fills[0], (0.9, 0.9, 0.9), atol=0.01)  # the root: never ticked
+    ticked = sorted(zip((counts[g.path] for g in glyphs[1:]), fills[1:], strict=True),
+                    key=lambda cf: cf[0])
+    for _, fill in ticked:
+        assert fill.max() - fill.min() > 0.15  # a colour, not a grey
+    lum = [float(fill.mean()) for _, fill in ticked]
+    assert all(a > b for a, b in itertools.pairwise(lum))  # more ticks, darker
+    distinct = {tuple(np.round(fill * 255).astype(int)) for _, fill in ticked}
+    assert len(distinct) == len(ticked) == MANUAL.size() - 1
 
 
 @pytest.mark.parametrize("text", ["[coverage]", "(target_found)", "! ( (is_armed) )",
@@ -199,7 +283,8 @@ def test_tiny_trees(text: str) -> None:
     tree = parse(text)
     fig, glyphs = drawn(tree)
     check_glyphs(tree, fig, glyphs)
-    assert ink(decode(tree_png(tree))) > 0.001
+    fills = check_nodes_drawn(tree, *rendered(tree))
+    assert all(np.allclose(f, 1.0) for f in fills)  # without counts: white
 
 
 def test_large_tree_renders() -> None:

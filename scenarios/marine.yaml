@@ -11,11 +11,11 @@
 # marine_sim/params/; keys not given here take the task's defaults (those of
 # scenarios/marine-fixed.yaml). marine-classic.yaml is this family with exact navigation.
 # Learning: fresh training worlds every round (rotate_worlds) and hill climbing with small
-# rules after each round (climb_literals), on 100 MCDAGS samples a round; why: the README's
-# Results ("Rotating worlds and climbing"). The learn ends at 1,200 distinct evaluations
+# rules after each round (climb_literals), on 100 MCDAGS samples a round; why:
+# docs/results/rotation/README.md. The learn ends at 1,200 distinct evaluations
 # (in its sixth round), with SA from round 5 (initial_mcdags_rounds: 3): Fig. 5's budget and
 # schedule, at which held-out rewards were no lower than 20 full rounds' (4,500 evaluations)
-# in a third of the time; why: the README's Results ("The default learn").
+# in a third of the time; why: docs/results/default-learn/README.md.
 name: marine-default
 task: marine
 seed: 0

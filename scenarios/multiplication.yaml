@@ -11,7 +11,7 @@ learning:
   rounds: 50
   samples_per_round: 1000
   episodes_per_evaluation: 1
-  # Settings beyond the paper, each explained and measured in the README's design notes:
+  # Settings beyond the paper, each explained and measured in docs/design.md:
   length_bias: 2.0          # rollouts favour small subtrees
   guarded_weight: 0.8       # fresh subtrees start with conditions
   incumbent_weight: 0.8     # rollouts end the root's list with the best tree's subtrees

@@ -29,22 +29,18 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
-import numpy as np
 import yaml
 
 from bt_search.checks import check_str, did_you_mean, show, type_name
 from bt_search.errors import (
     GrammarError,
     ScenarioError,
-    TreeSyntaxError,
     UnknownTaskError,
     UserInputError,
 )
-from bt_search.grammar.core import make_grammar
 from bt_search.grammar.declared import GrammarSpec
 from bt_search.grammar.groups import Group
-from bt_search.grammar.rollout import complete
-from bt_search.grammar.words import word_text
+from bt_search.scenario.grammar import check_declared
 from bt_search.scenario.top_level import (
     GROUP_KEYS,
     SCENARIO_KEYS,
@@ -56,14 +52,12 @@ from bt_search.search.settings import EvaluationConfig, LearningConfig, learning
 from bt_search.sections import Section
 from bt_search.tasks import registry
 from bt_search.tasks.base import Task, learning_defaults, runnable_leaves
-from bt_search.tree.model import Kind, Tree, parse
+from bt_search.tree.model import Kind, Tree
 
 _EMPTY_IF_FALSE = ("task_params", "learning", "evaluation")
 MAX_SCENARIO_BYTES = 1_000_000
 MAX_YAML_NESTING = 64
 MAX_YAML_NODES = 1_000_000
-CHECKED_ROLLOUTS = 20
-"""Random trees a declared grammar derives at load, each checked to be a tree."""
 """The most values a scenario may hold with every alias expanded."""
 
 
@@ -309,26 +303,6 @@ def _validate(data: object, source: str) -> Scenario:
         check_declared(top.grammar, groups, default)
     return Scenario(top.name, top.task_id, top.seed, top.task_params, groups, default,
                     learning, top.evaluation, data, source, task=task, grammar=top.grammar)
-
-
-def check_declared(spec: GrammarSpec, groups: tuple[Group, ...], default: str | None) -> None:
-    """Build the declared grammar once, and derive a few random trees from it, so that a
-    grammar that cannot be built, or derives words that are not trees, is refused at load
-    (a :class:`ScenarioError` naming ``grammar``)."""
-    try:
-        grammar = make_grammar("structured", groups, default, declared=spec)
-        rng = np.random.default_rng(0)
-        for _ in range(CHECKED_ROLLOUTS):
-            word = complete(grammar, grammar.start, rng)
-            try:
-                parse(word_text(word))
-            except TreeSyntaxError as e:
-                raise GrammarError(f"grammar.productions: derives {word_text(word)!r}, which "
-                                   f"is not a tree: {e}") from None
-    except GrammarError as e:
-        msg = str(e)
-        raise ScenarioError(msg if msg.startswith("grammar") else
-                            f"grammar.productions: {msg}") from None
 
 
 def _no_json(value: object) -> str:

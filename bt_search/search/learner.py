@@ -41,7 +41,6 @@ import math
 import time
 from collections.abc import Callable, Iterable, Sequence
 from concurrent.futures import Executor
-from dataclasses import dataclass
 from functools import partial
 from typing import Any
 
@@ -61,6 +60,7 @@ from bt_search.search.random_search import random_search
 from bt_search.search.reference import reference_reward
 from bt_search.search.settings import LearningConfig
 from bt_search.search.subtree_moves import node_edits, regrow_move, sa_moves
+from bt_search.search.types import LearnResult
 from bt_search.search.worlds import TrainingWorlds
 from bt_search.tree.model import Kind, Tree, action, parse, sequence, split_subtrees
 
@@ -69,16 +69,6 @@ log = logging.getLogger(__name__)
 
 Record = dict[str, Any]
 """One line of the progress log: a distinct evaluation."""
-
-
-@dataclass(frozen=True)
-class LearnResult:
-    best_tree: str | None
-    best_reward: float
-    evaluations: int
-    rounds: int
-    stopped: str  # "rounds", "budget", "time", "target" or "interrupted"
-    shortcuts: tuple[str, ...]
 
 
 def is_sa_round(i: int, initial_mcdags_rounds: int) -> bool:

@@ -15,9 +15,10 @@ from dataclasses import dataclass
 from typing import Any
 
 from bt_search.evaluation.stats import ratio
-from bt_search.search.learner import Learner, LearnResult
+from bt_search.search.learner import Learner
 from bt_search.search.selection import select
 from bt_search.search.stopping import SkipFinalChoice, StopSwitch
+from bt_search.search.types import LearnResult
 from bt_search.tasks.base import idle_tree
 from bt_search.tree.model import Tree, parse
 

@@ -24,3 +24,15 @@ class SearchResult:
     samples: int
     shortcut_rewards: tuple[float, ...] = ()
     """For each shortcut, the reward of the tree it was split from."""
+
+
+@dataclass(frozen=True)
+class LearnResult:
+    """What a learner run (Algorithm 1) ended with."""
+
+    best_tree: str | None
+    best_reward: float
+    evaluations: int
+    rounds: int
+    stopped: str  # "rounds", "budget", "time", "target" or "interrupted"
+    shortcuts: tuple[str, ...]

@@ -46,9 +46,6 @@ from bt_search.tree.model import NAME_PATTERN
 EXTENDS = ("table-i", "none")
 """What a declared grammar builds on: the paper's Table I over the groups, or nothing."""
 
-TABLE_I_TOP = ("<S>", "<s>", "<s+>", "<A*>")
-"""Table I's symbols a declared line may use or extend (the others are its own)."""
-
 BUILTINS = ("A", "C", "Cv", "seq")
 """The built-in non-terminals over a group: ``<A:G>``, ``<C:G>``, ``<Cv:G>``, ``<seq:G>``."""
 
@@ -92,19 +89,13 @@ class GrammarSpec:
                 f"{productions} productions in all (built-ins and base included)")
         return "\n".join([head, *(f"    {line}" for line in self.lines)])
 
-    def to_dict(self) -> dict[str, object]:
-        return {"extends": self.extends, "ordered": list(self.ordered), "depth": self.depth,
-                "productions": self.text()}
 
-
-def parse_lines(text: str | Sequence[str], where: str = "grammar.productions") -> tuple[Line, ...]:
-    """The production lines of ``text`` (one string of lines, or a list of them); a
-    :class:`GrammarError` naming the line for a malformed one. Lines for the same
-    non-terminal are merged, in order."""
-    raw = text.splitlines() if isinstance(text, str) else list(text)
+def parse_lines(text: str, where: str = "grammar.productions") -> tuple[Line, ...]:
+    """The production lines of ``text``; a :class:`GrammarError` naming the line for a
+    malformed one. Lines for the same non-terminal are merged, in order."""
     merged: dict[str, list[Word]] = {}
-    for n, line in enumerate(raw, 1):
-        at = f"{where} line {n}" if isinstance(text, str) else f"{where}[{n - 1}]"
+    for n, line in enumerate(text.splitlines(), 1):
+        at = f"{where} line {n}"
         body = line.split("#", 1)[0].strip()
         if not body:
             continue
@@ -180,11 +171,10 @@ def declared_rules(spec: GrammarSpec, groups: Sequence[Group],
     if spec.extends == "none" and "<S>" not in defined:
         raise GrammarError("grammar.productions: with 'extends: none' the grammar must "
                            "define the start symbol <S>")
-    if spec.extends == "table-i":
-        own = {line.lhs for line in spec.lines} & {"<s+>", "<A*>"}
-        if "<A*>" in own and not any(r[0] == "<A*>" for r in rules):
-            raise GrammarError("grammar.productions: <A*> is the default subtree; the "
-                               "scenario has no default_action")
+    if (spec.extends == "table-i" and any(line.lhs == "<A*>" for line in spec.lines)
+            and not any(r[0] == "<A*>" for r in rules)):
+        raise GrammarError("grammar.productions: <A*> is the default subtree; the scenario "
+                           "has no default_action")
     expander = _Expander(by_name, set(spec.ordered), spec.depth)
     pending: list[str] = []
     for line in spec.lines:

@@ -36,7 +36,7 @@ from bt_search.grammar.words import (
 )
 from bt_search.search.annealing import MOVES, Move, state_of, state_text
 from bt_search.search.gp_operators import replace, splice
-from bt_search.tree.model import Kind, Tree, parse
+from bt_search.tree.model import Kind, Path, Tree, parse
 
 Span = tuple[int, int, str]
 """A non-terminal occurrence of a derivation: the terminal word's [start, end) it derives,
@@ -128,7 +128,11 @@ def pruned(tree: Tree) -> list[Tree]:
 
 def shifted(tree: Tree) -> list[Tree]:
     """Every tree with one node of ``tree`` (not the root) moved to another place among the
-    children of any composite, before the grammar is asked (see :func:`shifts`)."""
+    children of any composite, before the grammar is asked (see :func:`shifts`): the node
+    taken out (a composite it leaves empty goes too, :func:`~bt_search.search.gp_operators.
+    splice`), then put at each place among the children of each fallback and sequence of
+    what is left, in pre-order, each tree once. :func:`shifted_texts` gives their texts,
+    in the same order, without building the trees."""
     out: dict[Tree, None] = {}
     for path, node in tree.nodes():
         if not path:
@@ -147,6 +151,53 @@ def shifted(tree: Tree) -> list[Tree]:
     return list(out)
 
 
+def shifted_texts(tree: Tree) -> list[str]:
+    """The texts of :func:`shifted`, in its order, made on the token list (a large state has
+    thousands of shifts, and building each as a tree cost an SA move up to a second)."""
+    tokens = str(tree).split(" ")
+    spans: list[tuple[int, int, Kind, Path]] = []  # pre-order: start, end, kind, path
+    kids: dict[Path, list[Path]] = {}
+
+    def walk(node: Tree, path: Path, at: int) -> int:
+        k = len(spans)
+        spans.append((at, at, node.kind, path))
+        end = at + 1
+        if node.children:
+            end += 1  # the operator and "("
+            kids[path] = []
+            for i, c in enumerate(node.children):
+                kids[path].append((*path, i))
+                end = walk(c, (*path, i), end)
+            end += 1  # ")"
+        spans[k] = (at, end, node.kind, path)
+        return end
+
+    walk(tree, (), 0)
+    where = {path: (s, e) for s, e, _, path in spans}
+    text = " ".join(tokens)
+    out: dict[str, None] = {}
+    for start, end, _, path in spans[1:]:
+        top = path  # what goes: the node, and every ancestor it leaves without a child
+        while top and len(kids[top[:-1]]) == 1:
+            top = top[:-1]
+        if not top:
+            continue  # the root would go: splice gives nothing
+        gone_s, gone_e = where[top]
+        size = gone_e - gone_s
+        rest = tokens[:gone_s] + tokens[gone_e:]
+        moved = tokens[start:end]
+        for s, e, kind, holder in spans:
+            if kind not in (Kind.FALLBACK, Kind.SEQUENCE) or gone_s <= s < gone_e:
+                continue
+            places = [where[c][0] for c in kids[holder] if c != top] + [e - 1]
+            for p in places:
+                at = p - size if p >= gone_e else p
+                cand = " ".join(rest[:at] + moved + rest[at:])
+                if cand != text:
+                    out[cand] = None
+    return list(out)
+
+
 def shifts(grammar: Grammar, tree: Tree) -> list[Tree]:
     """Every tree that ``grammar`` derives with one node of ``tree`` moved elsewhere (a step
     taken out of a guarded block, a guard moved over a step): the same size, another order."""
@@ -159,19 +210,25 @@ def node_edits(grammar: Grammar, tree: Tree) -> list[Tree]:
     return [*prunings(grammar, tree), *shifts(grammar, tree)]
 
 
+def pruned_texts(tree: Tree) -> list[str]:
+    """The texts of :func:`pruned`, in its order."""
+    return [str(t) for t in pruned(tree)]
+
+
 def edit_move(grammar: Grammar, default_subtree: Tree | None,
-              candidates: Callable[[Tree], list[Tree]]) -> Move:
-    """An SA move: one of ``candidates(tree)`` (:func:`pruned` or :func:`shifted`) that the
-    grammar derives, drawn uniformly (the candidates are tried in a random order and the
-    first the grammar derives is taken, so only as many are parsed as it takes: at most
-    :data:`EDITS_TRIED`, then the move does not apply and SA draws another)."""
+              candidates: Callable[[Tree], list[str]]) -> Move:
+    """An SA move: one of ``candidates(tree)`` (the texts of :func:`pruned` or
+    :func:`shifted`: :func:`pruned_texts`, :func:`shifted_texts`) that the grammar derives,
+    drawn uniformly (the candidates are tried in a random order and the first the grammar
+    derives is taken, so only as many are parsed as it takes: at most :data:`EDITS_TRIED`,
+    then the move does not apply and SA draws another)."""
 
     def move(state: list[Tree], pool: Sequence[Tree],
              rng: np.random.Generator) -> list[Tree] | None:
         options = candidates(parse(state_text(state, default_subtree)))
         for k in rng.permutation(len(options))[:EDITS_TRIED]:
-            if grammar.derivation(options[int(k)]) is not None:
-                return state_of(str(options[int(k)]), default_subtree)
+            if grammar.derivation(parse(options[int(k)])) is not None:
+                return state_of(options[int(k)], default_subtree)
         return None
 
     return move
@@ -220,6 +277,6 @@ def sa_moves(grammar: Grammar, default_subtree: Tree | None, policy: RolloutPoli
     if weight <= 0.0:
         return MOVES
     inside = (regrow_move(grammar, default_subtree, policy),
-              edit_move(grammar, default_subtree, pruned),
-              edit_move(grammar, default_subtree, shifted))
+              edit_move(grammar, default_subtree, pruned_texts),
+              edit_move(grammar, default_subtree, shifted_texts))
     return (mixed_move(mixed_move(inside[0], 1 / 3, inside[1:]), weight, MOVES),)

@@ -8,6 +8,8 @@ import math
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from bt_search.api import as_scenario
 from bt_search.errors import UserInputError
@@ -218,3 +220,16 @@ def test_the_climb_with_node_edits_leaves_a_local_optimum_of_whole_subtree_moves
                    spent=spent, edits=partial(node_edits, PLAN))
     assert edited.best_reward > start.reward + 1.0  # a guard less at least
     assert PLAN.derivation(parse(edited.best_tree)) is not None
+
+
+@settings(max_examples=80, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1), which=st.sampled_from(["plan", "table-i", "plain"]))
+def test_shift_texts_are_the_shifted_trees_in_order(seed: int, which: str) -> None:
+    """The SA move reads the token-list version; it must be the tree version exactly (the
+    same list, the same order), so that a run does not depend on which one made it."""
+    from bt_search.search.subtree_moves import shifted, shifted_texts
+
+    g = {"plan": PLAN, "table-i": make_grammar("structured", MULT.groups, None),
+         "plain": make_grammar("no_structure", (FETCH, DELIVER), None)}[which]
+    tree = random_tree(g, np.random.default_rng(seed))
+    assert shifted_texts(tree) == [str(t) for t in shifted(tree)]

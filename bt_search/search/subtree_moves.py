@@ -131,8 +131,8 @@ def shifted(tree: Tree) -> list[Tree]:
     children of any composite, before the grammar is asked (see :func:`shifts`): the node
     taken out (a composite it leaves empty goes too, :func:`~bt_search.search.gp_operators.
     splice`), then put at each place among the children of each fallback and sequence of
-    what is left, in pre-order, each tree once. :func:`shifted_texts` gives their texts,
-    in the same order, without building the trees."""
+    what is left, in pre-order, each tree once. The reference :func:`shifted_texts` is held
+    to (a test); the moves use the texts, which are made without building the trees."""
     out: dict[Tree, None] = {}
     for path, node in tree.nodes():
         if not path:
@@ -201,7 +201,8 @@ def shifted_texts(tree: Tree) -> list[str]:
 def shifts(grammar: Grammar, tree: Tree) -> list[Tree]:
     """Every tree that ``grammar`` derives with one node of ``tree`` moved elsewhere (a step
     taken out of a guarded block, a guard moved over a step): the same size, another order."""
-    return [t for t in shifted(tree) if grammar.derivation(t) is not None]
+    return [t for text in shifted_texts(tree)
+            if grammar.derivation(t := parse(text)) is not None]
 
 
 def node_edits(grammar: Grammar, tree: Tree) -> list[Tree]:

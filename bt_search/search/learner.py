@@ -386,10 +386,14 @@ class Learner:
 
     def _anneal(self, shortcuts: list[Tree],
                 rng: np.random.Generator) -> tuple[str | None, float]:
-        """SA from the best tree so far (its b'); returns its result if it improved on it."""
+        """SA from the best tree so far, or with ``sa_start: since_reset`` (and restarts) the
+        best since the last reset (its b'); returns its result if it improved on it."""
         cfg = self.config
-        assert self.best_tree is not None
-        start = self.evaluator.cache[self.best_tree]
+        since_reset = cfg.sa_start == "since_reset" and self.settings.restarts
+        begin = self._epoch_best[0] if since_reset else self.best_tree
+        if begin is None:
+            return None, -math.inf
+        start = self.evaluator.cache[begin]
         subs = state_of(self.b_prime(start), self.default_subtree)
         if not subs:
             return None, -math.inf

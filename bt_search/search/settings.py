@@ -33,6 +33,12 @@ RECONSTRUCTIONS = ("grammar", "cut")
 (:mod:`bt_search.grammar.reconstruction`), or the paper's b' (every node no training
 episode ticked cut). Table I derives every b', so both are the same there."""
 
+SA_STARTS = ("best", "since_reset")
+"""``sa_start``: the tree an SA round starts from: the best so far (the paper's Alg. 1,
+``SA(shortcuts, b*)``), or the best since the retained shortcuts were last cleared (the
+climb's start with restarts): after a reset SA polishes the new epoch's trees instead of
+the incumbent it already failed to improve (the global best is kept either way)."""
+
 
 @dataclass(frozen=True)
 class LearningConfig:
@@ -56,6 +62,7 @@ class LearningConfig:
     regrow_weight: float = 0.0
     sa_inner_moves: tuple[str, ...] = DEFAULT_INNER_MOVES
     reconstruction: str = "grammar"
+    sa_start: str = "best"
     improvement_reference: str | float = "zero"
     max_length: int = 160
     shortcut_weight: float = 0.5
@@ -220,6 +227,10 @@ def read_learning(s: Section) -> LearningConfig:
                                 "grammar (as much of what never ticked cut as the grammar "
                                 "allows) or cut (all of it, the paper's b', which the moves "
                                 "inside the grammar may not parse)"),
+        sa_start=s.choice("sa_start", d.sa_start, SA_STARTS,
+                          doc="the tree SA starts from: best (the best so far, the paper's) "
+                          "or since_reset (the best since the retained shortcuts were last "
+                          "cleared)"),
         improvement_reference=_reference(s, d.improvement_reference),
         max_length=s.count("max_length", d.max_length, 8, 10_000,
                            doc="longest word (symbols) a rollout may derive"),

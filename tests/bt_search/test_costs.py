@@ -326,3 +326,45 @@ def test_twice_makes_two_moves_in_a_row() -> None:
     outs = {state_text(o, None) for o in (move(state, [], rng) for _ in range(40))
             if o is not None}
     assert outs and outs <= twice_over
+
+
+def _sa_starts(monkeypatch: pytest.MonkeyPatch, sa_start: str) -> list[tuple[float, float]]:
+    """(SA's start reward, the best reward so far) at each SA round of a multiplication learn
+    whose retained set is cleared after every round without progress."""
+    import bt_search.search.learner as learner_module
+
+    seen: list[tuple[float, float]] = []
+    real = learner_module.anneal
+    box: list[Learner] = []
+
+    def spy(subs: object, reward: float, *args: object, **kwargs: object) -> object:
+        seen.append((reward, box[0].best_reward))
+        return real(subs, reward, *args, **kwargs)  # type: ignore[arg-type]
+
+    monkeypatch.setattr(learner_module, "anneal", spy)
+    sc = as_scenario("multiplication").with_seed(1)
+    sc = sc.with_learning(sc.learning.replace(
+        max_evaluations=3000, rounds=1000, samples_per_round=100, initial_mcdags_rounds=2,
+        sa_iterations=100, sa_patience=20, shortcut_reset=1, climb_literals=0,
+        sa_start=sa_start))
+    box.append(Learner(sc))
+    box[0].run()
+    return seen
+
+
+def test_sa_starts_from_the_best_or_from_the_best_since_the_last_reset(
+        monkeypatch: pytest.MonkeyPatch) -> None:
+    """``sa_start: best`` (the paper's) starts every SA round at the best tree so far;
+    ``since_reset`` at the best since the retained set was last cleared, below the best
+    after a reset."""
+    best = _sa_starts(monkeypatch, "best")
+    assert best and all(start == top for start, top in best)
+    since = _sa_starts(monkeypatch, "since_reset")
+    assert since and all(start <= top for start, top in since)
+    assert any(start < top for start, top in since)
+
+
+def test_a_bad_sa_start_is_one_clear_error() -> None:
+    text = "name: m\ntask: multiplication\nlearning: {sa_start: worst}\n"
+    with pytest.raises(UserInputError, match=r"m\.yaml: learning\.sa_start: .*best.*since_reset"):
+        scenario_from_text(text, "m.yaml")

@@ -1,0 +1,46 @@
+# The mobile pick-and-place benchmark of Iovino et al. (ICRA 2021), scenario 3: three cubes, one at each pick table.
+# Deterministic (the peer's setting); reward = -cost (bt_search/tasks/pickplace/cost.py).
+# Groups: one per pick table (what fetching a cube from there takes) and one to deliver it;
+# head up/down are in both, as both phases need them.
+name: pickplace-3
+task: pickplace
+seed: 0
+task_params:
+  scenario: 3
+  deterministic: true
+  noise: true
+  max_ticks: 60
+groups:
+  - {name: fetch0, actions: [localise, up, tuck, move_pick0, down, pick], conditions: [have_block, cube0_placed, task_done]}
+  - {name: fetch1, actions: [localise, up, tuck, move_pick1, down, pick], conditions: [have_block, cube1_placed, task_done]}
+  - {name: fetch2, actions: [localise, up, tuck, move_pick2, down, pick], conditions: [have_block, cube2_placed, task_done]}
+  - {name: deliver, actions: [up, move_place, down, place], conditions: [have_block, task_done]}
+default_action: null
+# A variant of scenarios/pickplace-3.yaml (docs/results/pickplace-grammar/variants/README.md):
+# the jobs alone (extends: none). A level-1 subtree is the goal check (task_done) or one
+# cube's job, as in the shipped file, but Table I's own subtrees (a fetch from one table, a
+# delivery) are not offered beside them.
+grammar:
+  extends: none
+  ordered: [fetch0, fetch1, fetch2, deliver]
+  depth: 1
+  productions: |
+    <S>     ::= ? ( <s+> )
+    <s+>    ::= <s> | <s> <s+>
+    <s>     ::= (task_done) | <job0> | <job1> | <job2>
+    <job0>  ::= -> ( <seq:fetch0> <seq:deliver> ) | -> ( <Cv:fetch0> <seq:fetch0> <seq:deliver> )
+    <job1>  ::= -> ( <seq:fetch1> <seq:deliver> ) | -> ( <Cv:fetch1> <seq:fetch1> <seq:deliver> )
+    <job2>  ::= -> ( <seq:fetch2> <seq:deliver> ) | -> ( <Cv:fetch2> <seq:fetch2> <seq:deliver> )
+learning:
+  method: mcdags-sa
+  selection: quantile           # rank-based UCT: the cost is heavy-tailed
+  improvement_reference: idle   # backward edges for trees better than doing nothing
+  sa_scale: spread              # SA's temperature from the spread of rewards, not |f*|
+  regrow_weight: 0.5            # half of SA's moves inside a subtree (sa_inner_moves: all five)
+  rounds: 500
+  samples_per_round: 200
+  episodes_per_evaluation: 1
+  max_evaluations: 50000
+evaluation:
+  episodes: 1
+  seed: 100000

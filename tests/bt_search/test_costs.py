@@ -299,15 +299,17 @@ def test_sa_draws_only_the_inner_moves_the_scenario_lists() -> None:
         assert sizes and {int(np.sign(d)) for d in sizes} == {sign}
 
 
-@pytest.mark.parametrize("value, says", [
-    ("[regrow, cut]", "expected a non-empty list of regrow, prune, shift, grow, fresh"),
-    ("[]", "expected a non-empty list"),
-    ("prune", "expected a non-empty list"),
-    ("[prune, prune]", "a move is listed twice"),
+@pytest.mark.parametrize("key, value, says", [
+    ("sa_inner_moves", "[regrow, cut]",
+     "expected a non-empty list of regrow, prune, shift, grow, fresh"),
+    ("sa_inner_moves", "[]", "expected a non-empty list"),
+    ("sa_inner_moves", "prune", "expected a non-empty list"),
+    ("sa_inner_moves", "[prune, prune]", "a move is listed twice"),
+    ("sa_start", "worst", ".*best.*since_reset"),
 ])
-def test_a_bad_inner_moves_list_is_one_clear_error(value: str, says: str) -> None:
-    text = f"name: m\ntask: multiplication\nlearning: {{sa_inner_moves: {value}}}\n"
-    with pytest.raises(UserInputError, match=r"m\.yaml: learning\.sa_inner_moves: " + says):
+def test_a_bad_sa_setting_is_one_clear_error(key: str, value: str, says: str) -> None:
+    text = f"name: m\ntask: multiplication\nlearning: {{{key}: {value}}}\n"
+    with pytest.raises(UserInputError, match=rf"m\.yaml: learning\.{key}: " + says):
         scenario_from_text(text, "m.yaml")
 
 
@@ -362,9 +364,3 @@ def test_sa_starts_from_the_best_or_from_the_best_since_the_last_reset(
     since = _sa_starts(monkeypatch, "since_reset")
     assert since and all(start <= top for start, top in since)
     assert any(start < top for start, top in since)
-
-
-def test_a_bad_sa_start_is_one_clear_error() -> None:
-    text = "name: m\ntask: multiplication\nlearning: {sa_start: worst}\n"
-    with pytest.raises(UserInputError, match=r"m\.yaml: learning\.sa_start: .*best.*since_reset"):
-        scenario_from_text(text, "m.yaml")

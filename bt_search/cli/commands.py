@@ -335,6 +335,7 @@ def cmd_experiment(args: argparse.Namespace) -> int:
 def _search_bench(args: argparse.Namespace) -> int:
     """``bench --search``: each method on seeds 0..N-1 of the scenario, to a target reward."""
     from bt_search.experiments.experiment import check_methods
+    from bt_search.experiments.round_stats import format_rounds_table
     from bt_search.experiments.search_bench import (
         check_target,
         format_table,
@@ -380,4 +381,9 @@ def _search_bench(args: argparse.Namespace) -> int:
                  f"; manual design {manual:.4g} on {episodes} held-out worlds")
               + "".join(f", --set {a}" for a in args.settings))
         print(format_table(rows))
+        annealed = [(r["method"], r["rounds"]) for r in rows
+                    if r["rounds"] is not None and r["rounds"]["sa_rounds"]]
+        if annealed:
+            print("\nWhat the SA rounds did (docs/results/fig4-multiplication/README.md):")
+            print(format_rounds_table(annealed))
     return 0

@@ -58,6 +58,7 @@ from typing import Any
 from bt_search.errors import UserInputError
 from bt_search.evaluation.evaluator import held_out, held_out_floor
 from bt_search.evaluation.stats import ratio
+from bt_search.experiments.round_stats import round_record, summarise_rounds
 from bt_search.experiments.same_runs import folder_difference
 from bt_search.io.files import atomic_write_json
 from bt_search.scenario.loader import Scenario, scenario_from_mapping, with_learning_settings
@@ -128,6 +129,8 @@ class Trial:
     heldout_info: dict[str, float] = field(default_factory=dict)
     """The task's mean ``info`` figures of the answer on the held-out worlds (e.g. the
     share of them it ``completed``)."""
+    rounds: list[dict[str, Any]] = field(default_factory=list)
+    """What each round did (:func:`~bt_search.experiments.round_stats.round_record`)."""
 
 
 def evaluations_to(trial: Trial, target: float) -> int | None:
@@ -201,8 +204,10 @@ def run_to_target(scenario_json: str, source: str, method: str, seed: int,
             if stop_at_target and on_heldout and learner is not None:
                 learner.stop_requested = True
 
+    round_log: list[dict[str, Any]] = []
     t0 = time.perf_counter()
-    learner = Learner(scenario, on_evaluation=on_evaluation)
+    learner = Learner(scenario, on_evaluation=on_evaluation,
+                      on_round=lambda rec: round_log.append(round_record(rec)))
     result = learner.run()
     seconds = time.perf_counter() - t0
     answer = summarise_run(learner, result)
@@ -221,7 +226,7 @@ def run_to_target(scenario_json: str, source: str, method: str, seed: int,
     return Trial(method, seed, bool(first), first[0] if first else None, result.best_reward,
                  result.evaluations, seconds, result.best_tree, chosen,
                  answer.normalized_reward, heldout, ratio(heldout, manual, floor), len(checked),
-                 curve, info)
+                 curve, info, round_log)
 
 
 BENCH_SPEC = "bench-search.json"
@@ -314,7 +319,8 @@ def summarise(trials: Sequence[Trial], methods: Sequence[str],
               also: Sequence[float] = ()) -> list[dict[str, Any]]:
     """One row per method, in the order given; for each reward in ``also`` (other targets,
     read from the trials' curves), ``also``: its ``target``, the trials that ``reached`` it
-    and their ``median_evaluations``."""
+    and their ``median_evaluations``; ``rounds``: what the rounds did
+    (:func:`~bt_search.experiments.round_stats.summarise_rounds`)."""
     rows = []
     for m in methods:
         mine = [t for t in trials if t.method == m]
@@ -332,6 +338,9 @@ def summarise(trials: Sequence[Trial], methods: Sequence[str],
             "completed": (sum(t.heldout_info.get("completed") == 1.0 for t in mine)
                           if any("completed" in t.heldout_info for t in mine) else None),
             "also": [_also(mine, r) for r in also],
+            # None for trials kept before rounds were recorded
+            "rounds": (summarise_rounds([t.rounds for t in mine])
+                       if all(t.rounds for t in mine) else None),
         })
     return rows
 

@@ -9,18 +9,7 @@ line 2) over the updated grammar. The learner owns the budget (distinct evaluati
 time), the rounds and the event stream; the searches only decide. It is anytime: a budget
 or a stop request ends it cleanly at an evaluation boundary with the best tree so far.
 
-The retained set (the paper's "shortcuts ∪ new_shortcuts"; the reasons for each rule: the
-notes in docs/design.md):
-
-- candidates are the round's shortcuts (:meth:`DagSearch.shortcuts`) and the level-1
-  subtrees of the best tree found since the last reset (an SA round contributes through
-  them when it improves the best tree);
-- subtrees without an action (b' leftovers such as ``-> ( (0) )``) are dropped;
-- at most ``max_shortcuts`` are kept, ranked by the reward of the tree they came from (then
-  by recency);
-- after ``shortcut_reset`` MCDAGS/SA rounds without a better tree than the best since the
-  last reset, the set is cleared and that best is forgotten (not the global best, which is
-  kept and returned), so the next rounds restart from the grammar alone.
+The retained set of shortcut subtrees and its epochs: :mod:`bt_search.search.retained`.
 
 With ``climb_literals > 0``, every round ends with hill climbing (``bt_search.search.climb``)
 from the incumbent: the better of the round's best and the best since the last reset (the
@@ -36,7 +25,6 @@ what the search adds to the climbing.
 
 from __future__ import annotations
 
-import logging
 import math
 import time
 from collections.abc import Callable, Iterable, Sequence
@@ -60,14 +48,12 @@ from bt_search.search.methods import METHODS
 from bt_search.search.problem import LearningProblem
 from bt_search.search.random_search import random_search
 from bt_search.search.reference import reference_reward
+from bt_search.search.retained import RetainedSet
 from bt_search.search.settings import LearningConfig
 from bt_search.search.subtree_moves import node_edits
 from bt_search.search.types import LearnResult
 from bt_search.search.worlds import TrainingWorlds
 from bt_search.tree.model import Kind, Tree, action, parse, sequence, split_subtrees
-
-log = logging.getLogger(__name__)
-
 
 Record = dict[str, Any]
 """One line of the progress log: a distinct evaluation."""
@@ -85,7 +71,13 @@ RESCORED = 4
 
 
 class Learner:
-    """Learns a tree for ``scenario`` with ``scenario.learning`` (method, budget, ...)."""
+    """Learns a tree for ``scenario`` with ``scenario.learning`` (method, budget, ...).
+
+    ``on_round`` gets one record per round: ``round``; ``phase``, the last thing it did
+    (``climb`` after a climb) and ``search``, its search (``sa``, ``mcdags``, ...);
+    ``evaluations`` so far and ``distinct``, this round's; ``best_before`` and
+    ``best_reward``, the best reward at its start and end; ``best_tree``; ``shortcuts``,
+    the retained subtrees after it; ``reset``, whether it cleared them."""
 
     def __init__(self, scenario: LearningProblem, *, executor: Executor | None = None,
                  runtime: str = "fast", preload: Iterable[Evaluation] = (),
@@ -123,9 +115,7 @@ class Learner:
         self._reconstruct = Reconstruction(self.base_grammar, cfg.reconstruction == "grammar")
         self.rollout = RolloutPolicy(cfg.shortcut_weight, cfg.length_bias, cfg.guarded_weight,
                                      cfg.incumbent_weight)
-        self._source: dict[Tree, tuple[float, int]] = {}  # shortcut -> (reward, round)
-        self._epoch_best: tuple[str | None, float] = (None, -math.inf)  # since the last reset
-        self._stale = 0
+        self.retained = RetainedSet(cfg.max_shortcuts, cfg.shortcut_reset, self._keeps)
         default = self.base_grammar.default_action
         self.default_subtree: Tree | None = sequence(action(default)) if default else None
         self._rules: list[Tree] | None = None  # small rules for climbing, built on first use
@@ -158,7 +148,7 @@ class Learner:
         newest = self.candidates[-2:]  # the last round's best and incumbent: to confirm
         ranked = list(dict.fromkeys([*newest, *self.worlds.promising(self.candidates,
                                                                      RESCORED)]))
-        epoch = self._epoch_best[0]
+        epoch = self.retained.epoch_best[0]
         tracked = ranked if epoch is None else list(dict.fromkeys([*ranked, epoch]))
         self.phase = "rescore"
         self._rescoring = True
@@ -173,7 +163,7 @@ class Learner:
             best = self.worlds.promising(scored, 1)[0]
             self.best_tree, self.best_reward = best, got[best]
         if epoch is not None and epoch in got:
-            self._epoch_best = (epoch, got[epoch])
+            self.retained.epoch_best = (epoch, got[epoch])
 
     def _grammar(self) -> Grammar:
         sc = self.scenario
@@ -231,7 +221,7 @@ class Learner:
     def run(self) -> LearnResult:
         cfg, st = self.config, self.settings
         self._started = time.monotonic()
-        shortcuts: list[Tree] = []
+        shortcuts = self.retained.subtrees  # the retained set's list, updated in place
         grammar = self.base_grammar
         persistent: DagSearch | None = None
         genetic: GeneticSearch | None = None  # the GP methods' population, kept across rounds
@@ -245,7 +235,7 @@ class Learner:
                 if self._exhausted():
                     break
             use_sa = st.annealing and is_sa_round(i, cfg.initial_mcdags_rounds)
-            count_before = self.count
+            count_before, best_before = self.count, self.best_reward
             found: list[tuple[Tree, float]] = []
             round_best: tuple[str | None, float] = (None, -math.inf)
             if use_sa and self.best_tree is not None and shortcuts:
@@ -266,24 +256,29 @@ class Learner:
                 self.phase = st.search
                 if st.restarts or persistent is None:
                     persistent = self._search(grammar, rng)
-                    if self._epoch_best[0] is not None:
-                        ev = self.evaluator.cache[self._epoch_best[0]]
+                    if self.retained.epoch_best[0] is not None:
+                        ev = self.evaluator.cache[self.retained.epoch_best[0]]
                         persistent.set_incumbent(self.b_prime(ev), ev.reward)
                 result = persistent.run(cfg.samples_per_round, self.evaluate, cfg.batch_size)
                 found = list(zip(result.shortcuts, result.shortcut_rewards, strict=True))
                 round_best = (result.best_tree, result.best_reward)
+            searched = self.phase  # the round's search, before any climb
             if self.count > count_before or not self._exhausted():
-                self.round_phases.append(self.phase)
+                self.round_phases.append(searched)
             if cfg.climb_literals and st.climbing and not self._exhausted():
                 round_best = self._climb(round_best, i)
+            reset = False
             if st.restarts and st.search != "random":
-                self._retain(shortcuts, found, round_best, i)
+                reset = self.retained.update(found, round_best, i, self._subtrees_of)
                 grammar = self.base_grammar.with_shortcuts(shortcuts)
             self.candidates += [t for t in (round_best[0], self.best_tree) if t is not None]
             if self.on_round is not None:
-                self.on_round({"round": i, "phase": self.phase, "evaluations": self.count,
+                self.on_round({"round": i, "phase": self.phase, "search": searched,
+                               "evaluations": self.count,
+                               "distinct": self.count - count_before,
                                "best_reward": self.best_reward, "best_tree": self.best_tree,
-                               "shortcuts": len(shortcuts)})
+                               "best_before": best_before if best_before > -math.inf else None,
+                               "shortcuts": len(shortcuts), "reset": reset})
             if self._exhausted():
                 break
         return LearnResult(self.best_tree, self.best_reward, self.count, self.round,
@@ -304,41 +299,15 @@ class Learner:
                                 self.scenario.task_id, self.evaluate)
 
     # --- the retained set of shortcut subtrees ------------------------------------------------
-    def _retain(self, shortcuts: list[Tree], found: list[tuple[Tree, float]],
-                round_best: tuple[str | None, float], round_: int) -> None:
-        """Update the retained subtrees in place after round ``round_`` (see the module
-        docstring): merge the round's shortcuts and the subtrees of the best tree since the
-        last reset, drop subtrees without an action, keep the ``max_shortcuts`` most
-        promising, and clear the set after ``shortcut_reset`` rounds without progress."""
-        cfg = self.config
-        tree, f = round_best
-        if tree is not None and f > self._epoch_best[1]:
-            self._epoch_best, self._stale = (tree, f), 0
-        else:
-            self._stale += 1
-        if cfg.shortcut_reset and self._stale >= cfg.shortcut_reset:
-            log.debug("round %d: %d rounds without progress, clearing %d shortcuts", round_,
-                      self._stale, len(shortcuts))
-            shortcuts.clear()
-            self._source.clear()
-            self._epoch_best, self._stale = (None, -math.inf), 0
-            return
-        candidates = list(found)
-        if self._epoch_best[0] is not None:
-            best = self.evaluator.cache[self._epoch_best[0]]
-            candidates += [(z, best.reward) for z in split_subtrees(parse(self.b_prime(best)))]
-        for z, f in candidates:
-            if z == self.default_subtree or not (z.leaf_names(Kind.ACTION)
-                                                 or self.base_grammar.keeps_bare(z)):
-                continue
-            prev = self._source.get(z)
-            self._source[z] = (f if prev is None else max(f, prev[0]), round_)
-            if z not in shortcuts:
-                shortcuts.append(z)
-        if cfg.max_shortcuts and len(shortcuts) > cfg.max_shortcuts:
-            ranked = sorted(shortcuts, key=lambda z: (-self._source[z][0], -self._source[z][1]))
-            keep = set(ranked[:cfg.max_shortcuts])
-            shortcuts[:] = [z for z in shortcuts if z in keep]
+    def _keeps(self, z: Tree) -> bool:
+        """Does the retained set keep ``z``? Not the default subtree, nor one without an
+        action (unless the grammar keeps it bare)."""
+        return z != self.default_subtree and bool(z.leaf_names(Kind.ACTION)
+                                                  or self.base_grammar.keeps_bare(z))
+
+    def _subtrees_of(self, tree: str) -> tuple[Tree, ...]:
+        """The level-1 subtrees of an evaluated tree's b'."""
+        return split_subtrees(parse(self.b_prime(self.evaluator.cache[tree])))
 
     def _climb(self, round_best: tuple[str | None, float],
                round_: int) -> tuple[str | None, float]:
@@ -350,7 +319,7 @@ class Learner:
         if st.search == "random":  # random restarts: climb from each round's best
             start = round_best[0]
         elif st.restarts:
-            start = max(round_best, self._epoch_best, key=lambda tf: tf[1])[0]
+            start = max(round_best, self.retained.epoch_best, key=lambda tf: tf[1])[0]
         else:
             start = self.best_tree
         if start is None or start in self._optima:
@@ -390,7 +359,7 @@ class Learner:
         best since the last reset (its b'); returns its result if it improved on it."""
         cfg = self.config
         since_reset = cfg.sa_start == "since_reset" and self.settings.restarts
-        begin = self._epoch_best[0] if since_reset else self.best_tree
+        begin = self.retained.epoch_best[0] if since_reset else self.best_tree
         if begin is None:
             return None, -math.inf
         start = self.evaluator.cache[begin]

@@ -1,17 +1,20 @@
 """SA's moves inside the grammar, built from the edits of
 :mod:`bt_search.search.subtree_moves`: a regrowth, a pruning, a shift, a growth, a fresh
-level-1 subtree, and two of them in a row; :func:`sa_moves` mixes the ones a scenario lists
-(``sa_inner_moves``) with the paper's three."""
+level-1 subtree, an analogue of a subtree (:mod:`bt_search.search.analogy`), and two of
+them in a row; :func:`sa_moves` mixes the ones a scenario lists (``sa_inner_moves``) with
+the paper's three."""
 
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
+from functools import partial
 
 import numpy as np
 
 from bt_search.grammar.core import Grammar
 from bt_search.grammar.rollout import DEFAULT_ROLLOUT, RolloutPolicy, complete
 from bt_search.grammar.words import Word, word_text, word_tokens
+from bt_search.search.analogy import analogue_texts, renamings
 from bt_search.search.annealing import MOVES, Move, state_of, state_text
 from bt_search.search.subtree_moves import (
     Span,
@@ -131,11 +134,14 @@ def twice_move(moves: Sequence[Move]) -> Move:
     return twice
 
 
-INNER_MOVES = ("regrow", "prune", "shift", "grow", "fresh", "twice")
+INNER_MOVES = ("regrow", "prune", "shift", "grow", "fresh", "twice", "analogue")
 """The moves inside the grammar SA may draw (``sa_inner_moves``), by name: a regrowth
 (:func:`regrow_move`), a pruning and a shift (:func:`edit_move` of :func:`pruned_texts`,
 :func:`shifted_texts`), a growth (of :func:`growths`), a fresh subtree (:func:`fresh_move`),
-and two of the others listed in a row (:func:`twice_move`; not in the default list)."""
+two of the others listed in a row (:func:`twice_move`), and a level-1 subtree's analogue
+for an analogous group added (:func:`edit_move` of
+:func:`~bt_search.search.analogy.analogue_texts`); the last two are not in the default
+list."""
 
 DEFAULT_INNER_MOVES = INNER_MOVES[:5]
 """``sa_inner_moves``' default: the five single moves."""
@@ -153,7 +159,10 @@ def sa_moves(grammar: Grammar, default_subtree: Tree | None, policy: RolloutPoli
         "prune": lambda: edit_move(grammar, default_subtree, pruned_texts),
         "shift": lambda: edit_move(grammar, default_subtree, shifted_texts),
         "grow": lambda: edit_move(grammar, default_subtree, growths(grammar)),
-        "fresh": lambda: fresh_move(grammar, default_subtree, policy)}
+        "fresh": lambda: fresh_move(grammar, default_subtree, policy),
+        "analogue": lambda: edit_move(grammar, default_subtree, partial(
+            analogue_texts, renamings_=renamings(grammar.groups),
+            default_subtree=default_subtree))}
     single = {name: made[name]() for name in inner if name != "twice"}
     if "twice" in inner:  # two in a row of the single moves listed (none listed: all five)
         single["twice"] = twice_move(list(single.values())

@@ -108,14 +108,36 @@ def _calibration(args: argparse.Namespace) -> dict[str, Any]:
 
 
 def cmd_transfer(args: argparse.Namespace) -> int:
-    from bt_search.experiments.transfer import format_table
+    from bt_search.experiments.transfer import (
+        format_matrix,
+        format_table,
+        learned_on,
+        transfer_matrix,
+    )
 
-    rows = api.transfer(args.tree, args.scenarios, episodes=args.episodes, seed=args.seed,
-                        runtime=args.runtime, executor=args.executor, workers=args.workers)
+    loaded = [api.as_scenario(s) for s in args.scenarios]
+    for t in args.trees:  # every tree checked against every scenario before any runs
+        tree, source = load_tree(t)
+        for sc in loaded:
+            sc.check_tree(tree, source, run=True)
+    every = [api.transfer(t, list(loaded), episodes=args.episodes, seed=args.seed,
+                          runtime=args.runtime, executor=args.executor, workers=args.workers)
+             for t in args.trees]
+    if len(every) == 1:
+        if args.json:
+            print(json.dumps([r.to_dict() for r in every[0]], indent=2, sort_keys=True))
+        else:
+            print(format_table(every[0]))
+        return 0
+    labels = [learned_on(t) or f"TREE {k + 1}" for k, t in enumerate(args.trees)]
+    matrix = transfer_matrix(labels, every)
     if args.json:
-        print(json.dumps([r.to_dict() for r in rows], indent=2, sort_keys=True))
+        print(json.dumps({"matrix": matrix, "trees": [
+            {"tree": t, "learned_on": label, "rows": [r.to_dict() for r in rows]}
+            for t, label, rows in zip(args.trees, labels, every, strict=True)]},
+            indent=2, sort_keys=True))
     else:
-        print(format_table(rows))
+        print(format_matrix(matrix))
     return 0
 
 

@@ -103,8 +103,9 @@ def build_parser() -> argparse.ArgumentParser:
     e.set_defaults(func=cmd_evaluate)
 
     tr = sub.add_parser("transfer", help="a tree against each scenario's manual design on the "
-                        "same held-out worlds")
-    tr.add_argument("tree", metavar="TREE")
+                        "same held-out worlds; with several trees, the table of every "
+                        "scenario they were learned on against every scenario")
+    tr.add_argument("trees", nargs="+", metavar="TREE")
     tr.add_argument("--scenarios", nargs="+", required=True, metavar="SCENARIO")
     tr.add_argument("--episodes", type=_positive_int, help="worlds per scenario (default: "
                     "each scenario's evaluation.episodes)")

@@ -5,10 +5,17 @@ its held-out worlds ``seed, seed+1, ...`` (the same worlds for both, never train
 worlds) and reports both means, the *paired* difference (tree minus manual, world by world)
 with its standard error, and the normalized ratio tree / manual. :func:`format_table`
 prints the rows as a Markdown table.
+
+With several trees (:func:`transfer_matrix`, :func:`format_matrix`): one row per scenario
+the trees were learned on (a run's ``best.json`` names it, :func:`learned_on`; a tree
+without one is its own row), one column per scenario evaluated on, and in each cell the
+mean over the row's trees of the normalized ratio, with its standard error over the trees,
+and of the paired difference.
 """
 
 from __future__ import annotations
 
+import json
 from collections.abc import Sequence
 from concurrent.futures import Executor
 from dataclasses import asdict, dataclass
@@ -22,7 +29,8 @@ from bt_search.evaluation.stats import ratio, standard_error
 from bt_search.scenario.loader import Scenario
 from bt_search.tree.model import Tree
 
-__all__ = ["TransferRow", "format_table", "transfer_row"]
+__all__ = ["TransferRow", "format_matrix", "format_table", "learned_on", "transfer_matrix",
+           "transfer_row"]
 
 
 @dataclass(frozen=True)
@@ -73,4 +81,60 @@ def format_table(rows: Sequence[TransferRow]) -> str:
         lines.append(f"| {r.scenario} | {r.seed}-{r.seed + r.episodes - 1} | "
                      f"{r.mean:.2f} ± {r.sem:.2f} | {r.manual_mean:.2f} ± {r.manual_sem:.2f} | "
                      f"{r.difference:+.2f} ± {r.difference_sem:.2f} | {norm} |")
+    return "\n".join(lines)
+
+
+def learned_on(tree_arg: str) -> str | None:
+    """The scenario a run's ``best.json`` says its tree was learned on (``scenario``);
+    None for tree text or any other file."""
+    if not tree_arg.endswith(".json"):
+        return None
+    try:
+        with open(tree_arg, encoding="utf-8") as f:
+            data = json.load(f)
+    except (OSError, ValueError):
+        return None  # load_tree names the file's problem
+    name = data.get("scenario") if isinstance(data, dict) else None
+    return name if isinstance(name, str) else None
+
+
+def transfer_matrix(labels: Sequence[str],
+                    rows: Sequence[Sequence[TransferRow]]) -> list[dict[str, Any]]:
+    """``rows[k]``: tree ``k``'s rows (one per scenario, the same scenarios in the same order
+    for every tree); ``labels[k]``: what it was learned on. One entry per label in the order
+    first seen: ``learned_on``, ``trees`` and per scenario ``cells`` (``scenario``,
+    ``normalized`` and ``normalized_sem`` over the trees, ``difference``)."""
+    out: dict[str, list[Sequence[TransferRow]]] = {}
+    for label, tree_rows in zip(labels, rows, strict=True):
+        out.setdefault(label, []).append(tree_rows)
+    matrix = []
+    for label, group in out.items():
+        cells = []
+        for j, first in enumerate(group[0]):
+            norms = [r[j].normalized for r in group]
+            known = [x for x in norms if x is not None]
+            cells.append({
+                "scenario": first.scenario,
+                "normalized": float(np.mean(known)) if len(known) == len(norms) else None,
+                "normalized_sem": (standard_error(np.asarray(known))
+                                   if len(known) == len(norms) and len(known) > 1 else None),
+                "difference": float(np.mean([r[j].difference for r in group]))})
+        matrix.append({"learned_on": label, "trees": len(group), "cells": cells})
+    return matrix
+
+
+def format_matrix(matrix: Sequence[dict[str, Any]]) -> str:
+    """:func:`transfer_matrix` as a Markdown table; the scenario a row was learned on in
+    bold."""
+    names = [c["scenario"] for c in matrix[0]["cells"]] if matrix else []
+    lines = ["| learned on (trees) | " + " | ".join(names) + " |",
+             "| --- |" + " ---: |" * len(names)]
+    for m in matrix:
+        texts = []
+        for c in m["cells"]:
+            norm, sem = c["normalized"], c["normalized_sem"]
+            text = ("-" if norm is None else f"{norm:.2f}"
+                    + ("" if sem is None else f" ± {sem:.2f}")) + f" ({c['difference']:+.2f})"
+            texts.append(f"**{text}**" if c["scenario"] == m["learned_on"] else text)
+        lines.append(f"| {m['learned_on']} ({m['trees']}) | " + " | ".join(texts) + " |")
     return "\n".join(lines)

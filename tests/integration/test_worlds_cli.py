@@ -77,3 +77,42 @@ def test_real_and_located_are_one_where_navigation_is_exact() -> None:
     assert any(r.fired for r in rows)
     for r in rows:
         assert r.located == r.real, r.condition
+
+
+def test_transfer_of_several_trees_is_a_table_by_the_scenario_each_was_learned_on(
+        tmp_path: pathlib.Path, capsys: pytest.CaptureFixture[str]) -> None:
+    """Two runs learned on ``marine-fixed`` and one on the family: one row each scenario,
+    each cell the mean over its trees of what ``transfer`` gives each tree alone."""
+    trees = {"a": (MANUAL_TREE_TEXT, "marine-fixed"), "b": (RANDOM_WALK, "marine-fixed"),
+             "c": (RANDOM_WALK, "marine-default")}
+    files = []
+    for name, (text, learned) in trees.items():
+        path = tmp_path / f"{name}.json"
+        path.write_text(json.dumps({"tree": text, "scenario": learned}), encoding="utf-8")
+        files.append(str(path))
+    common = ["--scenarios", FAMILY, FIXED, "--episodes", "2", "--executor", "serial"]
+    assert main(["transfer", *files, *common, "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    matrix = out["matrix"]
+    assert [(m["learned_on"], m["trees"]) for m in matrix] == [("marine-fixed", 2),
+                                                              ("marine-default", 1)]
+    alone = {t: api.transfer(t, [FAMILY, FIXED], episodes=2) for t in (MANUAL_TREE_TEXT,
+                                                                        RANDOM_WALK)}
+    for j in range(2):
+        both = [alone[MANUAL_TREE_TEXT][j], alone[RANDOM_WALK][j]]
+        cell = matrix[0]["cells"][j]
+        assert cell["normalized"] == pytest.approx(sum(r.normalized for r in both) / 2)
+        assert cell["difference"] == pytest.approx(sum(r.difference for r in both) / 2)
+        assert cell["normalized_sem"] is not None
+        assert matrix[1]["cells"][j]["normalized_sem"] is None  # one tree: no spread
+    assert main(["transfer", *files, *common]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    assert lines[0] == "| learned on (trees) | marine-default | marine-fixed |"
+    assert lines[2].startswith("| marine-fixed (2) | ") and lines[2].count("**") == 2
+    assert lines[3].startswith("| marine-default (1) | **")
+    # a tree that does not fit one of the scenarios: one line, before anything ran
+    bad = tmp_path / "bad.json"
+    bad.write_text(json.dumps({"tree": "? ( [nope] )"}), encoding="utf-8")
+    assert main(["transfer", files[0], str(bad), *common]) == 2
+    err = capsys.readouterr().err
+    assert "nope" in err and len(err.strip().splitlines()) == 1

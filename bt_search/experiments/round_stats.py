@@ -8,7 +8,9 @@ per method:
   falls back to the method's search and is counted as a search round);
 - ``sa_improved``: those whose result beat the best tree so far (SA starts from it, so an
   SA round either improves the incumbent or returns nothing);
-- ``sa_share``: the share of the trials' distinct evaluations spent in SA rounds;
+- ``sa_share``: the share of the distinct evaluations the trials' rounds made that SA
+  rounds made (the improvement reference's evaluation and the re-scores on new training
+  worlds belong to no round);
 - ``sa_reset``: SA rounds at whose end the retained set was cleared (an SA round that
   does not improve counts towards ``shortcut_reset`` like a search round that does not);
 - ``epoch_search_rounds``: the mean number of search (MCDAGS/MCTS) rounds in an epoch of

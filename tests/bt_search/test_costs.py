@@ -8,7 +8,7 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
 from bt_search.api import as_scenario
@@ -269,12 +269,16 @@ def test_the_growths_a_plan_is_missing_include_its_missing_step() -> None:
 def test_a_fresh_subtree_is_derived_and_leaves_the_others_in_order(seed: int) -> None:
     """The fresh-subtree move puts one new level-1 subtree among the state's (the others
     kept, in their order), and the grammar derives the result; it applies to most states
-    (not where the grammar derives no tree with one more subtree there)."""
+    (not where the grammar derives no tree with one more subtree there: a tree at the
+    grammar's length bound, which hypothesis found, takes none)."""
+    from bt_search.grammar.words import word_tokens
     from bt_search.search.annealing import state_of, state_text
     from bt_search.search.inner_moves import fresh_move
 
     rng = np.random.default_rng(seed)
-    state = state_of(str(random_tree(PLAN, rng)), None)
+    tree = random_tree(PLAN, rng)
+    assume(len(word_tokens(str(tree))) <= PLAN.max_length - 10)
+    state = state_of(str(tree), None)
     move = fresh_move(PLAN, None)
     out = next((o for o in (move(state, [], rng) for _ in range(5)) if o is not None), None)
     assert out is not None and len(out) == len(state) + 1

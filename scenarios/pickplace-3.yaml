@@ -36,7 +36,10 @@ learning:
   selection: quantile           # rank-based UCT: the cost is heavy-tailed
   improvement_reference: idle   # backward edges for trees better than doing nothing
   sa_scale: spread              # SA's temperature from the spread of rewards, not |f*|
-  regrow_weight: 0.5            # half of SA's moves inside a subtree (sa_inner_moves: all five)
+  regrow_weight: 0.5            # half of SA's moves inside a subtree:
+  # the five single moves, and a job's analogue for another cube (the fetch groups list
+  # their leaves alike, so one cube's job suggests the next one's: docs/scenarios.md)
+  sa_inner_moves: [regrow, prune, shift, grow, fresh, analogue]
   rounds: 500
   samples_per_round: 200
   episodes_per_evaluation: 1

@@ -21,7 +21,7 @@ from bt_search.io.progress import ProgressBar
 from bt_search.io.run_folder import RUN
 from bt_search.io.run_text import summary_lines
 from bt_search.io.scenario_files import scenario_path, shipped_scenarios
-from bt_search.io.tree_files import format_tree, load_tree
+from bt_search.io.tree_files import format_tree, learned_on, load_tree
 from bt_search.io.trial_watch import TrialsView
 from bt_search.scenario.loader import with_learning_settings
 from bt_search.search.methods import PAPER_METHODS
@@ -108,36 +108,24 @@ def _calibration(args: argparse.Namespace) -> dict[str, Any]:
 
 
 def cmd_transfer(args: argparse.Namespace) -> int:
-    from bt_search.experiments.transfer import (
-        format_matrix,
-        format_table,
-        learned_on,
-        transfer_matrix,
-    )
+    from bt_search.experiments.transfer import format_matrix, format_table, matrix_record
 
     loaded = [api.as_scenario(s) for s in args.scenarios]
-    for t in args.trees:  # every tree checked against every scenario before any runs
-        tree, source = load_tree(t)
+    trees = [load_tree(t) for t in args.trees]
+    for tree, source in trees:  # every tree checked against every scenario before any runs
         for sc in loaded:
             sc.check_tree(tree, source, run=True)
-    every = [api.transfer(t, list(loaded), episodes=args.episodes, seed=args.seed,
+    every = [api.transfer(tree, list(loaded), episodes=args.episodes, seed=args.seed,
                           runtime=args.runtime, executor=args.executor, workers=args.workers)
-             for t in args.trees]
+             for tree, _ in trees]
     if len(every) == 1:
-        if args.json:
-            print(json.dumps([r.to_dict() for r in every[0]], indent=2, sort_keys=True))
-        else:
-            print(format_table(every[0]))
+        print(json.dumps([r.to_dict() for r in every[0]], indent=2, sort_keys=True)
+              if args.json else format_table(every[0]))
         return 0
     labels = [learned_on(t) or f"TREE {k + 1}" for k, t in enumerate(args.trees)]
-    matrix = transfer_matrix(labels, every)
-    if args.json:
-        print(json.dumps({"matrix": matrix, "trees": [
-            {"tree": t, "learned_on": label, "rows": [r.to_dict() for r in rows]}
-            for t, label, rows in zip(args.trees, labels, every, strict=True)]},
-            indent=2, sort_keys=True))
-    else:
-        print(format_matrix(matrix))
+    record = matrix_record(args.trees, labels, every)
+    print(json.dumps(record, indent=2, sort_keys=True) if args.json
+          else format_matrix(record["matrix"]))
     return 0
 
 
@@ -357,7 +345,7 @@ def cmd_experiment(args: argparse.Namespace) -> int:
 def _search_bench(args: argparse.Namespace) -> int:
     """``bench --search``: each method on seeds 0..N-1 of the scenario, to a target reward."""
     from bt_search.experiments.experiment import check_methods
-    from bt_search.experiments.round_stats import format_rounds_table
+    from bt_search.experiments.round_stats import rounds_section
     from bt_search.experiments.search_bench import (
         check_target,
         format_table,
@@ -403,9 +391,6 @@ def _search_bench(args: argparse.Namespace) -> int:
                  f"; manual design {manual:.4g} on {episodes} held-out worlds")
               + "".join(f", --set {a}" for a in args.settings))
         print(format_table(rows))
-        annealed = [(r["method"], r["rounds"]) for r in rows
-                    if r["rounds"] is not None and r["rounds"]["sa_rounds"]]
-        if annealed:
-            print("\nWhat the SA rounds did (docs/results/fig4-multiplication/README.md):")
-            print(format_rounds_table(annealed))
+        if section := rounds_section(rows):
+            print(section)
     return 0

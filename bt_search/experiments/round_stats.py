@@ -72,3 +72,16 @@ def format_rounds_table(rows: Sequence[tuple[str, Mapping[str, Any]]]) -> str:
                      f"{100 * s['sa_share']:.0f}% | {s['resets']} ({s['sa_reset']}) | "
                      f"{'-' if per is None else f'{per:.2f}'} |")
     return "\n".join(lines)
+
+
+def rounds_section(rows: Sequence[Mapping[str, Any]]) -> str:
+    """What ``bench --search`` prints under its table about the SA rounds of its rows
+    (:func:`~bt_search.experiments.search_bench.summarise`): a heading and
+    :func:`format_rounds_table` over the methods whose trials ran SA rounds; "" if none
+    did (or their trials predate the records)."""
+    annealed = [(r["method"], r["rounds"]) for r in rows
+                if r.get("rounds") is not None and r["rounds"]["sa_rounds"]]
+    if not annealed:
+        return ""
+    return ("\nWhat the SA rounds did (docs/results/fig4-multiplication/README.md):\n"
+            + format_rounds_table(annealed))

@@ -7,7 +7,8 @@ with its standard error, and the normalized ratio tree / manual. :func:`format_t
 prints the rows as a Markdown table.
 
 With several trees (:func:`transfer_matrix`, :func:`format_matrix`): one row per scenario
-the trees were learned on (a run's ``best.json`` names it, :func:`learned_on`; a tree
+the trees were learned on (a run's ``best.json`` names it,
+:func:`~bt_search.io.tree_files.learned_on`; a tree
 without one is its own row), one column per scenario evaluated on, and in each cell the
 mean over the row's trees of the normalized ratio, with its standard error over the trees,
 and of the paired difference.
@@ -15,7 +16,6 @@ and of the paired difference.
 
 from __future__ import annotations
 
-import json
 from collections.abc import Sequence
 from concurrent.futures import Executor
 from dataclasses import asdict, dataclass
@@ -29,7 +29,7 @@ from bt_search.evaluation.stats import ratio, standard_error
 from bt_search.scenario.loader import Scenario
 from bt_search.tree.model import Tree
 
-__all__ = ["TransferRow", "format_matrix", "format_table", "learned_on", "transfer_matrix",
+__all__ = ["TransferRow", "format_matrix", "format_table", "matrix_record", "transfer_matrix",
            "transfer_row"]
 
 
@@ -84,20 +84,6 @@ def format_table(rows: Sequence[TransferRow]) -> str:
     return "\n".join(lines)
 
 
-def learned_on(tree_arg: str) -> str | None:
-    """The scenario a run's ``best.json`` says its tree was learned on (``scenario``);
-    None for tree text or any other file."""
-    if not tree_arg.endswith(".json"):
-        return None
-    try:
-        with open(tree_arg, encoding="utf-8") as f:
-            data = json.load(f)
-    except (OSError, ValueError):
-        return None  # load_tree names the file's problem
-    name = data.get("scenario") if isinstance(data, dict) else None
-    return name if isinstance(name, str) else None
-
-
 def transfer_matrix(labels: Sequence[str],
                     rows: Sequence[Sequence[TransferRow]]) -> list[dict[str, Any]]:
     """``rows[k]``: tree ``k``'s rows (one per scenario, the same scenarios in the same order
@@ -138,3 +124,12 @@ def format_matrix(matrix: Sequence[dict[str, Any]]) -> str:
             texts.append(f"**{text}**" if c["scenario"] == m["learned_on"] else text)
         lines.append(f"| {m['learned_on']} ({m['trees']}) | " + " | ".join(texts) + " |")
     return "\n".join(lines)
+
+
+def matrix_record(trees: Sequence[str], labels: Sequence[str],
+                  rows: Sequence[Sequence[TransferRow]]) -> dict[str, Any]:
+    """The JSON of a transfer of several trees: the :func:`transfer_matrix` and each tree's
+    own rows."""
+    return {"matrix": transfer_matrix(labels, rows), "trees": [
+        {"tree": t, "learned_on": label, "rows": [r.to_dict() for r in tree_rows]}
+        for t, label, tree_rows in zip(trees, labels, rows, strict=True)]}

@@ -54,6 +54,20 @@ def load_tree(arg: str) -> tuple[Tree, str]:
     return parse(text.strip(), arg), arg
 
 
+def learned_on(tree_arg: str) -> str | None:
+    """The scenario a run's ``best.json`` says its tree was learned on (``scenario``);
+    None for tree text or any other file."""
+    if not tree_arg.endswith(".json"):
+        return None
+    try:
+        with open(tree_arg, encoding="utf-8") as f:
+            data = json.load(f)
+    except (OSError, ValueError):
+        return None  # load_tree names the file's problem
+    name = data.get("scenario") if isinstance(data, dict) else None
+    return name if isinstance(name, str) else None
+
+
 TREE_FORMATS = ("text", "canonical", "py_trees", "dot", "btcpp", "png")
 """What :func:`format_tree` writes: an indented drawing, the canonical one-line text, the
 py_trees drawing, Graphviz dot, BehaviorTree.CPP v4 XML, or a PNG picture."""

@@ -5,7 +5,7 @@ grammar, searched by Monte Carlo DAG search alternating with simulated annealing
 learned subtrees. Domain-agnostic: a task (simulator) plugs in through
 :func:`register` (or an entry point, :mod:`bt_search.tasks.registry`) and is checked with
 :func:`check_task`. The Python API (:func:`learn`, :func:`resume`, :func:`evaluate`,
-:func:`calibration`, :func:`transfer`, :func:`ablation`) is defined in
+:func:`calibration`, :func:`transfer`, :func:`transfer_many`, :func:`ablation`) is defined in
 :mod:`bt_search.api`; the ``bt-search`` command is a layer over it.
 
 What is public: the names this package re-exports (its ``__all__``), and the names a
@@ -30,6 +30,7 @@ from bt_search.api import (
     resume,
     sheet,
     transfer,
+    transfer_many,
 )
 from bt_search.errors import (
     BtSearchError,
@@ -95,4 +96,5 @@ __all__ = [
     "scenario_schema",
     "sheet",
     "transfer",
+    "transfer_many",
 ]

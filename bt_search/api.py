@@ -32,7 +32,7 @@ from bt_search.evaluation.evaluator import held_out, held_out_floor
 from bt_search.evaluation.executors import make_executor
 from bt_search.evaluation.stats import ratio, standard_error
 from bt_search.experiments.ablation import Ablation, ablate
-from bt_search.experiments.transfer import TransferRow, transfer_row
+from bt_search.experiments.transfer import TransferRow, reference, transfer_row
 from bt_search.io.files import read_jsonl
 from bt_search.io.progress import RunProgress
 from bt_search.io.run_folder import (
@@ -347,15 +347,29 @@ def transfer(tree: Tree | str, scenarios: list[ScenarioLike], *, episodes: int |
     ``evaluation`` block): one :class:`~bt_search.experiments.transfer.TransferRow` each,
     with the paired difference and the normalized ratio. Every scenario is loaded and the
     tree checked against it before anything runs."""
+    return transfer_many([tree], scenarios, episodes=episodes, seed=seed, runtime=runtime,
+                         executor=executor, workers=workers)[0]
+
+
+def transfer_many(trees: list[Tree | str], scenarios: list[ScenarioLike], *,
+                  episodes: int | None = None, seed: int | None = None,
+                  runtime: str = "fast", executor: str = "serial",
+                  workers: int | None = None) -> list[list[TransferRow]]:
+    """:func:`transfer` of each of ``trees`` (their rows in that order), with each
+    scenario's manual design and floor run once for all of them. Every scenario is loaded
+    and every tree checked against each before anything runs."""
     if not scenarios:
         raise UserInputError("transfer: give at least one scenario")
     loaded = [as_scenario(s) for s in scenarios]
-    trees = [_tree_for(sc, tree) for sc in loaded]
+    parsed = [[_tree_for(sc, tree) for sc in loaded] for tree in trees]
     plans = [_worlds(sc, episodes, seed) for sc in loaded]
     check_str(runtime, "runtime", RUNTIMES)
     with make_executor(executor, workers) as ex:
-        return [transfer_row(sc, t, n, first, runtime, ex)
-                for sc, t, (n, first) in zip(loaded, trees, plans, strict=True)]
+        refs = [reference(sc, n, first, runtime, ex)
+                for sc, (n, first) in zip(loaded, plans, strict=True)]
+        return [[transfer_row(sc, t, n, first, runtime, ex, ref)
+                 for sc, t, (n, first), ref in zip(loaded, ts, plans, refs, strict=True)]
+                for ts in parsed]
 
 
 def ablation(scenario: ScenarioLike, tree: Tree | str, *, episodes: int | None = None,

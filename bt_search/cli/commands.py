@@ -115,9 +115,9 @@ def cmd_transfer(args: argparse.Namespace) -> int:
     for tree, source in trees:  # every tree checked against every scenario before any runs
         for sc in loaded:
             sc.check_tree(tree, source, run=True)
-    every = [api.transfer(tree, list(loaded), episodes=args.episodes, seed=args.seed,
-                          runtime=args.runtime, executor=args.executor, workers=args.workers)
-             for tree, _ in trees]
+    every = api.transfer_many([tree for tree, _ in trees], list(loaded),
+                              episodes=args.episodes, seed=args.seed, runtime=args.runtime,
+                              executor=args.executor, workers=args.workers)
     if len(every) == 1:
         print(json.dumps([r.to_dict() for r in every[0]], indent=2, sort_keys=True)
               if args.json else format_table(every[0]))

@@ -29,8 +29,8 @@ from bt_search.evaluation.stats import ratio, standard_error
 from bt_search.scenario.loader import Scenario
 from bt_search.tree.model import Tree
 
-__all__ = ["TransferRow", "format_matrix", "format_table", "matrix_record", "transfer_matrix",
-           "transfer_row"]
+__all__ = ["Reference", "TransferRow", "format_matrix", "format_table", "matrix_record",
+           "reference", "transfer_matrix", "transfer_row"]
 
 
 @dataclass(frozen=True)
@@ -55,21 +55,43 @@ class TransferRow:
         return asdict(self)
 
 
-def transfer_row(sc: Scenario, tree: Tree, episodes: int, seed: int, runtime: str = "fast",
-                 executor: Executor | None = None) -> TransferRow:
-    """The tree against ``sc``'s manual design on worlds ``seed .. seed + episodes - 1``."""
+@dataclass(frozen=True)
+class Reference:
+    """The manual design on a scenario's worlds, and the floor normalized rewards start from
+    there: what every tree's row on those worlds is set against (:func:`reference`), so
+    several trees share one run of it."""
+
+    rewards: tuple[float, ...]
+    mean: float
+    sem: float
+    floor: float
+
+
+def reference(sc: Scenario, episodes: int, seed: int, runtime: str = "fast",
+              executor: Executor | None = None) -> Reference:
+    """``sc``'s manual design and floor on worlds ``seed .. seed + episodes - 1``."""
     manual = sc.task.manual_tree
     if manual is None:
         raise UserInputError(f"{sc.source}: task {sc.task_id!r} has no manual design to "
                              f"compare with")
-    sc.check_tree(tree, "tree", run=True)
-    res = held_out(sc.task_id, sc.task_params, str(tree), episodes, seed, runtime, executor)
     ref = held_out(sc.task_id, sc.task_params, str(manual), episodes, seed, runtime, executor)
     floor = held_out_floor(sc.task_id, sc.task_params, episodes, seed, runtime, executor)
-    diff = np.asarray(res["rewards"]) - np.asarray(ref["rewards"])
+    return Reference(tuple(ref["rewards"]), ref["mean"], ref["sem"], floor)
+
+
+def transfer_row(sc: Scenario, tree: Tree, episodes: int, seed: int, runtime: str = "fast",
+                 executor: Executor | None = None,
+                 against: Reference | None = None) -> TransferRow:
+    """The tree against ``sc``'s manual design on worlds ``seed .. seed + episodes - 1``
+    (``against``: the :func:`reference` of those worlds, made once for several trees)."""
+    if against is None:
+        against = reference(sc, episodes, seed, runtime, executor)
+    sc.check_tree(tree, "tree", run=True)
+    res = held_out(sc.task_id, sc.task_params, str(tree), episodes, seed, runtime, executor)
+    diff = np.asarray(res["rewards"]) - np.asarray(against.rewards)
     return TransferRow(sc.name, sc.source, res["episodes"], seed, res["mean"], res["sem"],
-                       ref["mean"], ref["sem"], float(diff.mean()), standard_error(diff),
-                       ratio(res["mean"], ref["mean"], floor))
+                       against.mean, against.sem, float(diff.mean()), standard_error(diff),
+                       ratio(res["mean"], against.mean, against.floor))
 
 
 def format_table(rows: Sequence[TransferRow]) -> str:

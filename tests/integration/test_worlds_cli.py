@@ -116,3 +116,25 @@ def test_transfer_of_several_trees_is_a_table_by_the_scenario_each_was_learned_o
     assert main(["transfer", files[0], str(bad), *common]) == 2
     err = capsys.readouterr().err
     assert "nope" in err and len(err.strip().splitlines()) == 1
+
+
+def test_several_trees_share_each_scenarios_run_of_the_manual_design(
+        monkeypatch: pytest.MonkeyPatch) -> None:
+    """api.transfer_many: each tree's rows are exactly what transfer gives it alone, while
+    each scenario's manual design runs once for all the trees (2 scenarios, 2 trees: 2
+    manual runs and 4 tree runs, not 4 and 4)."""
+    import bt_search.experiments.transfer as tr
+
+    runs: list[str] = []
+    real = tr.held_out
+
+    def counted(task_id: str, params: object, text: str, *a: object, **k: object) -> object:
+        runs.append(text)
+        return real(task_id, params, text, *a, **k)  # type: ignore[arg-type]
+
+    alone = [api.transfer(t, [FAMILY, FIXED], episodes=2) for t in (MANUAL_TREE_TEXT,
+                                                                     RANDOM_WALK)]
+    monkeypatch.setattr(tr, "held_out", counted)
+    assert api.transfer_many([MANUAL_TREE_TEXT, RANDOM_WALK], [FAMILY, FIXED],
+                             episodes=2) == alone
+    assert len(runs) == 6

@@ -13,6 +13,7 @@ integrators.
 from __future__ import annotations
 
 import copy
+import math
 from collections.abc import Callable
 from functools import partial
 
@@ -101,8 +102,16 @@ class VehicleBody:
 
     def heading_vector(self) -> tuple[float, float]:
         """The unit vector ``(cos, sin)`` of the body's heading now (the body's rotation):
-        where the hull, hence a hull-mounted sonar, points (not the track while crabbing)."""
-        self.sync()
+        where the hull, hence a hull-mounted sonar, points (not the track while crabbing).
+
+        From the held state without writing it (:meth:`sync` would, four C calls a tick):
+        chipmunk's rotation of an angle set is ``(cos a, sin a)`` of the same double
+        (``cpBodySetAngle``'s transform), so the two paths agree bit for bit (a test holds
+        it)."""
+        held = self._held
+        if held is not None:
+            theta = held[4]
+            return math.cos(theta), math.sin(theta)
         r = _lib.cpBodyGetRotation(self._cbody)
         return r.x, r.y
 

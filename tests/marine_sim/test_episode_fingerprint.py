@@ -28,7 +28,8 @@ from marine_sim.episode import play
 
 ROOT = Path(__file__).resolve().parents[2]
 GOLDEN = ROOT / "tests" / "golden" / "marine-episodes"
-SCENARIOS = ("marine", "marine-classic", "marine-fixed", "marine-harbour", "marine-crosscurrent")
+SCENARIOS = ("marine", "marine-classic", "marine-fixed", "marine-harbour", "marine-crosscurrent",
+             "marine-mcm")
 SEEDS = range(100000, 100008)
 RANDOM_TREES = 5
 

@@ -6,6 +6,8 @@ import math
 
 import pymunk
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from marine_helpers import make_world, place
 
 from marine_sim.dynamics.vehicle import DepthState
@@ -194,15 +196,27 @@ def test_the_c_calls_read_the_body_as_its_public_api_does(integrator: str) -> No
             v.dive()
         world.step_physics(1)
         held = v._held
-        state, position = v.state(), v.position()  # the held state, if any, else the body
+        # the held state, if any, else the body
+        state, position, heading = v.state(), v.position(), v.heading_vector()
         b = _public(v.body)  # writes the held state into the body first
         if held is not None:
             assert held == (*b[:5], b[7])
-        assert (state, position) == (b[:4], b[:2])
+        assert (state, position, heading) == (b[:4], b[:2], b[5:7])
         assert (v._pose(), v.heading_vector()) == ((*b[:5],), b[5:7])
         omegas.add(b[7])
     assert (world.alone and v._held is None) == (integrator == "kernel")
     assert len(omegas) > 10  # it turned
+
+
+@settings(max_examples=500, deadline=None)
+@given(st.floats(min_value=-1e4, max_value=1e4, allow_nan=False))
+def test_chipmunk_turns_an_angle_into_its_cos_and_sin_bit_for_bit(angle: float) -> None:
+    """VehicleBody.heading_vector reads a held heading as (cos, sin) of its angle instead
+    of writing it into the body and reading the body's rotation back: the two must be the
+    same doubles for any angle the vehicle can reach (it winds up over a long mission)."""
+    body = pymunk.Body(1.0, 1.0)
+    body.angle = angle
+    assert tuple(body.rotation_vector) == (math.cos(angle), math.sin(angle))
 
 
 def test_the_stepped_vehicle_drifts_as_a_plain_pymunk_body() -> None:

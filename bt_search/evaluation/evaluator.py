@@ -12,12 +12,14 @@ Results are consumed in submission order, so N workers give what one gives.
 
 from __future__ import annotations
 
+import contextlib
+import gc
 import json
 import logging
 import math
 import time
 import traceback
-from collections.abc import Callable, Iterable, Mapping, Sequence
+from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
 from concurrent.futures import Executor, Future
 from dataclasses import dataclass, field
 from typing import Any
@@ -97,6 +99,28 @@ def _task_for(spec: str) -> Task:
     return task
 
 
+@contextlib.contextmanager
+def collector_paused() -> Iterator[None]:
+    """Python's cyclic garbage collector off for the block (one episode), back as it was
+    after.
+
+    An episode allocates many short-lived objects that reference counting frees, while the
+    process holds long-lived ones (the task's caches, the learner's DAG and cache): each
+    full collection that the episode's allocations trigger walks all of them. Paused, the
+    collector runs once after the episode instead of many times during it (about 16 in a
+    2-hour ``marine-mcm`` episode). The episode's own cyclic garbage (a few hundred objects
+    in 20 marine episodes) waits for that collection; nothing else changes, so results are
+    bit for bit the same. What it saves: docs/speed.md.
+    """
+    enabled = gc.isenabled()
+    gc.disable()
+    try:
+        yield
+    finally:
+        if enabled:
+            gc.enable()
+
+
 def run_episodes(spec: str, tree_text: str, seeds: Sequence[int],
                  runtime: str = "fast", with_activated: bool = False) -> dict[str, Any]:
     """Worker entry point: run ``tree_text`` on every seed and summarise (plain data only;
@@ -108,7 +132,8 @@ def run_episodes(spec: str, tree_text: str, seeds: Sequence[int],
     info: dict[str, float] = {}
     try:
         for seed in seeds:
-            result = task.episode(tree, int(seed), runtime)
+            with collector_paused():
+                result = task.episode(tree, int(seed), runtime)
             reward = float(result.reward)
             if not math.isfinite(reward):
                 raise ValueError(f"episode returned a non-finite reward {reward!r}")

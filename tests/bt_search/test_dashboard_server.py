@@ -255,9 +255,17 @@ def test_it_binds_the_loopback_address_by_default(folder: pathlib.Path) -> None:
         srv.server_close()
 
 
+def _default_sigint() -> None:
+    """In the child before it starts Python: SIGINT as a terminal gives it. A test worker
+    of pytest-xdist ignores SIGINT, and an ignored signal stays ignored across exec, so
+    the command's Ctrl-C would never arrive."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 def _serve(args: list[str]) -> tuple[str, str, int]:
     proc = subprocess.Popen([sys.executable, "-m", "bt_search", "dashboard", *args],
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=ROOT)
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=ROOT,
+                            preexec_fn=_default_sigint)
     assert proc.stdout is not None and proc.stderr is not None
     try:
         line = proc.stdout.readline()

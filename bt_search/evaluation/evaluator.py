@@ -107,10 +107,10 @@ def collector_paused() -> Iterator[None]:
     An episode allocates many short-lived objects that reference counting frees, while the
     process holds long-lived ones (the task's caches, the learner's DAG and cache): each
     full collection that the episode's allocations trigger walks all of them. Paused, the
-    collector runs once after the episode instead of many times during it (about 16 in a
-    2-hour ``marine-mcm`` episode). The episode's own cyclic garbage (a few hundred objects
-    in 20 marine episodes) waits for that collection; nothing else changes, so results are
-    bit for bit the same. What it saves: docs/speed.md.
+    collector runs once after the episode instead of many times during it. The episode's
+    own cyclic garbage, little beside what reference counting frees, waits for that
+    collection; nothing else changes, so results are bit for bit the same. What it saves:
+    docs/speed.md.
     """
     enabled = gc.isenabled()
     gc.disable()

@@ -355,9 +355,8 @@ def transfer_many(trees: list[Tree | str], scenarios: list[ScenarioLike], *,
                   episodes: int | None = None, seed: int | None = None,
                   runtime: str = "fast", executor: str = "serial",
                   workers: int | None = None) -> list[list[TransferRow]]:
-    """:func:`transfer` of each of ``trees`` (their rows in that order), with each
-    scenario's manual design and floor run once for all of them. Every scenario is loaded
-    and every tree checked against each before anything runs."""
+    """:func:`transfer` of each of ``trees`` (their rows in that order), each scenario's
+    manual design and floor run once for all of them; all checked before anything runs."""
     if not scenarios:
         raise UserInputError("transfer: give at least one scenario")
     loaded = [as_scenario(s) for s in scenarios]
@@ -367,7 +366,7 @@ def transfer_many(trees: list[Tree | str], scenarios: list[ScenarioLike], *,
     with make_executor(executor, workers) as ex:
         refs = [reference(sc, n, first, runtime, ex)
                 for sc, (n, first) in zip(loaded, plans, strict=True)]
-        return [[transfer_row(sc, t, n, first, runtime, ex, ref)
+        return [[transfer_row(sc, t, n, first, ref, runtime, ex)
                  for sc, t, (n, first), ref in zip(loaded, ts, plans, refs, strict=True)]
                 for ts in parsed]
 

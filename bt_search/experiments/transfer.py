@@ -1,10 +1,10 @@
 """Transfer: one tree against each scenario's manual design, on the same held-out worlds.
 
-For every scenario, :func:`transfer_row` runs the tree and the scenario's manual tree on
-its held-out worlds ``seed, seed+1, ...`` (the same worlds for both, never training
-worlds) and reports both means, the *paired* difference (tree minus manual, world by world)
-with its standard error, and the normalized ratio tree / manual. :func:`format_table`
-prints the rows as a Markdown table.
+For every scenario, :func:`transfer_row` runs the tree, and :func:`reference` the
+scenario's manual tree, on its held-out worlds ``seed, seed+1, ...`` (the same worlds for
+both, never training worlds); the row reports both means, the *paired* difference (tree
+minus manual, world by world) with its standard error, and the normalized ratio tree /
+manual. :func:`format_table` prints the rows as a Markdown table.
 
 With several trees (:func:`transfer_matrix`, :func:`format_matrix`): one row per scenario
 the trees were learned on (a run's ``best.json`` names it,
@@ -79,13 +79,10 @@ def reference(sc: Scenario, episodes: int, seed: int, runtime: str = "fast",
     return Reference(tuple(ref["rewards"]), ref["mean"], ref["sem"], floor)
 
 
-def transfer_row(sc: Scenario, tree: Tree, episodes: int, seed: int, runtime: str = "fast",
-                 executor: Executor | None = None,
-                 against: Reference | None = None) -> TransferRow:
-    """The tree against ``sc``'s manual design on worlds ``seed .. seed + episodes - 1``
-    (``against``: the :func:`reference` of those worlds, made once for several trees)."""
-    if against is None:
-        against = reference(sc, episodes, seed, runtime, executor)
+def transfer_row(sc: Scenario, tree: Tree, episodes: int, seed: int, against: Reference,
+                 runtime: str = "fast", executor: Executor | None = None) -> TransferRow:
+    """The tree against ``sc``'s manual design on worlds ``seed .. seed + episodes - 1``:
+    ``against``, the :func:`reference` of those worlds (made once for several trees)."""
     sc.check_tree(tree, "tree", run=True)
     res = held_out(sc.task_id, sc.task_params, str(tree), episodes, seed, runtime, executor)
     diff = np.asarray(res["rewards"]) - np.asarray(against.rewards)

@@ -25,9 +25,9 @@ from collections.abc import Mapping
 import networkx as nx
 import numpy as np
 
-from bt_search.errors import ScenarioError
 from marine_sim.dynamics.jit import data
 from marine_sim.map import pointsets
+from marine_sim.map.connect import connect, connect_free
 from marine_sim.map.obstacles import Obstacles
 from marine_sim.params import RoadmapParams
 
@@ -45,11 +45,25 @@ class Roadmap:
         self._pts = data(np.column_stack([self._xa, self._ya]))  # for the kernel of nearest
         self.special = dict(special)
         self.edges = edges
-        self.adjacency: list[list[tuple[int, float]]] = [[] for _ in range(self.n)]
+        # the edges at each waypoint, in the order of ``edges``: waypoint a's are
+        # ``to[first[a]:first[a + 1]]``, of lengths ``length[...]`` (flat lists: no list or
+        # tuple per waypoint and edge to make and free with every fresh world)
+        first = [0] * (self.n + 1)
+        for a, b in edges:
+            first[a + 1] += 1
+            first[b + 1] += 1
+        for i in range(self.n):
+            first[i + 1] += first[i]
+        fill = first[:-1]
+        to = [0] * (2 * len(edges))
+        length = [0.0] * (2 * len(edges))
         for a, b in edges:
             w = math.hypot(xs[a] - xs[b], ys[a] - ys[b])
-            self.adjacency[a].append((b, w))
-            self.adjacency[b].append((a, w))
+            to[fill[a]], length[fill[a]] = b, w
+            fill[a] += 1
+            to[fill[b]], length[fill[b]] = a, w
+            fill[b] += 1
+        self._first, self._to, self._length = first, to, length
         self.visit_radius = visit_radius
         self._memo: dict[int, tuple[list[float], list[int]]] = {}
         self._graph: nx.Graph | None = None
@@ -72,7 +86,7 @@ class Roadmap:
               clearance: tuple[float, float] = (0.0, 0.0)) -> Roadmap:
         """Sample and connect a roadmap over ``[0, width] x [0, height]``; with
         ``obstacles``, in free space (``clearance``: of a waypoint, of an edge;
-        :func:`_connect_free`)."""
+        :func:`~marine_sim.map.connect.connect_free`)."""
         m = min(params.margin, 0.45 * width, 0.45 * height)
         w, h = width - 2 * m, height - 2 * m
         n = params.waypoints
@@ -84,13 +98,13 @@ class Roadmap:
         px = m + ((cells % cols) + jitter[:, 0]) * cw
         py = m + ((cells // cols) + jitter[:, 1]) * ch
         names = list(special)
-        xs = [float(v) for v in px] + [float(special[k][0]) for k in names]
-        ys = [float(v) for v in py] + [float(special[k][1]) for k in names]
+        xs: list[float] = px.tolist() + [float(special[k][0]) for k in names]
+        ys: list[float] = py.tolist() + [float(special[k][1]) for k in names]
         ids = {k: n + i for i, k in enumerate(names)}
         if obstacles is None:
-            edges = _connect(np.array(xs), np.array(ys), params.k_nearest)
+            edges = connect(np.array(xs), np.array(ys), params.k_nearest)
         else:
-            xs, ys, edges, ids = _connect_free(xs, ys, ids, params.k_nearest, obstacles,
+            xs, ys, edges, ids = connect_free(xs, ys, ids, params.k_nearest, obstacles,
                                                clearance)
         made = cls(xs, ys, edges, ids, ch, params.visit_radius, width, height)
         made.obstacles, made.sight = obstacles, clearance[1]
@@ -102,19 +116,26 @@ class Roadmap:
         for i in range(self.n):
             lanes.setdefault(int(self.ys[i] // lane), []).append(i)
         out: list[int] = []
+        xs = self.xs
         for k, r in enumerate(sorted(lanes)):
-            row = sorted(lanes[r], key=lambda i: self.xs[i], reverse=k % 2 == 1)
-            out.extend(row)
+            # by x, alternately descending; a tie in x keeps index order (a stable sort)
+            sign = -1.0 if k % 2 == 1 else 1.0
+            out.extend([i for _, i in sorted([(sign * xs[i], i) for i in lanes[r]])])
         return out
 
-    def _bucket(self) -> list[list[int]]:
-        """The waypoints in each cell (the 3x3 unions are built on demand by ``bucket``)."""
+    def _bucket(self) -> dict[int, list[int]]:
+        """The waypoints in each cell that has any (the 3x3 unions are built on demand by
+        ``bucket``)."""
         cell, ncx, ncy = self._cell, self._ncx, self._ncy
-        own: list[list[int]] = [[] for _ in range(ncx * ncy)]
+        own: dict[int, list[int]] = {}
         for i in range(self.n):
             cx = min(ncx - 1, max(0, int(self.xs[i] // cell)))
             cy = min(ncy - 1, max(0, int(self.ys[i] // cell)))
-            own[cy * ncx + cx].append(i)
+            key = cy * ncx + cx
+            if key in own:
+                own[key].append(i)
+            else:
+                own[key] = [i]
         return own
 
     # --- queries ---------------------------------------------------------------------------
@@ -135,7 +156,7 @@ class Roadmap:
         return (self.xs[i], self.ys[i])
 
     def neighbours(self, i: int) -> list[int]:
-        return [j for j, _ in self.adjacency[i]]
+        return self._to[self._first[i]:self._first[i + 1]]
 
     def nearest(self, x: float, y: float) -> int:
         """The waypoint closest to ``(x, y)`` (the lowest index on a tie)."""
@@ -174,7 +195,9 @@ class Roadmap:
             near = []
             for yy in range(max(0, cy - 1), min(ncy, cy + 2)):
                 for xx in range(max(0, cx - 1), min(ncx, cx + 2)):
-                    near.extend(own[yy * ncx + xx])
+                    key = yy * ncx + xx
+                    if key in own:
+                        near.extend(own[key])
             near.sort()
             self._near[cell] = near
         return near
@@ -207,13 +230,14 @@ class Roadmap:
         pred = [-1] * self.n
         dist[source] = 0.0
         heap = [(0.0, source)]
-        adjacency = self.adjacency
+        first, to, length = self._first, self._to, self._length
         while heap:
             d, a = heapq.heappop(heap)
             if d > dist[a]:
                 continue
-            for b, w in adjacency[a]:
-                nd = d + w
+            for e in range(first[a], first[a + 1]):
+                b = to[e]
+                nd = d + length[e]
                 if nd < dist[b]:
                     dist[b] = nd
                     pred[b] = a
@@ -282,127 +306,3 @@ class Roadmap:
 
 
 _CANDIDATES = 12
-
-
-def _k_nearest(d: np.ndarray, k: int) -> list[list[int]]:
-    """Each row's ``k`` nearest columns, nearest first where it matters: the first ``k`` of
-    the row's stable sort. A partial sort (``argpartition``) finds the same set unless the
-    ``k``-th distance ties with the next one, when the stable sort decides (by index); the
-    set is all :func:`_connect` keeps, so the order within it is left as it falls."""
-    if k >= d.shape[1]:
-        return np.argsort(d, axis=1, kind="stable")[:, :k].tolist()
-    part = np.argpartition(d, k - 1, axis=1)[:, :k]
-    kth = np.take_along_axis(d, part, axis=1).max(axis=1)
-    if ((d <= kth[:, None]).sum(axis=1) != k).any():  # a tie at the k-th: the stable order
-        return np.argsort(d, axis=1, kind="stable")[:, :k].tolist()
-    return part.tolist()
-
-
-def _connect(xs: np.ndarray, ys: np.ndarray, k: int) -> list[tuple[int, int]]:
-    """k-nearest edges, then the closest cross-component pairs until connected."""
-    n = len(xs)
-    if n < 2:
-        return []
-    d = np.hypot(xs[:, None] - xs[None, :], ys[:, None] - ys[None, :])
-    np.fill_diagonal(d, np.inf)
-    nearest = _k_nearest(d, min(k, n - 1))
-    edges = {(a, b) if a < b else (b, a) for a in range(n) for b in nearest[a]}
-    parent = list(range(n))
-
-    def find(a: int) -> int:
-        while parent[a] != a:
-            parent[a] = parent[parent[a]]
-            a = parent[a]
-        return a
-
-    for a, b in edges:
-        parent[find(a)] = find(b)
-    while True:
-        roots = np.array([find(i) for i in range(n)])
-        if (roots == roots[0]).all():
-            break
-        inside = roots == roots[0]
-        sub = d[np.ix_(inside, ~inside)]
-        i, j = np.unravel_index(int(np.argmin(sub)), sub.shape)
-        a, b = int(np.flatnonzero(inside)[i]), int(np.flatnonzero(~inside)[j])
-        edges.add((min(a, b), max(a, b)))
-        parent[find(a)] = find(b)
-    return sorted(edges)
-
-
-def _connect_free(xs: list[float], ys: list[float], ids: dict[str, int], k: int,
-                  obstacles: Obstacles, clearance: tuple[float, float]
-                  ) -> tuple[list[float], list[float], list[tuple[int, int]], dict[str, int]]:
-    """:func:`_connect` in free space: the sampled waypoints within ``clearance[0]`` of an
-    obstacle are dropped; each waypoint is joined to its ``k`` nearest whose edge keeps
-    ``clearance[1]`` from every obstacle; then, while the base's component is not
-    everything, its closest clear pair to another component is joined; waypoints that no
-    clear edge reaches are dropped. Raises ScenarioError when a special waypoint is among
-    them."""
-    special = set(ids.values())
-    keep = [i for i in range(len(xs)) if i in special or obstacles.free(xs[i], ys[i],
-                                                                         clearance[0])]
-    renum = {old: new for new, old in enumerate(keep)}
-    xs, ys = [xs[i] for i in keep], [ys[i] for i in keep]
-    ids = {name: renum[i] for name, i in ids.items()}
-    n = len(xs)
-    xa, ya = np.array(xs), np.array(ys)
-    d = np.hypot(xa[:, None] - xa[None, :], ya[:, None] - ya[None, :])
-    np.fill_diagonal(d, np.inf)
-    order = np.argsort(d, axis=1, kind="stable").tolist()
-    c = clearance[1]
-
-    def clear(a: int, b: int) -> bool:
-        return obstacles.clear(xs[a], ys[a], xs[b], ys[b], c)
-
-    edges: set[tuple[int, int]] = set()
-    for a in range(n):
-        joined = 0
-        for b in order[a][:n - 1]:
-            if joined >= k:
-                break
-            if clear(a, b):
-                edges.add((min(a, b), max(a, b)))
-                joined += 1
-    root = ids.get("base", 0)
-    while True:
-        seen = _component(n, edges, root)
-        if len(seen) == n:
-            break
-        inside = sorted(seen)
-        outside = [i for i in range(n) if i not in seen]
-        sub = d[np.ix_(inside, outside)]
-        flat = np.argsort(sub, axis=None, kind="stable").tolist()
-        joined = False
-        for f in flat:
-            a, b = inside[f // len(outside)], outside[f % len(outside)]
-            if clear(a, b):
-                edges.add((min(a, b), max(a, b)))
-                joined = True
-                break
-        if not joined:  # the rest is walled off: drop it
-            lost = [name for name, i in ids.items() if i not in seen]
-            if lost:
-                raise ScenarioError(f"task_params.obstacles: no clear path from base to "
-                                    f"{', '.join(lost)} (the obstacles wall it off)")
-            renum = {old: new for new, old in enumerate(inside)}
-            xs, ys = [xs[i] for i in inside], [ys[i] for i in inside]
-            edges = {(renum[a], renum[b]) for a, b in edges if a in renum and b in renum}
-            ids = {name: renum[i] for name, i in ids.items()}
-            break
-    return xs, ys, sorted(edges), ids
-
-
-def _component(n: int, edges: set[tuple[int, int]], root: int) -> set[int]:
-    """The waypoints connected to ``root``."""
-    adj: list[list[int]] = [[] for _ in range(n)]
-    for a, b in edges:
-        adj[a].append(b)
-        adj[b].append(a)
-    seen, stack = {root}, [root]
-    while stack:
-        for b in adj[stack.pop()]:
-            if b not in seen:
-                seen.add(b)
-                stack.append(b)
-    return seen

@@ -8,6 +8,8 @@ import math
 import networkx as nx
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from marine_sim.map.roadmap import Roadmap
 from marine_sim.params import RoadmapParams
@@ -94,11 +96,11 @@ def test_route_ends_at_the_goal_and_follows_the_roadmap() -> None:
 
 
 def test_the_partial_sort_finds_the_stable_sorts_nearest_sets_ties_included() -> None:
-    """``_k_nearest`` (argpartition) against the first k of the stable sort, as sets: on
+    """``k_nearest_stable`` (argpartition) against the first k of the stable sort, as sets: on
     random points, and on a grid where every k-th distance ties."""
     import numpy as np
 
-    from marine_sim.map.roadmap import _k_nearest
+    from marine_sim.map.connect import k_nearest_stable
 
     rng = np.random.default_rng(0)
     grid = np.array([(float(i % 5), float(i // 5)) for i in range(25)])
@@ -107,4 +109,63 @@ def test_the_partial_sort_finds_the_stable_sorts_nearest_sets_ties_included() ->
         np.fill_diagonal(d, np.inf)
         for k in (1, 2, 3, 4, 6, len(pts) - 1):
             stable = np.argsort(d, axis=1, kind="stable")[:, :k].tolist()
-            assert [set(r) for r in _k_nearest(d, k)] == [set(r) for r in stable], k
+            assert [set(r) for r in k_nearest_stable(d, k)] == [set(r) for r in stable], k
+
+
+def _hypot_neighbours(xs: np.ndarray, ys: np.ndarray, k: int) -> list[set[int]]:
+    """The reference: each row's k nearest by the distances themselves (``np.hypot``), first
+    k of the stable sort."""
+    d = np.hypot(xs[:, None] - xs[None, :], ys[:, None] - ys[None, :])
+    np.fill_diagonal(d, np.inf)
+    return [set(r) for r in np.argsort(d, axis=1, kind="stable")[:, :k].tolist()]
+
+
+@settings(max_examples=150, deadline=None)
+@given(st.integers(0, 2**32 - 1), st.integers(2, 40), st.integers(1, 8),
+       st.sampled_from(["random", "grid", "duplicates", "near ties"]))
+def test_the_squared_distances_find_the_distances_nearest_sets(seed: int, n: int, k: int,
+                                                               kind: str) -> None:
+    """``k_nearest`` (no square roots, a margin for rounding, the distances on a near
+    tie) gives the sets the distances' stable sort gives: on random points, on a grid where
+    the k-th distance ties, with points repeated, and with distances a rounding apart."""
+    from marine_sim.map.connect import k_nearest
+
+    rng = np.random.default_rng(seed)
+    pts = rng.random((n, 2)) * 600
+    if kind == "grid":
+        pts = np.array([(float(i % 5) * 10, float(i // 5) * 10) for i in range(n)])
+    elif kind == "duplicates":
+        pts[n // 2:] = pts[:n - n // 2]
+    elif kind == "near ties":  # the others on a circle around point 0, a rounding apart
+        angle = rng.random(n - 1) * 2 * np.pi
+        r = 100.0 * (1.0 + rng.integers(0, 3, n - 1) * 1e-15)
+        pts[1:] = pts[0] + np.column_stack([r * np.cos(angle), r * np.sin(angle)])
+    k = min(k, n - 1)
+    xs, ys = pts[:, 0].copy(), pts[:, 1].copy()
+    assert [set(r) for r in k_nearest(xs, ys, k)] == _hypot_neighbours(xs, ys, k)
+
+
+@pytest.mark.parametrize("seed", range(40))
+def test_the_edges_are_those_of_the_distance_matrix(seed: int) -> None:
+    """``connect`` against the rule it implements, spelled out on the full distance matrix:
+    the k-nearest edges, then the closest pair across components until one is left."""
+    from marine_sim.map.connect import connect
+
+    rng = np.random.default_rng(seed)
+    n, k = int(rng.integers(2, 60)), int(rng.integers(1, 4))
+    # clusters far apart: the k nearest leave components to join
+    pts = rng.random((n, 2)) * 50 + rng.integers(0, 4, (n, 1)) * 1000.0
+    xs, ys = pts[:, 0].copy(), pts[:, 1].copy()
+    d = np.hypot(xs[:, None] - xs[None, :], ys[:, None] - ys[None, :])
+    np.fill_diagonal(d, np.inf)
+    g = nx.Graph()
+    g.add_nodes_from(range(n))
+    for a, near in enumerate(_hypot_neighbours(xs, ys, min(k, n - 1))):
+        g.add_edges_from((a, b) for b in near)
+    while not nx.is_connected(g):
+        inside = sorted(nx.node_connected_component(g, 0))
+        outside = [i for i in range(n) if i not in set(inside)]
+        sub = d[np.ix_(inside, outside)]
+        i, j = np.unravel_index(int(np.argmin(sub)), sub.shape)
+        g.add_edge(inside[i], outside[j])
+    assert connect(xs, ys, k) == sorted((min(e), max(e)) for e in g.edges)

@@ -40,7 +40,8 @@ ROOT = Path(__file__).resolve().parent
 COMPILED = [
     "marine_sim/dynamics/body.py", "marine_sim/dynamics/chipmunk.py",
     "marine_sim/dynamics/current.py", "marine_sim/dynamics/navigation.py",
-    "marine_sim/dynamics/streams.py", "marine_sim/dynamics/vehicle.py",
+    "marine_sim/dynamics/seeding.py", "marine_sim/dynamics/streams.py",
+    "marine_sim/dynamics/vehicle.py",
     "marine_sim/map/connect.py", "marine_sim/map/entities.py", "marine_sim/map/roadmap.py",
     "marine_sim/map/sweep.py", "marine_sim/map/visits.py",
     "marine_sim/sensing/believed.py", "marine_sim/sensing/contacts.py",

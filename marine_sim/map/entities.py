@@ -73,21 +73,34 @@ class Placement:
         sep2 = params.min_separation ** 2
         tries = 30
         cand = rng.random((n, tries, 2)) * np.array([width - 2 * m, height - 2 * m]) + m
-        pts = np.empty((n, 2))
+        firsts: list[list[float]] = cand[:, 0].tolist()
+        xs: list[float] = []
+        ys: list[float] = []
         for i in range(n):
-            c = cand[i]
-            if i:
-                d2 = ((c[:, None, :] - pts[None, :i, :]) ** 2).sum(axis=2).min(axis=1)
-                ok = np.flatnonzero(d2 >= sep2)
-                c = c[ok[0] if len(ok) else tries - 1]
-            else:
-                c = c[0]
-            pts[i] = c
-        xs = [float(v) for v in pts[:, 0]]
-        ys = [float(v) for v in pts[:, 1]]
+            # the first of the entity's candidates that keeps min_separation from every one
+            # placed before it (the last when none does)
+            cx, cy = firsts[i]
+            if not _apart(cx, cy, xs, ys, sep2):
+                rest: list[list[float]] = cand[i].tolist()
+                cx, cy = rest[tries - 1]
+                for t in range(1, tries - 1):
+                    if _apart(rest[t][0], rest[t][1], xs, ys, sep2):
+                        cx, cy = rest[t]
+                        break
+            xs.append(cx)
+            ys.append(cy)
         order = rng.permutation(n)  # interleave kinds so ids carry no information
         return cls(tuple(kinds[i] for i in order), tuple(xs[i] for i in order),
                    tuple(ys[i] for i in order))
+
+
+def _apart(x: float, y: float, xs: list[float], ys: list[float], sep2: float) -> bool:
+    """Whether ``(x, y)`` lies at least ``sqrt(sep2)`` from every point of ``xs, ys``."""
+    for j in range(len(xs)):
+        dx, dy = x - xs[j], y - ys[j]
+        if dx * dx + dy * dy < sep2:
+            return False
+    return True
 
 
 @mypyc_attr(native_class=False)  # a plain class when compiled: _BUILT holds weak references

@@ -45,15 +45,19 @@ def lanes(width: float, height: float, margin: float, swath: float,
     ys = [y0 + (k + 0.5) * spacing for k in range(n)]
     steps = max(1, math.ceil((x1 - x0) / (0.5 * swath) - 1e-9))
     xs = [x0 + (x1 - x0) * j / steps for j in range(steps + 1)]
-    best: list[tuple[float, float]] = []
+    corner: tuple[list[float], list[float]] | None = None  # (rows, cols) nearest the start
     best_d = math.inf
     for rows in (ys, ys[::-1]):
         for cols in (xs, xs[::-1]):
             d = math.hypot(cols[0] - start[0], rows[0] - start[1])
             if d < best_d - 1e-9:
                 best_d = d
-                best = [(x, y) for k, y in enumerate(rows)
-                        for x in (cols if k % 2 == 0 else cols[::-1])]
+                corner = (rows, cols)
+    best: list[tuple[float, float]] = []
+    if corner is not None:
+        rows, cols = corner
+        back = cols[::-1]
+        best = [(x, y) for k, y in enumerate(rows) for x in (cols if k % 2 == 0 else back)]
     if obstacles is not None:
         best = [(x, y) for x, y in best if obstacles.free(x, y, clearance)]
     return best

@@ -72,14 +72,30 @@ class Ranges:
         return value
 
 
-def _set(obj: Any, path: tuple[str | int, ...], value: Any) -> Any:
-    head, rest = path[0], path[1:]
+def _replaced(obj: Any, values: dict[Any, Any]) -> Any:
+    """``obj`` with the keys of ``values`` replaced: a nested dict replaces keys inside the
+    field (a tuple's item by its index); each dataclass is replaced once, with all of its
+    new fields together (:func:`_set` for many paths)."""
     if isinstance(obj, tuple):
         items = list(obj)
-        items[int(head)] = _set(items[int(head)], rest, value) if rest else value
+        for head, v in values.items():
+            items[int(head)] = _replaced(items[int(head)], v) if isinstance(v, dict) else v
         return tuple(items)
-    new = _set(getattr(obj, str(head)), rest, value) if rest else value
-    return dataclasses.replace(obj, **{str(head): new})
+    return dataclasses.replace(obj, **{
+        str(head): _replaced(getattr(obj, str(head)), v) if isinstance(v, dict) else v
+        for head, v in values.items()})
+
+
+def _set(obj: Any, pairs: list[tuple[tuple[str | int, ...], Any]]) -> Any:
+    """``obj`` with the key at each ``path`` of ``pairs`` set to its value (in order: a later
+    value of the same path wins)."""
+    values: dict[Any, Any] = {}
+    for path, value in pairs:
+        node = values
+        for key in path[:-1]:
+            node = node.setdefault(key, {})
+        node[path[-1]] = value
+    return _replaced(obj, values)
 
 
 def _get(obj: Any, path: tuple[str | int, ...]) -> Any:
@@ -93,21 +109,22 @@ def draw(params: T, family: tuple[Drawn, ...], rng: np.random.Generator) -> T:
     its ``family`` field emptied; ``params`` itself when ``family`` is empty (no draws)."""
     if not family:
         return params
-    out: Any = params
+    pairs: list[tuple[tuple[str | int, ...], Any]] = []
     for d in family:
         value: Any = (int(rng.integers(int(d.lo), int(d.hi) + 1)) if d.integer
                       else float(rng.uniform(d.lo, d.hi)))
-        if d.integer and isinstance(_get(out, d.path), float):
+        if d.integer and isinstance(_get(params, d.path), float):
             value = float(value)
-        out = _set(out, d.path, value)
-    return dataclasses.replace(out, family=())
+        pairs.append((d.path, value))
+    pairs.append((("family",), ()))
+    out: T = _set(params, pairs)
+    return out
 
 
 def worst_case(params: T, family: tuple[Drawn, ...], prefix: tuple[str, ...]) -> T:
     """``params`` with every ranged key under ``prefix`` set to the end of its range that is
     largest in magnitude (for bounds such as the current's worst-case speed)."""
-    out: Any = params
-    for d in family:
-        if d.path[:len(prefix)] == prefix:
-            out = _set(out, d.path, d.lo if abs(d.lo) > abs(d.hi) else d.hi)
+    pairs = [(d.path, d.lo if abs(d.lo) > abs(d.hi) else d.hi) for d in family
+             if d.path[:len(prefix)] == prefix]
+    out: T = _set(params, pairs) if pairs else params
     return out

@@ -3,22 +3,28 @@ process; a file without ranges lays out every world alike, as before."""
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
 import os
 import subprocess
 import sys
+from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
 
 from bt_search.errors import ScenarioError
+from bt_search.scenario.loader import load_scenario
 from marine_sim.dynamics.streams import family_stream, streams
+from marine_sim.map.entities import Placement
 from marine_sim.map.layout import Layout
 from marine_sim.params import parse_params
 from marine_sim.params.family import Drawn
 from marine_sim.task import make_task
 
+SCENARIOS = Path(__file__).resolve().parents[2] / "scenarios"
 FAMILY = {"comms": {"x": [60, 540], "y": [60, 540], "radius": [70, 120]},
           "base": {"x": [30, 570], "y": [30, 570]},
           "drop_off": {"x": [40, 560], "y": [40, 560]},
@@ -131,3 +137,78 @@ def test_pictures_draw_the_world_of_their_seed() -> None:
     task = make_task({**FAMILY, "duration_s": 40})
     rec = record_episode(task, task.manual_tree, 12, runtime="fast")
     assert rec.params == task.plan(12)[0] and rec.params.comms != task.params.comms
+
+
+def _one_key_at_a_time(params: Any, family: tuple[Drawn, ...], rng: np.random.Generator) -> Any:
+    """The reference for :func:`~marine_sim.params.family.draw`: each ranged key drawn and set
+    by its own ``dataclasses.replace`` along its path, in family order."""
+    def put(obj: Any, path: tuple[str | int, ...], value: Any) -> Any:
+        head, rest = path[0], path[1:]
+        if isinstance(obj, tuple):
+            items = list(obj)
+            items[int(head)] = put(items[int(head)], rest, value) if rest else value
+            return tuple(items)
+        return dataclasses.replace(obj, **{str(head): put(getattr(obj, str(head)), rest, value)
+                                           if rest else value})
+
+    out = params
+    for d in family:
+        value: Any = (int(rng.integers(int(d.lo), int(d.hi) + 1)) if d.integer
+                      else float(rng.uniform(d.lo, d.hi)))
+        path_value = out
+        for key in d.path:
+            path_value = (path_value[int(key)] if isinstance(path_value, tuple)
+                          else getattr(path_value, str(key)))
+        if d.integer and isinstance(path_value, float):
+            value = float(value)
+        out = put(out, d.path, value)
+    return dataclasses.replace(out, family=())
+
+
+def test_the_draw_sets_every_key_as_one_replace_per_key_would() -> None:
+    """Each section is replaced once with all of its drawn keys (the grouped draw): the
+    worlds are those of one key at a time, on this family and on every shipped one."""
+    families = [parse_params(FAMILY)] + [
+        load_scenario(path).task.params for path in sorted(SCENARIOS.glob("marine*.yaml"))]
+    for p in families:
+        for seed in range(40):
+            assert p.draw(family_stream(seed)) == _one_key_at_a_time(p, p.family,
+                                                                     family_stream(seed))
+
+
+def _placed_by_arrays(params: Any, width: float, height: float,
+                      rng: np.random.Generator) -> tuple[tuple[int, ...], tuple[float, ...],
+                                                         tuple[float, ...]]:
+    """The reference for :meth:`~marine_sim.map.entities.Placement.sample`, on arrays: each
+    entity's first candidate whose least squared distance to those placed keeps the
+    separation (the last when none does)."""
+    counts = params.counts()
+    kinds = [k for k, c in enumerate(counts) for _ in range(c)]
+    n = len(kinds)
+    m = min(params.margin, 0.45 * width, 0.45 * height)
+    cand = rng.random((n, 30, 2)) * np.array([width - 2 * m, height - 2 * m]) + m
+    pts = np.empty((n, 2))
+    for i in range(n):
+        c = cand[i]
+        if i:
+            d2 = ((c[:, None, :] - pts[None, :i, :]) ** 2).sum(axis=2).min(axis=1)
+            ok = np.flatnonzero(d2 >= params.min_separation ** 2)
+            c = c[ok[0] if len(ok) else 29]
+        else:
+            c = c[0]
+        pts[i] = c
+    order = rng.permutation(n)
+    return (tuple(kinds[i] for i in order), tuple(float(pts[i, 0]) for i in order),
+            tuple(float(pts[i, 1]) for i in order))
+
+
+@pytest.mark.parametrize("separation", [0.0, 30.0, 120.0, 400.0])
+def test_the_placement_is_the_array_rules(separation: float) -> None:
+    """Crowded (400 m apart in 600 m: most entities take their last candidate), sparse and
+    unconstrained placements alike."""
+    p = parse_params({**FAMILY, "entities": {"targets": 6, "mines": 9, "objects": 5,
+                                             "clutter": 10, "min_separation": separation}})
+    for seed in range(25):
+        placed = Placement.sample(p.entities, p.width, p.height, np.random.default_rng(seed))
+        assert (placed.kinds, placed.xs, placed.ys) == _placed_by_arrays(
+            p.entities, p.width, p.height, np.random.default_rng(seed))

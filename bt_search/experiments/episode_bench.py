@@ -13,7 +13,8 @@ costs, what it spends its time on, and how it compares with another scenario's.
   world not in the task's caches): ``fresh_setup_ms`` per world and
   ``fresh_setup_share``, its share of a fresh world's episode (fresh setup over fresh
   setup plus the profiled episode less its warm setup), what held-out evaluation on many
-  worlds pays.
+  worlds pays. Each episode runs as an evaluation runs it, with the collector paused
+  (:func:`~bt_search.evaluation.evaluator.collector_paused`).
 - :func:`compare_figures` (``--compare-scenario OTHER``): the manual tree's episodes on this
   scenario and on OTHER, alternately; ``episode_cost_ratio`` is this scenario's time per
   episode over OTHER's.
@@ -27,6 +28,7 @@ from functools import partial
 from typing import Any
 
 from bt_search.errors import UserInputError
+from bt_search.evaluation.evaluator import collector_paused
 from bt_search.experiments.measure import alternate, ratios, repeats, spread
 from bt_search.scenario.loader import Scenario
 from bt_search.tasks.base import Task
@@ -53,10 +55,12 @@ def manual_tree(sc: Scenario, flag: str) -> Tree:
 
 
 def episode_seconds(task: Task, tree: Tree, seeds: list[int], runtime: str) -> float:
-    """Seconds to run ``tree``'s episodes on ``seeds``."""
+    """Seconds to run ``tree``'s episodes on ``seeds``, each as an evaluation runs it (the
+    collector paused: :func:`~bt_search.evaluation.evaluator.collector_paused`)."""
     t0 = time.perf_counter()
     for s in seeds:
-        task.episode(tree, s, runtime)
+        with collector_paused():
+            task.episode(tree, s, runtime)
     return time.perf_counter() - t0
 
 
@@ -74,7 +78,9 @@ def episode_figures(sc: Scenario, quick: bool) -> dict[str, Any]:
     def profiled() -> float:
         total: dict[str, float] = {}
         for s in seeds:
-            for k, v in profile(manual, s).items():
+            with collector_paused():  # as the plain episodes run
+                figures = profile(manual, s)
+            for k, v in figures.items():
                 total[k] = total.get(k, 0.0) + float(v)
         profiles.append(total)
         return total.get("pymunk_seconds", 0.0)

@@ -273,3 +273,21 @@ def test_bench_rejects_bad_side_by_side_flags_in_one_line(tmp_path: pathlib.Path
         assert res.returncode == 2, (args, res.stderr)
         assert message in res.stderr and len(res.stderr.strip().splitlines()) == 1, res.stderr
         assert "Traceback" not in res.stderr and not res.stdout
+
+
+def test_the_bench_times_episodes_as_an_evaluation_runs_them() -> None:
+    """With the collector paused, as ``run_episodes`` runs each episode (so the bench's
+    figures are what an evaluation pays), and back on after."""
+    import gc
+
+    from bt_search.experiments.episode_bench import episode_seconds
+
+    seen: list[bool] = []
+
+    class Task:
+        def episode(self, tree: object, seed: int, runtime: str) -> None:
+            seen.append(gc.isenabled())
+
+    assert gc.isenabled()
+    episode_seconds(Task(), None, [1, 2, 3], "fast")  # type: ignore[arg-type]
+    assert seen == [False, False, False] and gc.isenabled()

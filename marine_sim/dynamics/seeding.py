@@ -115,10 +115,15 @@ class Seeded:
 np.random.bit_generator.ISeedSequence.register(Seeded)
 
 
+_COMPILED = not __file__.endswith(".py")
+"""This module runs compiled: its hash is then far cheaper than numpy's ``SeedSequence`` (in
+Python it is dearer, and :func:`stream` leaves the seeding to numpy)."""
+
+
 def stream(seed: int, k: int) -> np.random.Generator:
     """The generator of ``numpy.random.default_rng(numpy.random.SeedSequence(seed,
-    spawn_key=(k,)))``, the same draws, made without the ``SeedSequence``."""
-    if seed < 0:  # numpy refuses it: its own message
-        np.random.SeedSequence(seed)
+    spawn_key=(k,)))``, the same draws; compiled, made without the ``SeedSequence``."""
+    if not _COMPILED or seed < 0:  # numpy's seeding (a negative seed: its own message)
+        return np.random.default_rng(np.random.SeedSequence(seed, spawn_key=(k,)))
     # numpy's stubs name SeedSequence; the bit generator takes any ISeedSequence
     return np.random.Generator(np.random.PCG64(cast(Any, Seeded(seed, k))))

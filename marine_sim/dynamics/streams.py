@@ -11,16 +11,12 @@ import numpy as np
 from mypy_extensions import mypyc_attr
 
 from marine_sim.dynamics import seeding
-from marine_sim.dynamics.seeding import stream as seeded_stream
 
 __all__ = ["Normals", "Uniforms", "family_stream", "navigation_stream", "stream", "streams"]
 
 _BLOCK = 1024
 LAYOUT, SENSOR, WALK, FAMILY, NAVIGATION = range(5)
 """The streams' indices among the children of ``SeedSequence(seed)``."""
-_DIRECT = not seeding.__file__.endswith(".py")
-"""The seeding module is compiled: its hash is then far cheaper than numpy's
-``SeedSequence`` (in Python it is dearer)."""
 
 
 def stream(seed: int, k: int) -> np.random.Generator:
@@ -28,9 +24,7 @@ def stream(seed: int, k: int) -> np.random.Generator:
     the ``SeedSequence`` of the same entropy and spawn key ``(k,)``, the one
     ``SeedSequence(seed).spawn(k + 1)[k]`` builds, without building the others; compiled,
     without the ``SeedSequence`` either: :func:`marine_sim.dynamics.seeding.stream`)."""
-    if _DIRECT:
-        return seeded_stream(seed, k)
-    return np.random.default_rng(np.random.SeedSequence(seed, spawn_key=(k,)))
+    return seeding.stream(seed, k)
 
 
 def streams(seed: int) -> tuple[np.random.Generator, np.random.Generator, np.random.Generator]:

@@ -28,6 +28,7 @@ import numpy as np
 
 from bt_search.errors import EvaluationError
 from bt_search.evaluation.executors import cancel
+from bt_search.evaluation.racing import Race, stops
 from bt_search.evaluation.stats import standard_error
 from bt_search.tasks import registry
 from bt_search.tasks.base import Task, idle_tree
@@ -53,6 +54,9 @@ class Evaluation:
     block: int = 0
     """Which set of training worlds it was evaluated on (``learning.rotate_worlds``; 0 is
     the run's first set, the only one without rotation)."""
+    raced: bool = False
+    """Stopped early, after ``len(rewards)`` of the episodes (:mod:`bt_search.evaluation.
+    racing`): its reward is those episodes' mean."""
 
     def to_record(self) -> dict[str, Any]:
         rec: dict[str, Any] = {"tree": self.tree, "reward": self.reward,
@@ -60,6 +64,8 @@ class Evaluation:
                                "reconstructed": self.reconstructed}
         if self.block:
             rec["block"] = self.block
+        if self.raced:
+            rec["raced"] = True
         if self.failed:
             rec["failed"] = True
             rec["error"] = self.error
@@ -70,7 +76,8 @@ class Evaluation:
         return cls(str(rec["tree"]), float(rec["reward"]),
                    tuple(float(x) for x in rec.get("rewards", ())),
                    str(rec.get("reconstructed", rec["tree"])), bool(rec.get("failed", False)),
-                   rec.get("error"), block=int(rec.get("block", 0)))
+                   rec.get("error"), block=int(rec.get("block", 0)),
+                   raced=bool(rec.get("raced", False)))
 
 
 def training_seeds(run_seed: int, count: int, block: int = 0) -> tuple[int, ...]:
@@ -122,9 +129,11 @@ def collector_paused() -> Iterator[None]:
 
 
 def run_episodes(spec: str, tree_text: str, seeds: Sequence[int],
-                 runtime: str = "fast", with_activated: bool = False) -> dict[str, Any]:
+                 runtime: str = "fast", with_activated: bool = False,
+                 race: Race | None = None) -> dict[str, Any]:
     """Worker entry point: run ``tree_text`` on every seed and summarise (plain data only;
-    ``with_activated``: also the paths of the nodes any episode ticked, as lists)."""
+    ``with_activated``: also the paths of the nodes any episode ticked, as lists; ``race``:
+    stop early as :func:`bt_search.evaluation.racing.stops` says, ``raced`` then True)."""
     task = _task_for(spec)
     tree = parse(tree_text)
     rewards: list[float] = []
@@ -141,12 +150,18 @@ def run_episodes(spec: str, tree_text: str, seeds: Sequence[int],
             activated |= result.activated
             for k, v in result.info.items():
                 info[k] = info.get(k, 0.0) + float(v) / len(seeds)
+            if stops(race, rewards):
+                break
     except Exception as e:  # an episode that raises is a failed evaluation, not a crash
         return {"failed": True, "error": _summary(e), "rewards": rewards}
     # b' is made here, where the tree is parsed already (the parent process then parses
     # nothing: with many workers it is the bottleneck)
     reconstructed = str(tree.prune(activated)) if activated else tree_text
-    out = {"failed": False, "rewards": rewards, "reconstructed": reconstructed, "info": info}
+    raced = len(rewards) < len(seeds)
+    if raced:  # the means over the episodes played
+        info = {k: v * len(seeds) / len(rewards) for k, v in info.items()}
+    out = {"failed": False, "rewards": rewards, "reconstructed": reconstructed, "info": info,
+           "raced": raced}
     if with_activated:
         out["activated"] = sorted(map(list, activated))
     return out
@@ -178,27 +193,43 @@ class Evaluator:
         self.runtime = runtime
         self.timeout = timeout
         self.cache: dict[str, Evaluation] = {}
-        self._replay: dict[str, Evaluation] = {}
+        self._replay: dict[str, list[Evaluation]] = {}
         self.distinct = 0
         self.hits = 0
         self.failures = 0
+        self.raced = 0
+        """Distinct evaluations that stopped early (:mod:`bt_search.evaluation.racing`)."""
+        self.episodes = 0
+        """Episodes played (or replayed) for the distinct evaluations."""
         self.seconds = 0.0
 
     def preload(self, evaluations: Iterable[Evaluation]) -> None:
         """Results from an interrupted run's log (resume): when the replayed search asks for
         one of these trees it counts as a distinct evaluation, exactly as the first time, but
-        is not recomputed."""
+        is not recomputed (a tree logged twice, raced and then in full, replays in order)."""
         for ev in evaluations:
-            self._replay[ev.tree] = ev
+            self._replay.setdefault(ev.tree, []).append(ev)
+
+    def _replayed(self, text: str) -> Evaluation:
+        queue = self._replay[text]
+        ev = queue.pop(0)
+        if not queue:
+            del self._replay[text]
+        return ev
 
     def evaluate_many(self, texts: Sequence[str],
-                      on_new: Callable[[Evaluation], None] | None = None) -> list[Evaluation]:
+                      on_new: Callable[[Evaluation], None] | None = None,
+                      race: Race | None = None) -> list[Evaluation]:
         """f(b) of each tree text, in order. New (uncached) trees are computed, on the
-        executor if there is one, and reported to ``on_new`` in submission order."""
+        executor if there is one, and reported to ``on_new`` in submission order. With
+        ``race`` (:mod:`bt_search.evaluation.racing`) they may stop early; without it a
+        cached raced result is computed again in full (and replaces it)."""
         out: list[Evaluation | None] = [None] * len(texts)
         pending: dict[str, list[int]] = {}
         for k, text in enumerate(texts):
             hit = self.cache.get(text)
+            if hit is not None and hit.raced and race is None:
+                hit = None
             if hit is not None:
                 self.hits += 1
                 out[k] = hit
@@ -210,14 +241,16 @@ class Evaluator:
         if pending:
             t0 = time.perf_counter()
             todo = [t for t in pending if t not in self._replay]
-            computed = dict(zip(todo, self._compute(todo), strict=True))
-            results = [self._replay.pop(t) if t in self._replay else computed[t]
+            computed = dict(zip(todo, self._compute(todo, race), strict=True))
+            results = [self._replayed(t) if t in self._replay else computed[t]
                        for t in pending]
             self.seconds += time.perf_counter() - t0
             for (text, slots), ev in zip(pending.items(), results, strict=True):
                 self.cache[text] = ev
                 self.distinct += 1
                 self.failures += ev.failed
+                self.raced += ev.raced
+                self.episodes += len(ev.rewards) if ev.raced else len(self.seeds)
                 if on_new is not None:
                     on_new(ev)
                 for k in slots:
@@ -227,13 +260,15 @@ class Evaluator:
     def evaluate(self, text: str) -> Evaluation:
         return self.evaluate_many([text])[0]
 
-    def _compute(self, texts: list[str]) -> list[Evaluation]:
+    def _compute(self, texts: list[str], race: Race | None = None) -> list[Evaluation]:
         if self.executor is None:
-            return [self._finish(t, run_episodes(self.spec, t, self.seeds, self.runtime))
+            return [self._finish(t, run_episodes(self.spec, t, self.seeds, self.runtime,
+                                                 race=race))
                     for t in texts]
         executor = self.executor
         futures: list[Future[dict[str, Any]]] = [
-            executor.submit(run_episodes, self.spec, t, self.seeds, self.runtime) for t in texts
+            executor.submit(run_episodes, self.spec, t, self.seeds, self.runtime, race=race)
+            for t in texts
         ]
         # a pool that kills hung tasks itself (PebbleExecutor) needs no wait limit here
         wait = None if getattr(executor, "enforces_timeout", False) else self.timeout
@@ -250,7 +285,7 @@ class Evaluator:
                     if attempt == 1 and _worker_died(e):
                         log.warning("worker died evaluating %s; retrying once", t)
                         fut = executor.submit(run_episodes, self.spec, t, self.seeds,
-                                              self.runtime)
+                                              self.runtime, race=race)
                         continue
                     break
             out.append(self._finish(t, raw))
@@ -264,7 +299,7 @@ class Evaluator:
         rewards = tuple(float(r) for r in raw["rewards"])
         reconstructed = str(raw["reconstructed"])
         return Evaluation(text, float(np.mean(rewards)), rewards, reconstructed, False, None,
-                          dict(raw.get("info", {})), self.block)
+                          dict(raw.get("info", {})), self.block, bool(raw.get("raced", False)))
 
 
 def held_out_floor(task_id: str, task_params: Mapping[str, Any], episodes: int, seed: int,

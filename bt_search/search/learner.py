@@ -35,6 +35,7 @@ from typing import Any
 import numpy as np
 
 from bt_search.evaluation.evaluator import Evaluation
+from bt_search.evaluation.racing import Race
 from bt_search.grammar.core import Grammar, make_grammar
 from bt_search.grammar.reconstruction import Reconstruction
 from bt_search.grammar.rollout import RolloutPolicy
@@ -101,6 +102,7 @@ class Learner:
         self.stop_requested = False
         self.best_tree: str | None = None
         self.best_reward = -math.inf
+        self._best_block = 0  # the training worlds best_reward was measured on
         self.round = 0
         self.phase = ""
         self.count = 0
@@ -162,6 +164,7 @@ class Learner:
         if scored:
             best = self.worlds.promising(scored, 1)[0]
             self.best_tree, self.best_reward = best, got[best]
+            self._best_block = block
         if epoch is not None and epoch in got:
             self.retained.epoch_best = (epoch, got[epoch])
 
@@ -195,7 +198,17 @@ class Learner:
                         self._stopped = "budget"
                         break
                     fresh.add(t)
-        return self.evaluator.evaluate_many(list(texts[:cut]), self._record)
+        return self.evaluator.evaluate_many(list(texts[:cut]), self._record, self._race())
+
+    def _race(self) -> Race | None:
+        """The race the next batch runs (:mod:`bt_search.evaluation.racing`): against the
+        best reward, when ``race_episodes`` is set, there is a best measured on the current
+        training worlds and the learner is not re-scoring on new ones."""
+        cfg = self.config
+        if (not cfg.race_episodes or self._rescoring or not math.isfinite(self.best_reward)
+                or self._best_block != self.evaluator.block):
+            return None
+        return (cfg.race_episodes, cfg.race_sigmas, self.best_reward)
 
     def elapsed_seconds(self) -> float:
         """The run's search time so far: ``spent_seconds`` plus this session's, the replay
@@ -208,6 +221,7 @@ class Learner:
             self._started = time.monotonic()
         if ev.reward > self.best_reward and not self._rescoring:
             self.best_reward, self.best_tree = ev.reward, ev.tree
+            self._best_block = ev.block
         if self.on_evaluation is not None:
             rec: Record = {"evaluation": self.count, "round": self.round, "phase": self.phase,
                            "reward": ev.reward, "best_reward": self.best_reward}

@@ -48,6 +48,8 @@ class LearningConfig:
     rounds: int = 50
     samples_per_round: int = 1000
     episodes_per_evaluation: int = 4
+    race_episodes: int = 0
+    race_sigmas: float = 2.0
     rotate_worlds: int = 0
     selection: str = "normalized"
     uct_c: float | None = None  # None: the selection rule's own constant (UCT_FORMS)
@@ -181,7 +183,7 @@ def read_learning(s: Section) -> LearningConfig:
     """:class:`LearningConfig` from the section ``s`` (its schema in describe mode)."""
     d = LearningConfig()
     pos = 10_000_000
-    return LearningConfig(
+    config = LearningConfig(
         method=s.choice("method", d.method, METHODS, doc="the learner: the paper's method "
                         "(mcdags-sa) or one of its comparison methods"),
         rounds=s.count("rounds", d.rounds, 1, 100_000, doc="rounds of Algorithm 1"),
@@ -190,6 +192,14 @@ def read_learning(s: Section) -> LearningConfig:
         episodes_per_evaluation=s.count(
             "episodes_per_evaluation", d.episodes_per_evaluation, 1, 10_000,
             doc="training worlds whose mean return is one evaluation f(b)"),
+        race_episodes=s.count("race_episodes", d.race_episodes, 0, 10_000,
+                              doc="racing: an evaluation stops after this many of its "
+                              "episodes when it is clearly below the best so far (0: off, "
+                              "every episode is played; else fewer than "
+                              "episodes_per_evaluation)"),
+        race_sigmas=s.num("race_sigmas", d.race_sigmas, minimum=0.0,
+                          doc="racing: how many standard errors of its first race_episodes "
+                          "episodes a tree's mean must be below the best by to stop"),
         rotate_worlds=s.count("rotate_worlds", d.rotate_worlds, 0, 100_000,
                               doc="draw fresh training worlds every this many rounds (0: the "
                               "same worlds throughout)"),
@@ -279,6 +289,11 @@ def read_learning(s: Section) -> LearningConfig:
                                       1000, doc="best trees scored on the validation worlds"),
         **gp_settings(s),
     )
+    if config.race_episodes and config.race_episodes >= config.episodes_per_evaluation:
+        raise ScenarioError(f"{s.path('race_episodes')}: expected 0 (off) or fewer than "
+                            f"episodes_per_evaluation ({config.episodes_per_evaluation}), "
+                            f"got {config.race_episodes}")
+    return config
 
 
 REFERENCES = ("zero", "idle")

@@ -38,7 +38,8 @@ class RunResult:
     tree text, training and validation reward). ``final_choice_skipped``: the final choice was due
     but skipped on request (a second Ctrl-C), so the answer is the search's best.
     ``folder``: the run folder, when one was written; ``source``: the scenario's file;
-    ``task_id``: its task.
+    ``task_id``: its task. ``raced``: with ``learning.race_episodes``, how many of the
+    distinct evaluations stopped early (:mod:`bt_search.evaluation.racing`); else None.
     """
 
     tree: Tree | None
@@ -64,6 +65,7 @@ class RunResult:
     final_choice_skipped: bool = False
     source: str = ""
     task_id: str = ""
+    raced: int | None = None
 
     def to_dict(self) -> dict[str, Any]:
         """The run's ``best.json``: the fields above but ``validated``, ``folder``,
@@ -88,6 +90,8 @@ class RunResult:
                 out["manual_validation_reward"] = self.manual_validation_reward
         if self.final_choice_skipped:
             out["final_choice"] = "skipped"
+        if self.raced is not None:
+            out["raced"] = self.raced
         return out
 
 
@@ -118,8 +122,7 @@ def summarise_run(learner: Learner, result: LearnResult,
         trees = min(cfg.validation_candidates, len(pool)) + (manual is not None)
         evaluator = learner.evaluator
         used = learner.worlds.evaluators
-        per_episode = sum(e.seconds for e in used) / max(
-            1, sum(e.distinct for e in used) * cfg.episodes_per_evaluation)
+        per_episode = sum(e.seconds for e in used) / max(1, sum(e.episodes for e in used))
         try:
             with (stop or StopSwitch()).final_choice(
                     candidates=trees - (manual is not None), manual=manual is not None,
@@ -153,5 +156,7 @@ def summarise_run(learner: Learner, result: LearnResult,
         manual_reward=None if manual_ref is None else manual_ref.reward,
         normalized_reward=normalized, search_best_tree=_tree(result.best_tree),
         search_best_reward=result.best_reward, final_choice_skipped=skipped,
-        source=getattr(sc, "source", ""), task_id=sc.task_id, **validation)
+        source=getattr(sc, "source", ""), task_id=sc.task_id,
+        raced=sum(e.raced for e in learner.worlds.evaluators) if cfg.race_episodes else None,
+        **validation)
 

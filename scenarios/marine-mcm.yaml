@@ -51,6 +51,8 @@ default_action: coverage
 # episodes an evaluation, the final choice on 64 validation worlds) on 2,000 distinct
 # evaluations. At 1,500 seed 2 stayed below the manual design held out, and at 4 episodes
 # an evaluation (1,500, 2,000 or 3,000 evaluations) seed 1 did (docs/results/mcm/README.md).
+# Racing: an evaluation clearly below the best after 3 of its 8 episodes stops there
+# (about half of them do; race_episodes: 0 plays every episode).
 learning: {method: mcdags-sa, rotate_worlds: 1, climb_literals: 2, climb_evaluations: 100, rounds: 20, samples_per_round: 100, episodes_per_evaluation: 8, batch_size: 8, sa_iterations: 200, validation_episodes: 64,
-          initial_mcdags_rounds: 3, max_evaluations: 2000}
+          initial_mcdags_rounds: 3, max_evaluations: 2000, race_episodes: 3}
 evaluation: {episodes: 100, seed: 100000}

@@ -329,7 +329,8 @@ def cmd_experiment(args: argparse.Namespace) -> int:
                                  plot_only=args.plot_only,
                                  heldout_episodes=args.heldout_episodes,
                                  progress=None if args.plot_only else view, catch_signals=True,
-                                 variants=args.variants, settings=args.settings)
+                                 variants=args.variants, settings=args.settings,
+                                 claims=args.claims)
     finally:
         view.close()
     print(json.dumps(summary, indent=2, sort_keys=True, default=str))

@@ -206,6 +206,9 @@ def build_parser() -> argparse.ArgumentParser:
     x.add_argument("--set", action="append", default=[], dest="settings", metavar="KEY=VALUE",
                    help="a learning setting for every trial (repeatable), e.g. "
                    "initial_mcdags_rounds=2 for SA rounds inside a small budget")
+    x.add_argument("--claims", metavar="FILE.yaml",
+                   help="claims to judge on the trials (a YAML list of claim with better/than "
+                   "or method/at_least), kept in the folder for later reports")
     x.set_defaults(func=cmd_experiment)
 
     b = sub.add_parser("bench", help="measure speed figures (ratios measured in one run)")

@@ -53,7 +53,9 @@ from bt_search.checks import did_you_mean
 from bt_search.errors import BtSearchError, UserInputError
 from bt_search.evaluation.evaluator import held_out
 from bt_search.evaluation.executors import PebbleExecutor, default_workers
-from bt_search.experiments.report import EXPERIMENT, trial_folder, write_summary
+from bt_search.experiments.claims import read_claims
+from bt_search.experiments.report import EXPERIMENT, references, trial_folder, write_summary
+from bt_search.experiments.results_text import REFERENCE
 from bt_search.experiments.same_runs import folder_difference
 from bt_search.experiments.trial import TrialJob, run_experiment_trial
 from bt_search.io.files import atomic_write_json, read_versioned_json
@@ -132,7 +134,7 @@ def run_experiment(scenario_path: str, methods: Sequence[str] | str | None,
                    progress: Callable[[TrialsSnapshot], None] | None = None,
                    catch_signals: bool = False,
                    variants: Sequence[str] | str | None = None,
-                   settings: Sequence[str] = ()) -> dict[str, Any]:
+                   settings: Sequence[str] = (), claims: str | None = None) -> dict[str, Any]:
     """Run ``trials`` trials of each of ``methods`` on the scenario (a file or a shipped
     name) into ``out`` (see the module docstring), then write the tables and the
     convergence plot of every row and trial the folder holds (with ``plot_only``, of
@@ -150,6 +152,10 @@ def run_experiment(scenario_path: str, methods: Sequence[str] | str | None,
     trial (``method`` and ``max_evaluations`` excepted: the experiment sets them), e.g.
     ``initial_mcdags_rounds=2`` so that SA rounds run inside a small budget; they are part
     of the scenario the folder records, so resuming needs the same ones.
+
+    ``claims``: a claims file (:mod:`bt_search.experiments.claims`), checked against this
+    command's methods before anything runs and kept in ``experiment.json``; every later
+    report judges those claims (a new file replaces them).
 
     ``methods`` may also be one comma-separated string; None: the paper's methods, and
     ``trials`` None: 3 (with ``plot_only``, both and ``variants`` default to the folder's).
@@ -176,6 +182,10 @@ def run_experiment(scenario_path: str, methods: Sequence[str] | str | None,
     _check_count(max_evaluations, "max_evaluations")
     _check_count(workers, "workers")
     _check_count(heldout_episodes, "heldout_episodes")
+    claimed = None
+    if claims is not None:
+        first = REFERENCE if REFERENCE in keys else keys[0]
+        claimed = read_claims(claims, keys, references(keys, first))
     if plot_only:
         ran, skipped, interrupted = 0, 0, 0
     else:
@@ -185,6 +195,8 @@ def run_experiment(scenario_path: str, methods: Sequence[str] | str | None,
                                     "--max-evaluations)")
         _check_variants_differ(sc, variants)
         spec = _spec(sc, max_evaluations, heldout_episodes)
+        if claimed is not None:
+            spec["claims"] = claimed
         spec = _merge_spec(spec_path, spec, methods, trials, out, variants)
         ran, skipped, interrupted = _run_trials(spec, keys, trials, out,
                                                 workers or default_workers(), progress,
@@ -192,6 +204,8 @@ def run_experiment(scenario_path: str, methods: Sequence[str] | str | None,
         # the tables are the folder's: every row and trial it holds, not only those asked
         keys = [row_key(m, v) for m in spec["methods"] for v in spec["variants"]]
         trials = int(spec["trials"])
+    if plot_only and claimed is not None:
+        spec["claims"] = claimed
     summary = write_summary(out, spec, keys, trials)
     summary.update({"ran": ran, "skipped": skipped, "interrupted": interrupted})
     return summary

@@ -42,7 +42,7 @@ import numpy as np
 from bt_search.errors import UserInputError
 from bt_search.evaluation.evaluator import held_out
 from bt_search.evaluation.stats import standard_error
-from bt_search.experiments import significance
+from bt_search.experiments import claims, significance
 from bt_search.experiments.results_text import REFERENCE, TRIALS_PNG, markdown
 from bt_search.experiments.trial_checks import (
     round_limit_warnings,
@@ -356,10 +356,15 @@ def write_summary(out: str, spec: Mapping[str, Any], methods: Sequence[str],
              "trials_png": os.path.join(out, TRIALS_PNG)}
     atomic_write_text(files["results_csv"], _csv(rows, _ROW_FIELDS))
     atomic_write_text(files["trials_csv"], _csv(trial_rows, _TRIAL_FIELDS))
+    judged = claims.verdicts(spec["claims"], stats) if spec.get("claims") else None
+    judged_md = "" if judged is None else "\n" + "\n".join(
+        claims.markdown_lines(judged, stats, spec.get("max_evaluations"))) + "\n"
     atomic_write_text(files["results_md"], markdown(sc, spec, rows, has_manual, optimum,
                                                      missing, stats, found, warnings,
-                                                     methods[0], short, same))
-    _record_results(out, stats, found, warnings)
+                                                     methods[0], short, same) + judged_md)
+    _record_results(out, stats, found, warnings,
+                    {} if judged is None else {"claims": spec["claims"],
+                                               "claim_verdicts": judged})
     atomic_write_bytes(files["trials_png"], trials_strip_png(
         {m: d["values"] for m, d in stats["methods"].items()},
         title=f"{sc.name}: one point per trial", ylabel=stats["label"],
@@ -386,15 +391,17 @@ def write_summary(out: str, spec: Mapping[str, Any], methods: Sequence[str],
 
 def _record_results(out: str, stats: Mapping[str, Any],
                     found: Mapping[str, Sequence[Mapping[str, Any]]],
-                    warnings: Sequence[str]) -> None:
+                    warnings: Sequence[str], extra: Mapping[str, Any]) -> None:
     """Keep the statistics and the trials' round counts in experiment.json (keys
-    ``statistics``, ``trial_rounds``, ``sa_warnings``; rewritten only when they change)."""
+    ``statistics``, ``trial_rounds``, ``sa_warnings``, and ``extra``'s: the claims and their
+    verdicts; rewritten only when they change)."""
     path = os.path.join(out, EXPERIMENT)
     with open(path, encoding="utf-8") as f:
         data = json.load(f)
     rounds = {m: [{k: b.get(k) for k in ("trial", "mcdags_rounds", "sa_rounds",
                                          "round_phases", "phase_evaluations")}
                   for b in bests] for m, bests in found.items()}
-    new = {**data, "statistics": stats, "trial_rounds": rounds, "sa_warnings": list(warnings)}
+    new = {**data, "statistics": stats, "trial_rounds": rounds, "sa_warnings": list(warnings),
+           **extra}
     if json.loads(json.dumps(new)) != data:
         atomic_write_json(path, new)

@@ -133,22 +133,28 @@ def build_task(task_id: str, params: Mapping[str, Any], source: str) -> Task:
 def load_scenario(path: str | os.PathLike[str]) -> Scenario:
     """Read, parse (``yaml.safe_load``) and validate a scenario file."""
     source = os.fspath(path)
+    return scenario_from_text(read_text_file(source, "a scenario file", MAX_SCENARIO_BYTES),
+                              source)
+
+
+def read_text_file(source: str, kind: str, max_bytes: int) -> str:
+    """The UTF-8 text of the YAML file ``source`` (``kind``: what it should be, for the
+    errors), at most ``max_bytes`` long; a :class:`ScenarioError` naming the file if not."""
     try:
         if os.path.isdir(source):
-            raise ScenarioError(f"{source}: is a folder, expected a scenario file (.yaml)")
+            raise ScenarioError(f"{source}: is a folder, expected {kind} (.yaml)")
         size = os.path.getsize(source)
-        if size > MAX_SCENARIO_BYTES:
-            raise ScenarioError(f"{source}: file is {size} bytes; a scenario file is at most "
-                                f"{MAX_SCENARIO_BYTES}")
+        if size > max_bytes:
+            raise ScenarioError(f"{source}: file is {size} bytes; {kind} is at most "
+                                f"{max_bytes}")
         with open(source, encoding="utf-8") as f:
-            text = f.read()
+            return f.read()
     except FileNotFoundError:
         raise ScenarioError(f"{source}: no such file") from None
     except UnicodeDecodeError:
         raise ScenarioError(f"{source}: not UTF-8 text") from None
     except OSError as e:
         raise ScenarioError(f"{source}: cannot read: {e.strerror}") from None
-    return scenario_from_text(text, source)
 
 
 class ScenarioYamlLoader(yaml.SafeLoader):
@@ -245,6 +251,12 @@ def _join(path: str, step: str) -> str:
 
 
 def scenario_from_text(text: str, source: str = "<scenario>") -> Scenario:
+    return scenario_from_mapping(yaml_data(text, source), source)
+
+
+def yaml_data(text: str, source: str) -> object:
+    """The YAML ``text`` (from ``source``) read by :class:`ScenarioYamlLoader`; errors name
+    ``source`` and the line."""
     loader = ScenarioYamlLoader(text)
     try:
         data = loader.get_single_data()
@@ -258,7 +270,7 @@ def scenario_from_text(text: str, source: str = "<scenario>") -> Scenario:
         raise ScenarioError(f"{source}: YAML error: {e}") from None
     finally:
         loader.dispose()
-    return scenario_from_mapping(data, source)
+    return data
 
 
 def scenario_from_mapping(data: object, source: str = "<scenario>") -> Scenario:

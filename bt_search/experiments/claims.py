@@ -137,4 +137,4 @@ def markdown_lines(rows: Sequence[Mapping[str, Any]], stats: Mapping[str, Any],
 
 
 def _f(v: float | None) -> str:
-    return "–" if v is None else f"{v:.3g}"
+    return "–" if v is None else f"{v:.4g}"

@@ -113,6 +113,16 @@ def verdicts(claims: Sequence[Mapping[str, Any]], stats: Mapping[str, Any]
     return out
 
 
+def report(spec: Mapping[str, Any], stats: Mapping[str, Any]) -> tuple[str, dict[str, Any]]:
+    """The claims' part of an experiment's report: the Markdown to append to results.md and
+    the keys for experiment.json (``claims``, ``claim_verdicts``); nothing without claims."""
+    if not spec.get("claims"):
+        return "", {}
+    judged = verdicts(spec["claims"], stats)
+    text = "\n".join(markdown_lines(judged, stats, spec.get("max_evaluations")))
+    return "\n" + text + "\n", {"claims": spec["claims"], "claim_verdicts": judged}
+
+
 def markdown_lines(rows: Sequence[Mapping[str, Any]], stats: Mapping[str, Any],
                    budget: int | None) -> list[str]:
     """The claims section of results.md (``budget``: the trials' distinct evaluations)."""

@@ -54,8 +54,13 @@ from bt_search.errors import BtSearchError, UserInputError
 from bt_search.evaluation.evaluator import held_out
 from bt_search.evaluation.executors import PebbleExecutor, default_workers
 from bt_search.experiments.claims import read_claims
-from bt_search.experiments.report import EXPERIMENT, references, trial_folder, write_summary
-from bt_search.experiments.results_text import REFERENCE
+from bt_search.experiments.report import (
+    EXPERIMENT,
+    reference_of,
+    references,
+    trial_folder,
+    write_summary,
+)
 from bt_search.experiments.same_runs import folder_difference
 from bt_search.experiments.trial import TrialJob, run_experiment_trial
 from bt_search.io.files import atomic_write_json, read_versioned_json
@@ -182,10 +187,8 @@ def run_experiment(scenario_path: str, methods: Sequence[str] | str | None,
     _check_count(max_evaluations, "max_evaluations")
     _check_count(workers, "workers")
     _check_count(heldout_episodes, "heldout_episodes")
-    claimed = None
-    if claims is not None:
-        first = REFERENCE if REFERENCE in keys else keys[0]
-        claimed = read_claims(claims, keys, references(keys, first))
+    claimed = (None if claims is None
+               else read_claims(claims, keys, references(keys, reference_of(keys))))
     if plot_only:
         ran, skipped, interrupted = 0, 0, 0
     else:

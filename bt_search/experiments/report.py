@@ -213,6 +213,11 @@ def _measure(found: Mapping[str, Sequence[Mapping[str, Any]]]) -> tuple[str, str
     return MEASURES[-1]
 
 
+def reference_of(methods: Sequence[str]) -> str:
+    """The method every other is tested against: :data:`REFERENCE`, else the first given."""
+    return REFERENCE if REFERENCE in methods else methods[0]
+
+
 def references(methods: Sequence[str], reference: str) -> dict[str, str]:
     """What each method but ``reference`` is tested against: in a settings variant, the
     reference method in the same variant (``mcdags@paper`` against ``mcdags-sa@paper``), and
@@ -235,7 +240,7 @@ def statistics(found: Mapping[str, Sequence[Mapping[str, Any]]],
     samples = {m: [float(b[key]) for b in found[m]
                    if isinstance(b.get(key), int | float) and math.isfinite(b[key])]
                for m in methods}
-    reference = REFERENCE if REFERENCE in methods else methods[0]
+    reference = reference_of(methods)
     refs = references(methods, reference)
     speed = None
     if all("evaluations_to_optimum" in b for bs in found.values() for b in bs):
@@ -356,15 +361,11 @@ def write_summary(out: str, spec: Mapping[str, Any], methods: Sequence[str],
              "trials_png": os.path.join(out, TRIALS_PNG)}
     atomic_write_text(files["results_csv"], _csv(rows, _ROW_FIELDS))
     atomic_write_text(files["trials_csv"], _csv(trial_rows, _TRIAL_FIELDS))
-    judged = claims.verdicts(spec["claims"], stats) if spec.get("claims") else None
-    judged_md = "" if judged is None else "\n" + "\n".join(
-        claims.markdown_lines(judged, stats, spec.get("max_evaluations"))) + "\n"
+    claims_md, claims_json = claims.report(spec, stats)
     atomic_write_text(files["results_md"], markdown(sc, spec, rows, has_manual, optimum,
                                                      missing, stats, found, warnings,
-                                                     methods[0], short, same) + judged_md)
-    _record_results(out, stats, found, warnings,
-                    {} if judged is None else {"claims": spec["claims"],
-                                               "claim_verdicts": judged})
+                                                     methods[0], short, same) + claims_md)
+    _record_results(out, stats, found, warnings, claims_json)
     atomic_write_bytes(files["trials_png"], trials_strip_png(
         {m: d["values"] for m, d in stats["methods"].items()},
         title=f"{sc.name}: one point per trial", ylabel=stats["label"],

@@ -102,7 +102,6 @@ class Learner:
         self.stop_requested = False
         self.best_tree: str | None = None
         self.best_reward = -math.inf
-        self._best_block = 0  # the training worlds best_reward was measured on
         self.round = 0
         self.phase = ""
         self.count = 0
@@ -164,7 +163,6 @@ class Learner:
         if scored:
             best = self.worlds.promising(scored, 1)[0]
             self.best_tree, self.best_reward = best, got[best]
-            self._best_block = block
         if epoch is not None and epoch in got:
             self.retained.epoch_best = (epoch, got[epoch])
 
@@ -202,11 +200,11 @@ class Learner:
 
     def _race(self) -> Race | None:
         """The race the next batch runs (:mod:`bt_search.evaluation.racing`): against the
-        best reward, when ``race_episodes`` is set, there is a best measured on the current
-        training worlds and the learner is not re-scoring on new ones."""
+        best reward, when ``race_episodes`` is set, there is a best and the learner is not
+        re-scoring on new worlds (after a re-score the best is the new worlds' own:
+        :meth:`_rotate`, whose budget running out ends the run)."""
         cfg = self.config
-        if (not cfg.race_episodes or self._rescoring or not math.isfinite(self.best_reward)
-                or self._best_block != self.evaluator.block):
+        if not cfg.race_episodes or self._rescoring or not math.isfinite(self.best_reward):
             return None
         return (cfg.race_episodes, cfg.race_sigmas, self.best_reward)
 
@@ -221,7 +219,6 @@ class Learner:
             self._started = time.monotonic()
         if ev.reward > self.best_reward and not self._rescoring:
             self.best_reward, self.best_tree = ev.reward, ev.tree
-            self._best_block = ev.block
         if self.on_evaluation is not None:
             rec: Record = {"evaluation": self.count, "round": self.round, "phase": self.phase,
                            "reward": ev.reward, "best_reward": self.best_reward}
